@@ -1,0 +1,49 @@
+"""cocreate_ma: two players co-creating interaction games with a ball.
+
+``parallel_env(**kwargs)`` returns the PettingZoo parallel environment,
+``env(**kwargs)`` its AEC form. Both are also registered with PettingZoo's
+registry as ``cocreate/CoCreation-v0``. The physics is imported only when an
+environment is made, so players (the agent, partners) import this package
+without pybullet.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.1.0"
+
+if TYPE_CHECKING:
+    from pettingzoo import AECEnv
+
+    from cocreate_ma.environment import CoCreationEnv
+
+ENV_ID = "cocreate/CoCreation-v0"
+
+
+def parallel_env(**kwargs: Any) -> CoCreationEnv:
+    """Make the parallel environment; see :class:`cocreate_ma.environment.CoCreationEnv`."""
+    from cocreate_ma.environment import CoCreationEnv
+
+    return CoCreationEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv[str, Any, Any]:
+    """Make the AEC form of the environment (PettingZoo's conversion wrapper)."""
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+def _register() -> None:
+    try:
+        from pettingzoo import aec_registry, parallel_registry, register
+    except ImportError:  # pragma: no cover - PettingZoo without a registry
+        return
+    if ENV_ID not in parallel_registry:
+        register("parallel", ENV_ID, entry_point="cocreate_ma:parallel_env")
+    if ENV_ID not in aec_registry:
+        register("aec", ENV_ID, entry_point="cocreate_ma:env")
+
+
+_register()

@@ -1,0 +1,304 @@
+"""The two-seat PettingZoo environment over the ball world."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from cocreate_ma import observation as obs_layout
+from cocreate_ma.events import Event, EventConfig, EventDetector
+from cocreate_ma.state import WorldState
+from cocreate_ma.world import World, WorldConfig
+
+AGENTS = ("seat_0", "seat_1")
+BALL_STARTS = ("seat_0", "seat_1", "middle", "random")
+
+
+class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
+    """Two players and a ball in the sagittal plane.
+
+    ## Description
+    Two seats face each other across a floor: ``seat_0`` on the left,
+    ``seat_1`` on the right, each with one hand; there is one ball. Hands move
+    in x-z, grasp the ball when closed and touching it, and release it with
+    their velocity, so the ball can be handed over, dropped, rolled or tossed
+    (see :mod:`cocreate_ma.world`). There is no task and no reward: what the
+    players do with the ball is theirs to make up.
+
+    ## Action space
+    ``Box(0, 1, (3,), float32)`` per seat: the target posture ``(reach,
+    height, grasp)``, ego-centric (reach 0 at the seat's own body, 1 fully
+    extended toward the other seat; grasp > 0.5 closes the hand). The hand
+    approaches the target with a speed limit (full range within one second).
+    Values outside the box are clipped to it; NaN or infinite values, a wrong
+    shape or an unknown agent raise ``ValueError``. A seat missing from the
+    action dict keeps its previous target.
+
+    ## Observation space
+    ``Box(float32, (16,))`` per seat, ego-centric and mirrored for
+    ``seat_1``; see :mod:`cocreate_ma.observation` for the fields (own and
+    other posture and velocity, ball position and velocity, who holds the
+    ball). Values are clipped to the bounds.
+
+    ## Rewards, termination, truncation
+    Rewards are always 0. Episodes never terminate; they are truncated after
+    ``duration_s`` simulated seconds (or ``max_cycles`` control steps).
+
+    ## Infos
+    Each seat's info holds ``"t_s"`` (simulated time), ``"state"`` (the raw
+    physics state, :meth:`~cocreate_ma.state.WorldState.as_dict`; the
+    snapshot itself is :attr:`CoCreationEnv.state_now`), and ``"events"`` (a tuple of the
+    step's :class:`~cocreate_ma.events.Event`, in world terms). Both seats'
+    infos share the same objects.
+
+    ## Starting state
+    Hands at reach 0.3, height 0.5, open, each jittered by up to
+    ``posture_jitter`` from the reset seed. ``ball_start`` decides where the
+    ball is: held by ``"seat_0"`` or ``"seat_1"``, resting in the ``"middle"``,
+    or ``"random"`` (one of the two seats, drawn from the seed). ``reset(seed,
+    options)`` fully determines everything after it; ``options`` may override
+    ``ball_start``.
+
+    ## Arguments
+    ``render_mode`` (``"rgb_array"``: a side view as a ``uint8`` array;
+    ``"human"``: the same in a pygame window), ``duration_s``,
+    ``max_cycles``, ``ball_start``, ``posture_jitter``, ``render_size``,
+    ``events`` (an :class:`~cocreate_ma.events.EventConfig`), ``world`` (a
+    :class:`~cocreate_ma.world.WorldConfig`) or any ``WorldConfig`` field as
+    a keyword (e.g. ``control_hz=10``).
+
+    ## Version history
+    v0: first version.
+    """
+
+    metadata = {  # noqa: RUF012 - PettingZoo reads a class attribute
+        "name": "cocreate_v0",
+        "render_modes": ["rgb_array", "human"],
+        "render_fps": 20,
+        "is_parallelizable": True,
+    }
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        duration_s: float = 180.0,
+        max_cycles: int | None = None,
+        ball_start: str = "random",
+        posture_jitter: float = 0.05,
+        render_size: tuple[int, int] = (320, 240),
+        events: EventConfig | None = None,
+        world: WorldConfig | None = None,
+        **world_kwargs: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
+        if ball_start not in BALL_STARTS:
+            raise ValueError(f"ball_start must be one of {BALL_STARTS}, got {ball_start!r}")
+        if world is not None and world_kwargs:
+            raise ValueError("give either world=WorldConfig(...) or its fields, not both")
+        unknown = set(world_kwargs) - set(WorldConfig.__dataclass_fields__)
+        if unknown:
+            raise TypeError(f"unknown argument(s) {sorted(unknown)} for CoCreationEnv")
+        config = world or WorldConfig(**world_kwargs)
+        if max_cycles is None:
+            if not duration_s > 0:
+                raise ValueError(f"duration_s must be positive, got {duration_s}")
+            max_cycles = int(round(duration_s * config.control_hz))
+        if max_cycles <= 0:
+            raise ValueError(f"max_cycles must be positive, got {max_cycles}")
+        self.render_mode = render_mode
+        self.max_cycles = max_cycles
+        self.ball_start = ball_start
+        self.posture_jitter = float(posture_jitter)
+        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.possible_agents = list(AGENTS)
+        self.agents: list[str] = []
+        self._world = World(config)
+        self._detector = EventDetector(events)
+        low, high = obs_layout.bounds()
+        self._obs_low, self._obs_high = low, high
+        self.observation_spaces = {a: spaces.Box(low, high, dtype=np.float32) for a in AGENTS}
+        self.action_spaces = {a: spaces.Box(0.0, 1.0, (3,), dtype=np.float32) for a in AGENTS}
+        self._targets = np.zeros((2, 3))
+        self._cycle = 0
+        self._state: WorldState | None = None
+        self._window: Any = None
+        self.metadata = {**self.metadata, "render_fps": config.control_hz}
+
+    # ----------------------------------------------------------------- spaces
+    def observation_space(self, agent: str) -> spaces.Space[Any]:
+        """The observation space of a seat."""
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space[Any]:
+        """The action space of a seat."""
+        return self.action_spaces[agent]
+
+    @property
+    def world(self) -> World:
+        """The underlying world (for tests, rendering and benchmarks)."""
+        return self._world
+
+    @property
+    def state_now(self) -> WorldState:
+        """The world state after the last reset or step."""
+        if self._state is None:
+            raise RuntimeError("call reset() first")
+        return self._state
+
+    # ----------------------------------------------------------------- episode
+    def reset(
+        self, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Start a new episode; ``seed`` determines everything after it."""
+        options = dict(options or {})
+        ball_start = options.pop("ball_start", self.ball_start)
+        if ball_start not in BALL_STARTS:
+            raise ValueError(f"ball_start must be one of {BALL_STARTS}, got {ball_start!r}")
+        rng = np.random.default_rng(seed)
+        postures = np.array([[0.3, 0.5, 0.2], [0.3, 0.5, 0.2]])
+        postures[:, :2] += rng.uniform(-self.posture_jitter, self.posture_jitter, (2, 2))
+        if ball_start == "random":
+            ball_start = AGENTS[int(rng.integers(2))]
+        holder = AGENTS.index(ball_start) if ball_start in AGENTS else -1
+        self._world.reset(postures, holder, np.array([0.0, self._world.config.ball_radius_m]))
+        self._targets = postures.copy()
+        if holder >= 0:
+            self._targets[holder, 2] = 0.8
+        self._world.set_targets(self._targets)
+        self._cycle = 0
+        self.agents = list(AGENTS)
+        self._state = self._world.state()
+        self._detector.reset(self._state)
+        if self.render_mode == "human":
+            self.render()
+        return self._observations(self._state), self._infos(self._state, ())
+
+    def step(self, actions: Mapping[str, Any]) -> tuple[
+        dict[str, np.ndarray],
+        dict[str, float],
+        dict[str, bool],
+        dict[str, bool],
+        dict[str, dict[str, Any]],
+    ]:
+        """Apply both seats' target postures and advance one control step."""
+        if not self.agents:
+            raise RuntimeError("the episode is over: call reset() before step()")
+        self._set_actions(actions)
+        self._world.set_targets(self._targets)
+        state = self._world.step()
+        self._state = state
+        events = tuple(self._detector.update(state))
+        self._cycle += 1
+        done = self._cycle >= self.max_cycles
+        obs = self._observations(state)
+        infos = self._infos(state, events)
+        rewards = dict.fromkeys(self.agents, 0.0)
+        terminations = dict.fromkeys(self.agents, False)
+        truncations = dict.fromkeys(self.agents, done)
+        if done:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terminations, truncations, infos
+
+    def _set_actions(self, actions: Mapping[str, Any]) -> None:
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions must be a dict keyed by agent, got {type(actions).__name__}")
+        for agent, value in actions.items():
+            if agent not in self.agents:
+                raise ValueError(
+                    f"unknown agent {agent!r} in actions (live agents: {self.agents}); "
+                    f"value {value!r}"
+                )
+            try:
+                arr = np.asarray(value, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"action for {agent} is not numeric: {value!r}") from exc
+            if arr.shape != (3,):
+                raise ValueError(
+                    f"action for {agent} must have shape (3,) (reach, height, grasp), "
+                    f"got shape {arr.shape}: {value!r}"
+                )
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"action for {agent} must be finite, got {value!r}")
+            self._targets[AGENTS.index(agent)] = np.clip(arr, 0.0, 1.0)
+
+    # ----------------------------------------------------------------- views
+    def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
+        world = self._world
+        cfg = world.config
+        out = {}
+        for seat, agent in enumerate(AGENTS):
+            other = 1 - seat
+            sign = 1.0 if seat == 0 else -1.0
+            ball = world.ego_reach_height(seat, state.ball_pos_m)
+            vec = np.empty(len(obs_layout.FIELDS))
+            vec[0:3] = state.posture[seat]
+            vec[3:5] = state.posture_vel[seat]
+            vec[5:8] = state.posture[other]
+            vec[8:10] = state.posture_vel[other]
+            vec[10:12] = ball
+            vec[12] = sign * state.ball_vel_m_s[0] / cfg.reach_range_m
+            vec[13] = state.ball_vel_m_s[1] / cfg.height_range_m
+            vec[14] = state.holder == seat
+            vec[15] = state.holder == other
+            out[agent] = np.clip(vec, self._obs_low, self._obs_high).astype(np.float32)
+        return out
+
+    def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:
+        info = {"t_s": state.t_s, "state": state.as_dict(), "events": events}
+        return {agent: info for agent in AGENTS}
+
+    # ----------------------------------------------------------------- rendering
+    def render(self) -> np.ndarray | None:
+        """Render the side view: an RGB array, or a frame in a window (``"human"``)."""
+        if self.render_mode is None:
+            return None
+        if self._state is None:
+            raise RuntimeError("call reset() before render()")
+        frame = self._world.render(*self.render_size)
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def _show(self, frame: np.ndarray) -> None:
+        try:
+            import pygame
+        except ImportError as exc:  # pragma: no cover - depends on the install
+            raise RuntimeError(
+                "render_mode='human' needs pygame-ce: pip install 'cocreate_ma[human]'"
+            ) from exc
+        if self._window is None:
+            pygame.init()
+            pygame.display.set_caption("cocreate_ma")
+            self._window = pygame.display.set_mode(self.render_size)
+        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
+        self._window.blit(surface, (0, 0))
+        pygame.event.pump()
+        pygame.display.flip()
+
+    def close(self) -> None:
+        """Release the physics client and any window."""
+        self._world.close()
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            self._window = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The copy gets no physics client (see World): it starts at reset().
+        state = self.__dict__.copy()
+        state["_window"] = None
+        state["agents"] = []
+        state["_state"] = None
+        return state

@@ -1,0 +1,536 @@
+"""The pybullet ball world in the sagittal plane.
+
+One :class:`World` owns one pybullet client in DIRECT mode; nothing else in
+the package calls pybullet. Bodies are looked up by name (``"floor"``,
+``"wall_0"``, ``"wall_1"``, ``"hand_0"``, ``"hand_1"``, ``"ball"``).
+
+Geometry (world frame, metres): x runs from seat 0 (left, body at
+``-seat_distance_m``) to seat 1 (right, body at ``+seat_distance_m``); z is
+up; nothing moves in y. Each seat's body is a wall the ball bounces off.
+
+Planar motion without a planar joint: every moving body is a multibody whose
+fixed, massless base sits at the origin, with a prismatic x joint and a
+prismatic z joint chained from it (the ball adds a revolute joint about y, so
+it can really roll). The joint values *are* the world x and z, so reading
+state is one ``getJointStates`` call per body.
+
+Hands are driven by velocity motors: at each control step the commanded
+velocity is ``clip((target - current) / tau, +-speed_limit)``, which finishes
+a full-range move well within one second (see :class:`WorldConfig`). Grasp is
+a number in [0, 1] that ramps toward its target at ``grasp_rate_per_s``;
+above 0.5 the hand is closed. A closed hand touching the ball (centre
+distance at most ``hand_radius + ball_radius + touch_margin``) holds it: a
+point-to-point constraint pins the ball in front of the hand. Opening the
+hand removes the constraint, so the ball leaves with the hand's velocity.
+While the ball is held it does not collide with the hands (so the other hand
+can reach in to take it); a hand's collision with the ball comes back once
+the two no longer overlap. Grasp is checked at the control rate.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pybullet
+
+from cocreate_ma.state import WorldState
+
+#: Hand colours as in the paper: yellow open, orange closed and empty, red holding.
+COLOUR_OPEN = (1.0, 0.85, 0.1, 1.0)
+COLOUR_CLOSED = (1.0, 0.5, 0.0, 1.0)
+COLOUR_HOLDING = (0.9, 0.1, 0.1, 1.0)
+COLOUR_BALL = (0.2, 0.4, 1.0, 1.0)
+COLOUR_WALL = (0.6, 0.6, 0.6, 1.0)
+
+
+class _Client:
+    """pybullet functions bound to one physics client.
+
+    Like ``pybullet_utils.bullet_client.BulletClient``, but each bound function
+    is made once and cached, because BulletClient builds a new partial on
+    every attribute access, which costs more than a physics step here.
+    """
+
+    def __init__(self) -> None:
+        self.id = int(pybullet.connect(pybullet.DIRECT))
+
+    def __getattr__(self, name: str) -> Any:
+        bound = functools.partial(getattr(pybullet, name), physicsClientId=self.id)
+        setattr(self, name, bound)
+        return bound
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Every physical parameter of the world.
+
+    Attributes:
+        physics_hz: Physics steps per simulated second.
+        control_hz: Control steps per simulated second; ``physics_hz`` must be
+            a whole multiple of it.
+        seat_distance_m: Distance of each seat's body (a wall) from the middle.
+        reach_min_m: Hand distance from its own body at reach 0.
+        reach_max_m: Hand distance from its own body at reach 1. Beyond
+            ``seat_distance_m`` the two hands' ranges overlap in the middle.
+        height_max_m: Hand height at height 1. Height 0 puts the hand at
+            ``ball_radius_m``, so a hand at height 0 holds the ball on the floor.
+        hand_radius_m: Radius of a hand (a sphere).
+        ball_radius_m: Radius of the ball.
+        ball_mass_kg: Mass of the ball.
+        hand_speed_limit_per_s: Largest hand speed per posture dimension, in
+            posture units (full range = 1) per second.
+        hand_tau_s: Time constant of the approach to a target.
+        grasp_rate_per_s: Rate of change of the grasp degree, units per second.
+        touch_margin_m: Slack added to the contact distance for grasping.
+        restitution: Restitution of ball, floor and walls.
+        lateral_friction: Friction of ball and floor.
+        rolling_friction: Rolling friction of the ball (a rolling ball stops).
+        gravity_m_s2: Gravity along -z.
+    """
+
+    physics_hz: int = 240
+    control_hz: int = 20
+    seat_distance_m: float = 1.0
+    reach_min_m: float = 0.15
+    reach_max_m: float = 1.1
+    height_max_m: float = 0.85
+    hand_radius_m: float = 0.04
+    ball_radius_m: float = 0.05
+    ball_mass_kg: float = 0.1
+    hand_speed_limit_per_s: float = 2.0
+    hand_tau_s: float = 0.1
+    grasp_rate_per_s: float = 3.0
+    touch_margin_m: float = 0.03
+    restitution: float = 0.6
+    lateral_friction: float = 0.6
+    rolling_friction: float = 0.0004
+    gravity_m_s2: float = 9.81
+
+    def __post_init__(self) -> None:
+        """Validate rates and geometry; raise ValueError naming the field."""
+        if self.control_hz <= 0 or self.physics_hz <= 0:
+            raise ValueError(
+                f"physics_hz and control_hz must be positive, got {self.physics_hz}, "
+                f"{self.control_hz}"
+            )
+        if self.physics_hz % self.control_hz:
+            raise ValueError(
+                f"physics_hz ({self.physics_hz}) must be a whole multiple of "
+                f"control_hz ({self.control_hz})"
+            )
+        if not 0 < self.reach_min_m < self.reach_max_m < 2 * self.seat_distance_m:
+            raise ValueError(
+                "need 0 < reach_min_m < reach_max_m < 2 * seat_distance_m, got "
+                f"{self.reach_min_m}, {self.reach_max_m}, {self.seat_distance_m}"
+            )
+        if self.reach_max_m <= self.seat_distance_m:
+            raise ValueError(
+                f"reach_max_m ({self.reach_max_m}) must exceed seat_distance_m "
+                f"({self.seat_distance_m}) so the hands' ranges overlap in the middle"
+            )
+        if self.height_max_m <= self.ball_radius_m:
+            raise ValueError("height_max_m must exceed ball_radius_m")
+        for name in ("hand_radius_m", "ball_radius_m", "ball_mass_kg", "hand_tau_s"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.hand_speed_limit_per_s <= 0 or self.grasp_rate_per_s <= 0:
+            raise ValueError("hand_speed_limit_per_s and grasp_rate_per_s must be positive")
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return self.physics_hz // self.control_hz
+
+    @property
+    def control_dt_s(self) -> float:
+        """Duration of one control step."""
+        return 1.0 / self.control_hz
+
+    @property
+    def reach_range_m(self) -> float:
+        """Length of one hand's reach range."""
+        return self.reach_max_m - self.reach_min_m
+
+    @property
+    def height_range_m(self) -> float:
+        """Length of one hand's height range."""
+        return self.height_max_m - self.ball_radius_m
+
+
+class World:
+    """The ball world: one pybullet client, two hands, one ball.
+
+    The client connects lazily on :meth:`reset` and is dropped from pickled
+    and deep-copied state, so copies never share (and never disconnect) the
+    original's physics server.
+
+    Args:
+        config: Physical parameters.
+    """
+
+    def __init__(self, config: WorldConfig | None = None) -> None:
+        self.config = config or WorldConfig()
+        self._client: _Client | None = None
+        self._last: WorldState | None = None
+        self.bodies: dict[str, int] = {}
+        self._grasp = np.zeros(2)
+        self._grasp_target = np.zeros(2)
+        self._target = np.zeros((2, 2))
+        self._holder = -1
+        self._constraint = -1
+        self._ball_hand_collides = [True, True]
+        self._colour_state = ["", ""]
+        self._t_s = 0.0
+
+    # ----------------------------------------------------------------- life cycle
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_client"] = None
+        state["bodies"] = {}
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    @property
+    def client(self) -> _Client:
+        """The pybullet client; connects (DIRECT mode) on first use."""
+        if self._client is None:
+            self._client = _Client()
+        return self._client
+
+    @property
+    def connected(self) -> bool:
+        """Whether this world holds a physics client."""
+        return self._client is not None
+
+    def close(self) -> None:
+        """Disconnect from the physics server (safe to call twice)."""
+        if self._client is not None:
+            try:
+                pybullet.disconnect(physicsClientId=self._client.id)
+            except pybullet.error:
+                pass
+            self._client = None
+            self.bodies = {}
+
+    def reset(self, postures: np.ndarray, ball_holder: int, ball_pos_m: np.ndarray) -> None:
+        """Rebuild the world from scratch in a fully specified state.
+
+        Args:
+            postures: Initial (reach, height, grasp) of each seat, shape (2, 3).
+            ball_holder: Seat that starts holding the ball, or -1 for a free ball.
+            ball_pos_m: Initial ball centre (x, z) when no seat holds it.
+        """
+        cfg = self.config
+        p = self.client
+        p.resetSimulation()
+        p.setGravity(0, 0, -cfg.gravity_m_s2)
+        p.setTimeStep(1.0 / cfg.physics_hz)
+        p.setPhysicsEngineParameter(numSubSteps=0, deterministicOverlappingPairs=1)
+        self.bodies = {}
+        self._build_static()
+        postures = np.clip(np.asarray(postures, dtype=float), 0.0, 1.0)
+        for seat in (0, 1):
+            self._build_hand(seat, self.hand_xz(seat, postures[seat, :2]))
+        self._grasp = postures[:, 2].copy()
+        self._grasp_target = self._grasp.copy()
+        self._target = postures[:, :2].copy()
+        self._holder = -1
+        self._constraint = -1
+        self._ball_hand_collides = [True, True]
+        self._colour_state = ["", ""]
+        self._t_s = 0.0
+        if ball_holder in (0, 1):
+            start = self._grip_point(ball_holder, self.hand_xz(ball_holder, postures[ball_holder]))
+        else:
+            start = np.asarray(ball_pos_m, dtype=float)
+        self._build_ball(start)
+        if ball_holder in (0, 1):
+            self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
+            self._grasp_target[ball_holder] = self._grasp[ball_holder]
+            self._attach(ball_holder)
+        self._update_colours()
+
+    # ----------------------------------------------------------------- building
+    def _build_static(self) -> None:
+        cfg, p = self.config, self.client
+        half_len = cfg.seat_distance_m + 0.5
+        floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
+        floor_vis = p.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=[0.85, 0.85, 0.8, 1]
+        )
+        self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
+        wall_half = [0.05, 0.5, 0.75]
+        wall_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=wall_half)
+        wall_vis = p.createVisualShape(pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL)
+        for seat, sign in ((0, -1.0), (1, 1.0)):
+            x = sign * (cfg.seat_distance_m + wall_half[0])
+            self.bodies[f"wall_{seat}"] = p.createMultiBody(0, wall_col, wall_vis, [x, 0, 0.75])
+        for name in ("floor", "wall_0", "wall_1"):
+            p.changeDynamics(
+                self.bodies[name],
+                -1,
+                restitution=cfg.restitution,
+                lateralFriction=cfg.lateral_friction,
+            )
+
+    def _planar_chain(
+        self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool
+    ) -> int:
+        """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
+        p = self.client
+        n = 3 if spin else 2
+        # Intermediate links carry a token mass so the tree is well-posed; the
+        # last link carries the body.
+        masses = [1e-4] * (n - 1) + [mass]
+        cols = [-1] * (n - 1) + [col]
+        viss = [-1] * (n - 1) + [vis]
+        types = [pybullet.JOINT_PRISMATIC, pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE][:n]
+        axes = [[1, 0, 0], [0, 0, 1], [0, 1, 0]][:n]
+        body = p.createMultiBody(
+            baseMass=0,
+            basePosition=[0, 0, 0],
+            linkMasses=masses,
+            linkCollisionShapeIndices=cols,
+            linkVisualShapeIndices=viss,
+            linkPositions=[[0, 0, 0]] * n,
+            linkOrientations=[[0, 0, 0, 1]] * n,
+            linkInertialFramePositions=[[0, 0, 0]] * n,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+            linkParentIndices=list(range(n)),
+            linkJointTypes=types,
+            linkJointAxis=axes,
+        )
+        for j in range(n):
+            # Default joint motors would hold the body still: disable them.
+            p.setJointMotorControl2(body, j, pybullet.VELOCITY_CONTROL, force=0)
+            p.changeDynamics(body, j, linearDamping=0, angularDamping=0, jointDamping=0)
+        p.resetJointState(body, 0, float(start[0]))
+        p.resetJointState(body, 1, float(start[1]))
+        return int(body)
+
+    def _build_hand(self, seat: int, xz: np.ndarray) -> None:
+        cfg, p = self.config, self.client
+        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m)
+        vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN)
+        hand = self._planar_chain(1.0, col, vis, xz, spin=False)
+        self.bodies[f"hand_{seat}"] = hand
+        for name in ("floor", "wall_0", "wall_1"):
+            p.setCollisionFilterPair(hand, self.bodies[name], 1, -1, 0)
+        if seat == 1:
+            p.setCollisionFilterPair(self.bodies["hand_0"], hand, 1, 1, 0)
+
+    def _build_ball(self, xz: np.ndarray) -> None:
+        cfg, p = self.config, self.client
+        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m)
+        vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL)
+        ball = self._planar_chain(cfg.ball_mass_kg, col, vis, xz, spin=True)
+        p.changeDynamics(
+            ball,
+            2,
+            restitution=cfg.restitution,
+            lateralFriction=cfg.lateral_friction,
+            rollingFriction=cfg.rolling_friction,
+        )
+        self.bodies["ball"] = ball
+
+    # ----------------------------------------------------------------- geometry
+    def hand_xz(self, seat: int, reach_height: np.ndarray) -> np.ndarray:
+        """World (x, z) of a hand at ego-centric (reach, height)."""
+        cfg = self.config
+        sign = 1.0 if seat == 0 else -1.0
+        x = sign * (-cfg.seat_distance_m + cfg.reach_min_m + reach_height[0] * cfg.reach_range_m)
+        z = cfg.ball_radius_m + reach_height[1] * cfg.height_range_m
+        return np.array([x, z])
+
+    def ego_reach_height(self, seat: int, xz: np.ndarray) -> np.ndarray:
+        """Ego-centric (reach, height) of a world point, seen from a seat."""
+        cfg = self.config
+        sign = 1.0 if seat == 0 else -1.0
+        reach = (sign * xz[0] + cfg.seat_distance_m - cfg.reach_min_m) / cfg.reach_range_m
+        height = (xz[1] - cfg.ball_radius_m) / cfg.height_range_m
+        return np.array([reach, height])
+
+    def _grip_point(self, seat: int, hand_xz: np.ndarray) -> np.ndarray:
+        cfg = self.config
+        sign = 1.0 if seat == 0 else -1.0
+        return hand_xz + np.array([sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0])
+
+    # ----------------------------------------------------------------- control
+    def set_targets(self, postures: np.ndarray) -> None:
+        """Set both seats' target postures, shape (2, 3), values in [0, 1]."""
+        postures = np.asarray(postures, dtype=float)
+        self._target = postures[:, :2].copy()
+        self._grasp_target = postures[:, 2].copy()
+
+    def step(self) -> WorldState:
+        """Advance one control step: grasp logic, hand motors, physics substeps."""
+        cfg, p = self.config, self.client
+        dt = cfg.control_dt_s
+        hands, _ = self._hand_states()
+        step_g = cfg.grasp_rate_per_s * dt
+        self._grasp += np.clip(self._grasp_target - self._grasp, -step_g, step_g)
+        self._update_grasp(hands)
+        for seat in (0, 1):
+            current = self.ego_reach_height(seat, hands[seat])
+            err = self._target[seat] - current
+            vel = np.clip(err / max(cfg.hand_tau_s, dt), -cfg.hand_speed_limit_per_s, cfg.hand_speed_limit_per_s)
+            # Never overshoot within one control step.
+            vel = np.where(np.abs(vel * dt) > np.abs(err), err / dt, vel)
+            sign = 1.0 if seat == 0 else -1.0
+            world_vel = (sign * vel[0] * cfg.reach_range_m, vel[1] * cfg.height_range_m)
+            hand = self.bodies[f"hand_{seat}"]
+            p.setJointMotorControlArray(
+                hand,
+                [0, 1],
+                pybullet.VELOCITY_CONTROL,
+                targetVelocities=world_vel,
+                forces=[500.0, 500.0],
+            )
+        for _ in range(cfg.substeps):
+            p.stepSimulation()
+        self._t_s += dt
+        return self.state()
+
+    def step_physics(self, n: int) -> None:
+        """Run ``n`` bare physics steps (for benchmarks: no control, no state)."""
+        p = self.client
+        for _ in range(n):
+            p.stepSimulation()
+
+    def _hand_states(self) -> tuple[np.ndarray, np.ndarray]:
+        p = self.client
+        pos = np.empty((2, 2))
+        vel = np.empty((2, 2))
+        for seat in (0, 1):
+            js = p.getJointStates(self.bodies[f"hand_{seat}"], [0, 1])
+            pos[seat] = (js[0][0], js[1][0])
+            vel[seat] = (js[0][1], js[1][1])
+        return pos, vel
+
+    def _ball_state(self) -> tuple[np.ndarray, np.ndarray, float]:
+        js = self.client.getJointStates(self.bodies["ball"], [0, 1, 2])
+        return (
+            np.array([js[0][0], js[1][0]]),
+            np.array([js[0][1], js[1][1]]),
+            float(js[2][1]),
+        )
+
+    def _touching(self, hand_xz: np.ndarray, ball_xz: np.ndarray) -> bool:
+        cfg = self.config
+        reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+        return bool(np.hypot(*(hand_xz - ball_xz)) <= reach)
+
+    def _update_grasp(self, hands: np.ndarray) -> None:
+        closed = self._grasp > 0.5
+        if self._holder >= 0 and not closed[self._holder]:
+            self._detach()
+        ball_xz, _, _ = self._ball_state()
+        if self._holder < 0:
+            # The seat whose hand is nearer takes a ball both could take.
+            order = np.argsort([np.hypot(*(hands[s] - ball_xz)) for s in (0, 1)], kind="stable")
+            for seat in order:
+                if closed[seat] and self._touching(hands[seat], ball_xz):
+                    self._attach(int(seat))
+                    break
+        self._restore_collisions(hands, ball_xz)
+        self._update_colours()
+
+    def _attach(self, seat: int) -> None:
+        cfg, p = self.config, self.client
+        hand, ball = self.bodies[f"hand_{seat}"], self.bodies["ball"]
+        sign = 1.0 if seat == 0 else -1.0
+        offset = [sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0, 0.0]
+        for s in (0, 1):
+            p.setCollisionFilterPair(self.bodies[f"hand_{s}"], ball, 1, 2, 0)
+            self._ball_hand_collides[s] = False
+        self._constraint = p.createConstraint(
+            hand, 1, ball, 2, pybullet.JOINT_POINT2POINT, [0, 0, 0], offset, [0, 0, 0]
+        )
+        p.changeConstraint(self._constraint, maxForce=60.0)
+        self._holder = seat
+
+    def _detach(self) -> None:
+        if self._constraint >= 0:
+            self.client.removeConstraint(self._constraint)
+        self._constraint = -1
+        self._holder = -1
+
+    def _restore_collisions(self, hands: np.ndarray, ball_xz: np.ndarray) -> None:
+        if self._holder >= 0:
+            return
+        cfg = self.config
+        clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005
+        for s in (0, 1):
+            if not self._ball_hand_collides[s] and np.hypot(*(hands[s] - ball_xz)) > clear:
+                self.client.setCollisionFilterPair(
+                    self.bodies[f"hand_{s}"], self.bodies["ball"], 1, 2, 1
+                )
+                self._ball_hand_collides[s] = True
+
+    def _update_colours(self) -> None:
+        for seat in (0, 1):
+            if self._holder == seat:
+                name, rgba = "holding", COLOUR_HOLDING
+            elif self._grasp[seat] > 0.5:
+                name, rgba = "closed", COLOUR_CLOSED
+            else:
+                name, rgba = "open", COLOUR_OPEN
+            if self._colour_state[seat] != name:
+                self.client.changeVisualShape(self.bodies[f"hand_{seat}"], 1, rgbaColor=rgba)
+                self._colour_state[seat] = name
+
+    # ----------------------------------------------------------------- state
+    def state(self) -> WorldState:
+        """Return a snapshot of the world now."""
+        cfg = self.config
+        hands, hand_vel = self._hand_states()
+        ball_xz, ball_v, spin = self._ball_state()
+        posture = np.empty((2, 3))
+        posture_vel = np.empty((2, 2))
+        for seat in (0, 1):
+            sign = 1.0 if seat == 0 else -1.0
+            posture[seat, :2] = self.ego_reach_height(seat, hands[seat])
+            posture_vel[seat] = (
+                sign * hand_vel[seat, 0] / cfg.reach_range_m,
+                hand_vel[seat, 1] / cfg.height_range_m,
+            )
+        posture[:, 2] = self._grasp
+        return WorldState(
+            t_s=self._t_s,
+            hand_pos_m=hands,
+            hand_vel_m_s=hand_vel,
+            posture=posture,
+            posture_vel=posture_vel,
+            ball_pos_m=ball_xz,
+            ball_vel_m_s=ball_v,
+            ball_spin_rad_s=spin,
+            holder=self._holder,
+            ball_on_floor=bool(ball_xz[1] <= cfg.ball_radius_m + 0.002),
+        )
+
+    # ----------------------------------------------------------------- rendering
+    def render(self, width: int = 320, height: int = 240) -> np.ndarray:
+        """Return an RGB side view (looking along +y), shape (height, width, 3), uint8."""
+        cfg, p = self.config, self.client
+        view = p.computeViewMatrix(
+            cameraEyePosition=[0, -3.2, 0.5],
+            cameraTargetPosition=[0, 0, 0.45],
+            cameraUpVector=[0, 0, 1],
+        )
+        span = cfg.seat_distance_m + 0.2
+        proj = p.computeProjectionMatrixFOV(
+            fov=2 * np.degrees(np.arctan(span / 3.2 / (width / height))) + 4,
+            aspect=width / height,
+            nearVal=0.1,
+            farVal=10.0,
+        )
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
+        )
+        img = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
+        return np.ascontiguousarray(img[:, :, :3])
