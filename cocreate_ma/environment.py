@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -18,7 +19,7 @@ AGENTS = ("seat_0", "seat_1")
 BALL_STARTS = ("seat_0", "seat_1", "middle", "random")
 
 
-class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
+class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[misc]
     """Two players and a ball in the sagittal plane.
 
     ## Description
@@ -50,8 +51,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
 
     ## Infos
     Each seat's info holds ``"t_s"`` (simulated time), ``"state"`` (the raw
-    physics state, :meth:`~cocreate_ma.state.WorldState.as_dict`; the
-    snapshot itself is :attr:`CoCreationEnv.state_now`), and ``"events"`` (a tuple of the
+    physics state, a :class:`~cocreate_ma.state.WorldState`; ``.as_dict()``
+    gives plain numbers), and ``"events"`` (a tuple of the
     step's :class:`~cocreate_ma.events.Event`, in world terms). Both seats'
     infos share the same objects.
 
@@ -75,7 +76,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
     v0: first version.
     """
 
-    metadata = {  # noqa: RUF012 - PettingZoo reads a class attribute
+    metadata: dict[str, Any] = {  # noqa: RUF012 - PettingZoo reads a class attribute
         "name": "cocreate_v0",
         "render_modes": ["rgb_array", "human"],
         "render_fps": 20,
@@ -110,7 +111,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         if max_cycles is None:
             if not duration_s > 0:
                 raise ValueError(f"duration_s must be positive, got {duration_s}")
-            max_cycles = int(round(duration_s * config.control_hz))
+            max_cycles = round(duration_s * config.control_hz)
         if max_cycles <= 0:
             raise ValueError(f"max_cycles must be positive, got {max_cycles}")
         self.render_mode = render_mode
@@ -181,7 +182,9 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             self.render()
         return self._observations(self._state), self._infos(self._state, ())
 
-    def step(self, actions: Mapping[str, Any]) -> tuple[
+    def step(
+        self, actions: Mapping[str, Any]
+    ) -> tuple[
         dict[str, np.ndarray],
         dict[str, float],
         dict[str, bool],
@@ -222,39 +225,47 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
                 arr = np.asarray(value, dtype=float)
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"action for {agent} is not numeric: {value!r}") from exc
-            if arr.shape != (3,):
+            if arr.shape != (3,):  # also catches scalars and nested sequences
                 raise ValueError(
                     f"action for {agent} must have shape (3,) (reach, height, grasp), "
                     f"got shape {arr.shape}: {value!r}"
                 )
-            if not np.all(np.isfinite(arr)):
+            values = arr.tolist()
+            if not all(math.isfinite(v) for v in values):
                 raise ValueError(f"action for {agent} must be finite, got {value!r}")
-            self._targets[AGENTS.index(agent)] = np.clip(arr, 0.0, 1.0)
+            self._targets[AGENTS.index(agent)] = [min(max(v, 0.0), 1.0) for v in values]
 
     # ----------------------------------------------------------------- views
     def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
-        world = self._world
-        cfg = world.config
-        out = {}
-        for seat, agent in enumerate(AGENTS):
+        cfg = self._world.config
+        d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
+        hr, z0 = cfg.height_range_m, cfg.ball_radius_m
+        bx, bz = state.ball_pos_m
+        bvx, bvz = state.ball_vel_m_s
+        rows = []
+        for seat in (0, 1):
             other = 1 - seat
             sign = 1.0 if seat == 0 else -1.0
-            ball = world.ego_reach_height(seat, state.ball_pos_m)
-            vec = np.empty(len(obs_layout.FIELDS))
-            vec[0:3] = state.posture[seat]
-            vec[3:5] = state.posture_vel[seat]
-            vec[5:8] = state.posture[other]
-            vec[8:10] = state.posture_vel[other]
-            vec[10:12] = ball
-            vec[12] = sign * state.ball_vel_m_s[0] / cfg.reach_range_m
-            vec[13] = state.ball_vel_m_s[1] / cfg.height_range_m
-            vec[14] = state.holder == seat
-            vec[15] = state.holder == other
-            out[agent] = np.clip(vec, self._obs_low, self._obs_high).astype(np.float32)
-        return out
+            rows.append(
+                [
+                    *state.posture[seat],
+                    *state.posture_vel[seat],
+                    *state.posture[other],
+                    *state.posture_vel[other],
+                    (sign * bx + d - r0) / rr,
+                    (bz - z0) / hr,
+                    sign * bvx / rr,
+                    bvz / hr,
+                    float(state.holder == seat),
+                    float(state.holder == other),
+                ]
+            )
+        vecs = np.minimum(np.maximum(np.array(rows), self._obs_low), self._obs_high)
+        vecs = vecs.astype(np.float32)
+        return {AGENTS[0]: vecs[0], AGENTS[1]: vecs[1]}
 
     def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:
-        info = {"t_s": state.t_s, "state": state.as_dict(), "events": events}
+        info = {"t_s": state.t_s, "state": state, "events": events}
         return {agent: info for agent in AGENTS}
 
     # ----------------------------------------------------------------- rendering

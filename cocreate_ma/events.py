@@ -232,9 +232,7 @@ class EventDetector:
 
         rate = float(state.posture_vel[seat, 0])
         extending = rate >= (c.extend_off_per_s if self._extending[seat] else c.extend_on_per_s)
-        retracting = -rate >= (
-            c.extend_off_per_s if self._retracting[seat] else c.extend_on_per_s
-        )
+        retracting = -rate >= (c.extend_off_per_s if self._retracting[seat] else c.extend_on_per_s)
         if self._extending[seat] and not extending:
             hand("extend_stop")
         if self._retracting[seat] and not retracting:

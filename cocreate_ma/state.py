@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class WorldState:
     """A snapshot of the world after a control step, in world units.
 
@@ -35,6 +35,16 @@ class WorldState:
     ball_spin_rad_s: float
     holder: int
     ball_on_floor: bool
+
+    def __eq__(self, other: object) -> bool:
+        """Field-wise equality (arrays compared element-wise, exactly)."""
+        if not isinstance(other, WorldState):
+            return NotImplemented
+        return all(
+            np.array_equal(getattr(self, f.name), getattr(other, f.name)) for f in fields(self)
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable arrays inside
 
     def as_dict(self) -> dict[str, Any]:
         """Return plain Python numbers and lists (for infos and records)."""

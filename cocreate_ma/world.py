@@ -29,7 +29,9 @@ the two no longer overlap. Grasp is checked at the control rate.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -89,6 +91,9 @@ class WorldConfig:
         lateral_friction: Friction of ball and floor.
         rolling_friction: Rolling friction of the ball (a rolling ball stops).
         gravity_m_s2: Gravity along -z.
+        solver_iterations: Constraint solver iterations per physics step
+            (pybullet's default is 50; 20 holds the grasp just as well here
+            and costs less).
     """
 
     physics_hz: int = 240
@@ -108,6 +113,7 @@ class WorldConfig:
     lateral_friction: float = 0.6
     rolling_friction: float = 0.0004
     gravity_m_s2: float = 9.81
+    solver_iterations: int = 20
 
     def __post_init__(self) -> None:
         """Validate rates and geometry; raise ValueError naming the field."""
@@ -190,6 +196,7 @@ class World:
         state = self.__dict__.copy()
         state["_client"] = None
         state["bodies"] = {}
+        state["_last"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -210,10 +217,8 @@ class World:
     def close(self) -> None:
         """Disconnect from the physics server (safe to call twice)."""
         if self._client is not None:
-            try:
+            with contextlib.suppress(pybullet.error):
                 pybullet.disconnect(physicsClientId=self._client.id)
-            except pybullet.error:
-                pass
             self._client = None
             self.bodies = {}
 
@@ -230,7 +235,11 @@ class World:
         p.resetSimulation()
         p.setGravity(0, 0, -cfg.gravity_m_s2)
         p.setTimeStep(1.0 / cfg.physics_hz)
-        p.setPhysicsEngineParameter(numSubSteps=0, deterministicOverlappingPairs=1)
+        p.setPhysicsEngineParameter(
+            numSubSteps=0,
+            numSolverIterations=cfg.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
         self.bodies = {}
         self._build_static()
         postures = np.clip(np.asarray(postures, dtype=float), 0.0, 1.0)
@@ -244,6 +253,7 @@ class World:
         self._ball_hand_collides = [True, True]
         self._colour_state = ["", ""]
         self._t_s = 0.0
+        self._last = None
         if ball_holder in (0, 1):
             start = self._grip_point(ball_holder, self.hand_xz(ball_holder, postures[ball_holder]))
         else:
@@ -254,6 +264,7 @@ class World:
             self._grasp_target[ball_holder] = self._grasp[ball_holder]
             self._attach(ball_holder)
         self._update_colours()
+        self.state()
 
     # ----------------------------------------------------------------- building
     def _build_static(self) -> None:
@@ -266,7 +277,9 @@ class World:
         self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
         wall_half = [0.05, 0.5, 0.75]
         wall_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=wall_half)
-        wall_vis = p.createVisualShape(pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL)
+        wall_vis = p.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL
+        )
         for seat, sign in ((0, -1.0), (1, 1.0)):
             x = sign * (cfg.seat_distance_m + wall_half[0])
             self.bodies[f"wall_{seat}"] = p.createMultiBody(0, wall_col, wall_vis, [x, 0, 0.75])
@@ -278,9 +291,7 @@ class World:
                 lateralFriction=cfg.lateral_friction,
             )
 
-    def _planar_chain(
-        self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool
-    ) -> int:
+    def _planar_chain(self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool) -> int:
         """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
         p = self.client
         n = 3 if spin else 2
@@ -316,7 +327,9 @@ class World:
     def _build_hand(self, seat: int, xz: np.ndarray) -> None:
         cfg, p = self.config, self.client
         col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m)
-        vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN)
+        vis = p.createVisualShape(
+            pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN
+        )
         hand = self._planar_chain(1.0, col, vis, xz, spin=False)
         self.bodies[f"hand_{seat}"] = hand
         for name in ("floor", "wall_0", "wall_1"):
@@ -327,7 +340,9 @@ class World:
     def _build_ball(self, xz: np.ndarray) -> None:
         cfg, p = self.config, self.client
         col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m)
-        vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL)
+        vis = p.createVisualShape(
+            pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL
+        )
         ball = self._planar_chain(cfg.ball_mass_kg, col, vis, xz, spin=True)
         p.changeDynamics(
             ball,
@@ -358,7 +373,8 @@ class World:
     def _grip_point(self, seat: int, hand_xz: np.ndarray) -> np.ndarray:
         cfg = self.config
         sign = 1.0 if seat == 0 else -1.0
-        return hand_xz + np.array([sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0])
+        offset = np.array([sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0])
+        return np.asarray(hand_xz, dtype=float) + offset
 
     # ----------------------------------------------------------------- control
     def set_targets(self, postures: np.ndarray) -> None:
@@ -371,21 +387,26 @@ class World:
         """Advance one control step: grasp logic, hand motors, physics substeps."""
         cfg, p = self.config, self.client
         dt = cfg.control_dt_s
-        hands, _ = self._hand_states()
+        last = self.state() if self._last is None else self._last
         step_g = cfg.grasp_rate_per_s * dt
-        self._grasp += np.clip(self._grasp_target - self._grasp, -step_g, step_g)
-        self._update_grasp(hands)
         for seat in (0, 1):
-            current = self.ego_reach_height(seat, hands[seat])
-            err = self._target[seat] - current
-            vel = np.clip(err / max(cfg.hand_tau_s, dt), -cfg.hand_speed_limit_per_s, cfg.hand_speed_limit_per_s)
-            # Never overshoot within one control step.
-            vel = np.where(np.abs(vel * dt) > np.abs(err), err / dt, vel)
-            sign = 1.0 if seat == 0 else -1.0
-            world_vel = (sign * vel[0] * cfg.reach_range_m, vel[1] * cfg.height_range_m)
-            hand = self.bodies[f"hand_{seat}"]
+            change = float(self._grasp_target[seat] - self._grasp[seat])
+            self._grasp[seat] += min(max(change, -step_g), step_g)
+        self._update_grasp(last.hand_pos_m, last.ball_pos_m)
+        vmax = cfg.hand_speed_limit_per_s
+        gain = 1.0 / max(cfg.hand_tau_s, dt)
+        for seat in (0, 1):
+            world_vel = [0.0, 0.0]
+            for dim, scale in ((0, cfg.reach_range_m), (1, cfg.height_range_m)):
+                err = float(self._target[seat, dim] - last.posture[seat, dim])
+                vel = min(max(err * gain, -vmax), vmax)
+                if abs(vel * dt) > abs(err):  # never overshoot within one control step
+                    vel = err / dt
+                world_vel[dim] = vel * scale
+            if seat == 1:
+                world_vel[0] = -world_vel[0]
             p.setJointMotorControlArray(
-                hand,
+                self.bodies[f"hand_{seat}"],
                 [0, 1],
                 pybullet.VELOCITY_CONTROL,
                 targetVelocities=world_vel,
@@ -402,42 +423,22 @@ class World:
         for _ in range(n):
             p.stepSimulation()
 
-    def _hand_states(self) -> tuple[np.ndarray, np.ndarray]:
-        p = self.client
-        pos = np.empty((2, 2))
-        vel = np.empty((2, 2))
-        for seat in (0, 1):
-            js = p.getJointStates(self.bodies[f"hand_{seat}"], [0, 1])
-            pos[seat] = (js[0][0], js[1][0])
-            vel[seat] = (js[0][1], js[1][1])
-        return pos, vel
-
-    def _ball_state(self) -> tuple[np.ndarray, np.ndarray, float]:
-        js = self.client.getJointStates(self.bodies["ball"], [0, 1, 2])
-        return (
-            np.array([js[0][0], js[1][0]]),
-            np.array([js[0][1], js[1][1]]),
-            float(js[2][1]),
-        )
-
-    def _touching(self, hand_xz: np.ndarray, ball_xz: np.ndarray) -> bool:
-        cfg = self.config
-        reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
-        return bool(np.hypot(*(hand_xz - ball_xz)) <= reach)
-
-    def _update_grasp(self, hands: np.ndarray) -> None:
+    def _update_grasp(self, hands: np.ndarray, ball_xz: np.ndarray) -> None:
         closed = self._grasp > 0.5
         if self._holder >= 0 and not closed[self._holder]:
             self._detach()
-        ball_xz, _, _ = self._ball_state()
-        if self._holder < 0:
-            # The seat whose hand is nearer takes a ball both could take.
-            order = np.argsort([np.hypot(*(hands[s] - ball_xz)) for s in (0, 1)], kind="stable")
-            for seat in order:
-                if closed[seat] and self._touching(hands[seat], ball_xz):
-                    self._attach(int(seat))
+        bx, bz = float(ball_xz[0]), float(ball_xz[1])
+        dist = [math.hypot(hands[s, 0] - bx, hands[s, 1] - bz) for s in (0, 1)]
+        if self._holder < 0 and (closed[0] or closed[1]):
+            cfg = self.config
+            reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+            # The nearer hand takes a ball that both could take.
+            for seat in sorted((0, 1), key=lambda s: dist[s]):
+                if closed[seat] and dist[seat] <= reach:
+                    self._attach(seat)
                     break
-        self._restore_collisions(hands, ball_xz)
+        if self._holder < 0 and not all(self._ball_hand_collides):
+            self._restore_collisions(dist)
         self._update_colours()
 
     def _attach(self, seat: int) -> None:
@@ -460,13 +461,11 @@ class World:
         self._constraint = -1
         self._holder = -1
 
-    def _restore_collisions(self, hands: np.ndarray, ball_xz: np.ndarray) -> None:
-        if self._holder >= 0:
-            return
+    def _restore_collisions(self, dist: list[float]) -> None:
         cfg = self.config
         clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005
         for s in (0, 1):
-            if not self._ball_hand_collides[s] and np.hypot(*(hands[s] - ball_xz)) > clear:
+            if not self._ball_hand_collides[s] and dist[s] > clear:
                 self.client.setCollisionFilterPair(
                     self.bodies[f"hand_{s}"], self.bodies["ball"], 1, 2, 1
                 )
@@ -486,21 +485,27 @@ class World:
 
     # ----------------------------------------------------------------- state
     def state(self) -> WorldState:
-        """Return a snapshot of the world now."""
-        cfg = self.config
-        hands, hand_vel = self._hand_states()
-        ball_xz, ball_v, spin = self._ball_state()
-        posture = np.empty((2, 3))
-        posture_vel = np.empty((2, 2))
-        for seat in (0, 1):
-            sign = 1.0 if seat == 0 else -1.0
-            posture[seat, :2] = self.ego_reach_height(seat, hands[seat])
-            posture_vel[seat] = (
-                sign * hand_vel[seat, 0] / cfg.reach_range_m,
-                hand_vel[seat, 1] / cfg.height_range_m,
-            )
-        posture[:, 2] = self._grasp
-        return WorldState(
+        """Read a snapshot of the world now (and keep it for the next step)."""
+        cfg, p = self.config, self.client
+        h0 = p.getJointStates(self.bodies["hand_0"], [0, 1])
+        h1 = p.getJointStates(self.bodies["hand_1"], [0, 1])
+        b = p.getJointStates(self.bodies["ball"], [0, 1, 2])
+        hands = np.array([[h0[0][0], h0[1][0]], [h1[0][0], h1[1][0]]])
+        hand_vel = np.array([[h0[0][1], h0[1][1]], [h1[0][1], h1[1][1]]])
+        ball_xz = np.array([b[0][0], b[1][0]])
+        ball_v = np.array([b[0][1], b[1][1]])
+        spin = float(b[2][1])
+        d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
+        z0 = cfg.ball_radius_m
+        posture = np.array(
+            [
+                [(hands[0, 0] + d - r0) / rr, (hands[0, 1] - z0) / hr, self._grasp[0]],
+                [(-hands[1, 0] + d - r0) / rr, (hands[1, 1] - z0) / hr, self._grasp[1]],
+            ]
+        )
+        posture_vel = hand_vel / (rr, hr)
+        posture_vel[1, 0] = -posture_vel[1, 0]
+        self._last = WorldState(
             t_s=self._t_s,
             hand_pos_m=hands,
             hand_vel_m_s=hand_vel,
@@ -512,25 +517,28 @@ class World:
             holder=self._holder,
             ball_on_floor=bool(ball_xz[1] <= cfg.ball_radius_m + 0.002),
         )
+        return self._last
 
     # ----------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:
         """Return an RGB side view (looking along +y), shape (height, width, 3), uint8."""
         cfg, p = self.config, self.client
+        # A distant camera with a narrow field of view: close to an orthographic
+        # side view, so the walls show as walls and not as boxes in depth.
+        distance = 8.0
         view = p.computeViewMatrix(
-            cameraEyePosition=[0, -3.2, 0.5],
-            cameraTargetPosition=[0, 0, 0.45],
+            cameraEyePosition=[0, -distance, 0.5],
+            cameraTargetPosition=[0, 0, 0.5],
             cameraUpVector=[0, 0, 1],
         )
-        span = cfg.seat_distance_m + 0.2
+        half_width = cfg.seat_distance_m + 0.15
+        vertical = 2 * math.atan(half_width / distance * height / width)
         proj = p.computeProjectionMatrixFOV(
-            fov=2 * np.degrees(np.arctan(span / 3.2 / (width / height))) + 4,
-            aspect=width / height,
-            nearVal=0.1,
-            farVal=10.0,
+            fov=math.degrees(vertical), aspect=width / height, nearVal=1.0, farVal=20.0
         )
         _, _, rgba, _, _ = p.getCameraImage(
             width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
         )
-        img = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
-        return np.ascontiguousarray(img[:, :, :3])
+        img: np.ndarray = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
+        frame: np.ndarray = np.ascontiguousarray(img[:, :, :3])
+        return frame

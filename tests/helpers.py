@@ -1,0 +1,31 @@
+"""Scripted hand motions in the real world, shared by the tests."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from cocreate_ma.environment import CoCreationEnv
+from cocreate_ma.events import Event
+
+#: One segment of a script: (seconds, seat_0 target, seat_1 target).
+Segment = tuple[float, Sequence[float], Sequence[float]]
+
+
+def run_script(env: CoCreationEnv, script: Sequence[Segment]) -> list[Event]:
+    """Hold each segment's targets for its duration; return every event."""
+    events: list[Event] = []
+    for seconds, a0, a1 in script:
+        steps = round(seconds * env.world.config.control_hz)
+        for _ in range(steps):
+            _, _, _, _, infos = env.step(
+                {"seat_0": np.asarray(a0, np.float32), "seat_1": np.asarray(a1, np.float32)}
+            )
+            events.extend(infos["seat_0"]["events"])
+    return events
+
+
+def kinds(events: Sequence[Event], kind: str) -> list[Event]:
+    """The events of one kind."""
+    return [e for e in events if e.kind == kind]

@@ -1,0 +1,164 @@
+"""Physics in the real pybullet world, driven by scripted hand motions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import kinds, run_script
+
+from cocreate_ma.world import World, WorldConfig
+
+OPEN, CLOSED = 0.0, 0.8
+
+
+def mirror(script):
+    """The same script with the seats' roles swapped."""
+    return [(s, a1, a0) for s, a0, a1 in script]
+
+
+def handover_script(giver: int):
+    script = [
+        (1.0, (0.9, 0.5, CLOSED), (0.9, 0.5, CLOSED)),  # both reach; taker closes on the ball
+        (0.4, (0.9, 0.5, OPEN), (0.9, 0.5, CLOSED)),  # giver lets go
+        (1.0, (0.2, 0.5, OPEN), (0.2, 0.5, CLOSED)),  # both pull back
+    ]
+    return script if giver == 0 else mirror(script)
+
+
+@pytest.mark.parametrize("giver", [0, 1])
+def test_hand_over_from_seat_to_seat(make_env, giver):
+    env = make_env(ball_start=f"seat_{giver}")
+    env.reset(seed=0)
+    taker = 1 - giver
+    lowest = np.inf
+    for seconds, a0, a1 in handover_script(giver):
+        for _ in range(int(seconds * 20)):
+            env.step({"seat_0": np.array(a0), "seat_1": np.array(a1)})
+            lowest = min(lowest, env.state_now.ball_pos_m[1])
+    state = env.state_now
+    assert state.holder == taker
+    # The ball ends on the taker's side and never came near the floor.
+    assert np.sign(state.ball_pos_m[0]) == (1 if taker == 1 else -1)
+    assert lowest > 0.3
+
+
+def test_drop_lands_on_the_droppers_side(make_env):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    events = run_script(
+        env,
+        [(0.6, (0.3, 0.9, CLOSED), (0.3, 0.5, OPEN)), (2.0, (0.3, 0.9, OPEN), (0.3, 0.5, OPEN))],
+    )
+    state = env.state_now
+    assert state.holder == -1
+    assert state.ball_on_floor
+    assert state.ball_pos_m[0] < -0.2  # seat 0's side
+    assert not kinds(events, "cross")
+    assert kinds(events, "land")
+
+
+def low_roll_script():
+    return [
+        (0.6, (0.1, 0.0, CLOSED), (0.3, 0.5, OPEN)),  # lower the ball to the floor
+        (0.1, (0.9, 0.0, CLOSED), (0.3, 0.5, OPEN)),  # swing forward
+        (3.0, (0.9, 0.0, OPEN), (0.3, 0.5, OPEN)),  # let go while moving (grasp ramps down)
+    ]
+
+
+def test_low_release_with_forward_velocity_rolls_across_the_middle(make_env):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    highest = 0.0
+    crossed_at = None
+    for seconds, a0, a1 in low_roll_script():
+        for _ in range(round(seconds * 20)):
+            _, _, _, _, _info = env.step({"seat_0": np.array(a0), "seat_1": np.array(a1)})
+            state = env.state_now
+            if state.holder < 0:
+                highest = max(highest, state.ball_pos_m[1])
+            if crossed_at is None and state.ball_pos_m[0] > 0.05:
+                crossed_at = state
+    r = env.world.config.ball_radius_m
+    assert crossed_at is not None, "the ball never crossed the middle"
+    assert crossed_at.holder == -1  # it rolled across, nobody carried it
+    assert highest < r + 0.01  # it stayed on the floor
+    assert crossed_at.ball_vel_m_s[0] > 0.3
+    assert crossed_at.ball_spin_rad_s > 1.0  # rolling, not sliding: spin about +y for +x
+
+
+def test_closed_hand_away_from_the_ball_grasps_nothing(make_env):
+    env = make_env(ball_start="middle")
+    env.reset(seed=0)
+    run_script(
+        env,
+        [(1.0, (0.3, 0.5, CLOSED), (0.3, 0.5, OPEN)), (1.0, (0.3, 0.0, CLOSED), (0.3, 0.5, OPEN))],
+    )
+    assert env.state_now.holder == -1
+    assert abs(env.state_now.ball_pos_m[0]) < 0.01  # the ball did not move
+    # Contrast: the same closed hand brought to the ball does take it.
+    run_script(env, [(1.0, (0.8, 0.0, CLOSED), (0.3, 0.5, OPEN))])
+    assert env.state_now.holder == 0
+
+
+def test_open_hand_never_holds(make_env):
+    env = make_env(ball_start="middle")
+    env.reset(seed=0)
+    run_script(env, [(1.0, (0.8, 0.0, OPEN), (0.3, 0.5, OPEN))])
+    assert env.state_now.holder == -1
+
+
+def test_released_ball_held_overhead_falls_and_bounces(make_env):
+    env = make_env(ball_start="seat_1")
+    env.reset(seed=0)
+    run_script(env, [(0.8, (0.3, 0.5, OPEN), (0.4, 1.0, CLOSED))])
+    top = env.state_now.ball_pos_m[1]
+    heights = []
+    events = []
+    for _ in range(40):
+        _, _, _, _, info = env.step(
+            {"seat_0": np.array((0.3, 0.5, OPEN)), "seat_1": np.array((0.4, 1.0, OPEN))}
+        )
+        heights.append(env.state_now.ball_pos_m[1])
+        events.extend(info["seat_0"]["events"])
+    r = env.world.config.ball_radius_m
+    first_low = int(np.argmax(np.array(heights) < r + 0.02))
+    assert top > 0.8
+    assert max(heights[first_low:]) > r + 0.1  # it came back up after hitting the floor
+    assert kinds(events, "land") and kinds(events, "bounce")
+    assert kinds(events, "release")[0].seat == 1
+
+
+def test_full_range_move_finishes_within_one_second(make_env):
+    env = make_env(ball_start="middle")
+    env.reset(seed=0)
+    run_script(env, [(1.0, (0.0, 0.0, OPEN), (1.0, 1.0, OPEN))])
+    speeds = []
+    for _ in range(20):
+        env.step({"seat_0": np.array((1.0, 1.0, 1.0)), "seat_1": np.array((0.0, 0.0, 0.0))})
+        speeds.append(np.abs(env.state_now.posture_vel).max())
+    p = env.state_now.posture
+    np.testing.assert_allclose(p[0], [1.0, 1.0, 1.0], atol=0.02)
+    np.testing.assert_allclose(p[1], [0.0, 0.0, 0.0], atol=0.02)
+    assert max(speeds) <= env.world.config.hand_speed_limit_per_s + 1e-6
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"physics_hz": 240, "control_hz": 7}, "whole multiple"),
+        ({"control_hz": 0}, "positive"),
+        ({"reach_max_m": 0.9}, "overlap"),
+        ({"ball_radius_m": -1.0}, "ball_radius_m"),
+    ],
+)
+def test_config_is_validated(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        WorldConfig(**kwargs)
+
+
+def test_bodies_are_looked_up_by_name():
+    world = World()
+    world.reset(np.full((2, 3), 0.5), -1, np.array([0.0, 0.05]))
+    assert set(world.bodies) == {"floor", "wall_0", "wall_1", "hand_0", "hand_1", "ball"}
+    world.close()
+    world.close()  # closing twice is fine
