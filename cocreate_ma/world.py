@@ -374,7 +374,8 @@ class World:
         cfg = self.config
         sign = 1.0 if seat == 0 else -1.0
         offset = np.array([sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0])
-        return np.asarray(hand_xz, dtype=float) + offset
+        point: np.ndarray = np.asarray(hand_xz, dtype=float) + offset
+        return point
 
     # ----------------------------------------------------------------- control
     def set_targets(self, postures: np.ndarray) -> None:
