@@ -1,0 +1,1 @@
+"""Bundled scenario files (TOML), found with importlib.resources."""
