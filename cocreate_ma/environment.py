@@ -40,7 +40,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     action dict keeps its previous target.
 
     ## Observation space
-    ``Box(float32, (16,))`` per seat, ego-centric and mirrored for
+    ``Box(float32, (17,))`` per seat, ego-centric and mirrored for
     ``seat_1``; see :mod:`cocreate_ma.observation` for the fields (own and
     other posture and velocity, ball position and velocity, who holds the
     ball). Values are clipped to the bounds.
@@ -258,6 +258,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
                     bvz / hr,
                     float(state.holder == seat),
                     float(state.holder == other),
+                    (sign * state.hand_pos_m[other, 0] + d - r0) / rr,
                 ]
             )
         vecs = np.minimum(np.maximum(np.array(rows), self._obs_low), self._obs_high)

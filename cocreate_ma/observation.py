@@ -10,7 +10,9 @@ in those units per second. Seat 1's vector is the mirror image of seat 0's, so
 one policy plays either seat unchanged.
 
 The other seat's posture is given in *its own* ego frame (its reach from its
-own body), which is what makes the layout symmetric.
+own body), which is what makes the layout symmetric; ``other_hand_reach`` is
+where the other's hand is in the observer's reach frame (heights share one
+frame), so "reach toward the other's hand" needs no geometry.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ FIELDS: Final[tuple[str, ...]] = (
     "ball_height_vel",
     "i_hold",
     "other_holds",
+    "other_hand_reach",
 )
 
 #: Index of each field in the observation vector.
@@ -65,5 +68,21 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
     for name in ("ball_reach_vel", "ball_height_vel"):
         low[INDEX[name]], high[INDEX[name]] = -BALL_VEL_BOUND, BALL_VEL_BOUND
     low[INDEX["ball_reach"]], high[INDEX["ball_reach"]] = BALL_REACH_BOUNDS
+    low[INDEX["other_hand_reach"]], high[INDEX["other_hand_reach"]] = BALL_REACH_BOUNDS
     low[INDEX["ball_height"]], high[INDEX["ball_height"]] = BALL_HEIGHT_BOUNDS
     return low, high
+
+
+class View:
+    """Named, read-only access to one observation vector (``view.ball_reach``)."""
+
+    __slots__ = ("vector",)
+
+    def __init__(self, vector: np.ndarray) -> None:
+        self.vector = vector
+
+    def __getattr__(self, name: str) -> float:
+        try:
+            return float(self.vector[INDEX[name]])
+        except KeyError:
+            raise AttributeError(f"no observation field {name!r}; fields: {FIELDS}") from None

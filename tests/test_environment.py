@@ -200,3 +200,21 @@ def test_rgb_frame_shows_the_scene():
     frame = env.render()
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 4  # not a blank image
+
+
+def test_other_hand_reach_is_the_other_hand_in_my_frame():
+    env = cocreate_ma.parallel_env(ball_start="middle", posture_jitter=0.0)
+    env.reset(seed=0)
+    for _ in range(30):
+        obs, *_ = env.step({"seat_0": [0.9, 0.5, 0.0], "seat_1": [0.9, 0.5, 0.0]})
+    i = layout.INDEX
+    # Both fully extended past each other: each sees the other's hand beyond the middle
+    # of its own range, and the two views agree by symmetry.
+    assert 0.8 < obs["seat_0"][i["other_hand_reach"]] < 1.0
+    np.testing.assert_allclose(
+        obs["seat_0"][i["other_hand_reach"]], obs["seat_1"][i["other_hand_reach"]], atol=1e-3
+    )
+    view = layout.View(obs["seat_0"])
+    assert view.own_reach == obs["seat_0"][0]
+    with pytest.raises(AttributeError, match="no observation field"):
+        _ = view.nonsense
