@@ -108,7 +108,7 @@ class WorldConfig:
     hand_speed_limit_per_s: float = 2.0
     hand_tau_s: float = 0.1
     grasp_rate_per_s: float = 3.0
-    touch_margin_m: float = 0.03
+    touch_margin_m: float = 0.04
     restitution: float = 0.6
     lateral_friction: float = 0.6
     rolling_friction: float = 0.0004

@@ -1,0 +1,231 @@
+"""The ``cocreate`` command.
+
+``cocreate run SCENARIO [--seed N] [--duration S] [--out DIR] [--video]``
+runs one session and writes its trajectory; ``cocreate scenarios`` and
+``cocreate players`` list what is available; ``cocreate validate FILE``
+checks a scenario file. A user mistake prints one line and exits with 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import inspect
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from cocreate_ma import roster, scenario
+
+USER_ERROR = 2
+
+
+class UserError(Exception):
+    """A mistake of the user's: reported in one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> Any:  # one line, exit 2, no usage dump
+        raise UserError(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="cocreate", description="Co-creation of interaction games.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser("run", help="run one session of a scenario")
+    run.add_argument("scenario", help="bundled name, name on COCREATE_SCENARIO_PATH, or path")
+    run.add_argument("--seed", type=int, help="session seed (default: the scenario's)")
+    run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    run.add_argument("--out", type=Path, help="output directory (default: runs/ID-seedN)")
+    run.add_argument("--video", action="store_true", help="also write video.gif (side view)")
+    run.add_argument("--video-fps", type=int, default=10, help="frames per second of the video")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_parser("scenarios", help="list scenarios, one line each")
+    sub.add_parser("players", help="list player aliases, one line each")
+    validate = sub.add_parser("validate", help="check a scenario file")
+    validate.add_argument("file")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "run":
+            return _run(args)
+        if args.command == "scenarios":
+            return _scenarios()
+        if args.command == "players":
+            return _players()
+        return _validate(args.file)
+    except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
+        print(f"cocreate: error: {exc}", file=sys.stderr)
+        return USER_ERROR
+    except KeyboardInterrupt:
+        print("cocreate: interrupted (what was recorded so far is kept)", file=sys.stderr)
+        return 130
+
+
+def _run(args: argparse.Namespace) -> int:
+    from cocreate_ma import __version__
+    from cocreate_ma.session import run_session
+
+    spec = scenario.load(args.scenario)
+    seed = spec.seed if args.seed is None else args.seed
+    if seed < 0:
+        raise UserError(f"--seed must be >= 0, got {seed}")
+    if args.duration is not None and not args.duration > 0:
+        raise UserError(f"--duration must be positive, got {args.duration}")
+    if args.video_fps <= 0:
+        raise UserError(f"--video-fps must be positive, got {args.video_fps}")
+    out = args.out or Path("runs") / f"{spec.id}-seed{seed}"
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} exists and is not a directory")
+    env = spec.make_env(duration_s=args.duration, render_mode="rgb_array" if args.video else None)
+    players = spec.make_players()
+    frames: list[Any] = []
+    every = max(1, round(env.world.config.control_hz / args.video_fps))
+
+    calls = [0]
+
+    def grab(env_now: Any) -> None:
+        if calls[0] % every == 0:
+            frames.append(env_now.render())
+        calls[0] += 1
+
+    meta: dict[str, Any] = {
+        "scenario": spec.as_dict(),
+        "versions": versions(),
+        "env": env_parameters(env),
+        "players": [player_parameters(p) for p in players],
+    }
+    trajectory = run_session(
+        env,
+        players,
+        seed,
+        out_dir=out,
+        meta=meta,
+        progress=not args.quiet,
+        on_step=grab if args.video else None,
+    )
+    env.close()
+    summary = summarize(trajectory)
+    summary["cocreate_ma"] = __version__
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if args.video:
+        write_video(out / "video.gif", frames, args.video_fps)
+    print(
+        f"{spec.id} seed {seed}: {summary['steps']} steps, {summary['sim_s']:.1f} s simulated "
+        f"in {summary['wall_s']:.1f} s"
+    )
+    print("events: " + ", ".join(f"{k} {n}" for k, n in summary["events"].items()))
+    print(f"trajectory: {out / 'trajectory.parquet'}")
+    if args.video:
+        print(f"video: {out / 'video.gif'}")
+    return 0
+
+
+def _scenarios() -> int:
+    for name, path in scenario.available().items():
+        try:
+            text = scenario.load(path).description
+        except scenario.ScenarioError as exc:
+            text = f"(invalid: {exc.reason})"
+        print(f"{name}  {text}")
+    return 0
+
+
+def _players() -> int:
+    for name, target in roster.available().items():
+        try:
+            doc = inspect.getdoc(roster.resolve(name)) or ""
+            first = doc.splitlines()[0] if doc else ""
+        except roster.PlayerError as exc:
+            first = f"(unavailable: {exc})"
+        print(f"{name}  {target}  {first}")
+    return 0
+
+
+def _validate(file: str) -> int:
+    spec = scenario.load(file)
+    for seat in spec.seats:
+        seat.build()  # parameter values, not just names
+    print(f"ok: {spec.id}: {spec.description}")
+    return 0
+
+
+# ---------------------------------------------------------------------- helpers
+def versions() -> dict[str, str]:
+    """Versions of Python and the packages a session depends on."""
+    from importlib import metadata
+
+    out = {"python": sys.version.split()[0]}
+    for name in ("cocreate_ma", "numpy", "scipy", "pybullet", "pettingzoo", "gymnasium", "pyarrow"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def env_parameters(env: Any) -> dict[str, Any]:
+    """Every parameter of an env: its arguments and the whole world config."""
+    import dataclasses
+
+    return {
+        "max_cycles": env.max_cycles,
+        "ball_start": env.ball_start,
+        "posture_jitter": env.posture_jitter,
+        "world": dataclasses.asdict(env.world.config),
+        "events": dataclasses.asdict(env._detector.config),
+    }
+
+
+def player_parameters(player: Any) -> dict[str, Any]:
+    """A player's class and its public, plain-valued attributes."""
+    cls = type(player)
+    params: dict[str, Any] = {
+        k: v
+        for k, v in vars(player).items()
+        if not k.startswith("_") and isinstance(v, int | float | str | bool | tuple | list)
+    }
+    config = getattr(player, "config", None)
+    if config is not None and hasattr(config, "__dataclass_fields__"):
+        import dataclasses
+
+        params["config"] = dataclasses.asdict(config)
+    return {"class": f"{cls.__module__}:{cls.__qualname__}", "params": params}
+
+
+def summarize(trajectory: Any) -> dict[str, Any]:
+    """Counts a researcher looks at first."""
+    events = trajectory.events
+    counts = collections.Counter(e.kind for e in events)
+    grasps = collections.Counter(e.seat for e in events if e.kind == "grasp")
+    run = trajectory.meta.get("run", {})
+    return {
+        "seed": trajectory.meta.get("seed"),
+        "steps": len(trajectory) - 1,
+        "sim_s": float(trajectory.column("t_s")[-1]),
+        "wall_s": float(run.get("wall_s", 0.0)),
+        "events": dict(sorted(counts.items())),
+        "grasps_by_seat": {f"seat_{k}": v for k, v in sorted(grasps.items())},
+    }
+
+
+def write_video(path: Path, frames: Sequence[Any], fps: int) -> None:
+    """Write frames as an animated GIF (or MP4 if ``path`` ends in .mp4)."""
+    import imageio.v3 as iio
+
+    if not frames:
+        return
+    if path.suffix == ".gif":
+        iio.imwrite(path, list(frames), duration=1000 / fps, loop=0)
+    else:
+        iio.imwrite(path, list(frames), fps=fps)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,150 @@
+"""Conformance checks for plugin authors (run them in your own tests).
+
+``check_player(MyPartner)`` plays your player in the real env against a
+random-action player and checks the contract of
+:class:`cocreate_ma.interfaces.Player`:
+
+- every action is a finite float array of shape (3,) within [0, 1];
+- ``Decision.info`` is a mapping that a trajectory can store (JSON);
+- the same seed gives the same decisions, whatever the global RNGs hold;
+- the player never touches the global RNGs (``random``, ``numpy.random``);
+- a pickled copy taken mid-session continues exactly as the original.
+
+Raises ``AssertionError`` with a message that says what broke.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import random
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from cocreate_ma.interfaces import Decision, Player, Step
+from cocreate_ma.trajectory import to_json
+
+
+def _rollout(
+    factory: Callable[..., Player],
+    params: Mapping[str, Any],
+    seed: int,
+    steps: int,
+    seat: int,
+    duration_s: float,
+) -> tuple[list[Decision], Player, list[tuple[np.ndarray, Step]]]:
+    """Play ``steps`` control steps; return decisions, the player, and its inputs."""
+    import cocreate_ma
+    from partners.baselines import RandomPlayer
+
+    env = cocreate_ma.parallel_env(duration_s=duration_s, ball_start="random")
+    player = factory(**params)
+    other = RandomPlayer()
+    players = [player, other] if seat == 0 else [other, player]
+    agents = ("seat_0", "seat_1")
+    obs, _ = env.reset(seed=seed)
+    seeds = np.random.SeedSequence(seed).spawn(2)
+    for p, s in zip(players, seeds, strict=True):
+        p.reset(s)
+    decisions: list[Decision] = []
+    inputs: list[tuple[np.ndarray, Step]] = []
+    for _ in range(steps):
+        if not env.agents:
+            break
+        made = [p.act(obs[a]) for p, a in zip(players, agents, strict=True)]
+        decisions.append(made[seat])
+        obs, _, _, _, infos = env.step({a: d.action for a, d in zip(agents, made, strict=True)})
+        events = infos["seat_0"]["events"]
+        for i, (p, a) in enumerate(zip(players, agents, strict=True)):
+            step = Step(infos[a]["t_s"], i, obs[a], events)
+            p.observe(step)
+            if i == seat:
+                inputs.append((obs[a], step))
+    env.close()
+    return decisions, player, inputs
+
+
+def _same(a: Decision, b: Decision) -> bool:
+    return bool(np.array_equal(np.asarray(a.action), np.asarray(b.action))) and to_json(
+        dict(a.info)
+    ) == to_json(dict(b.info))
+
+
+def check_player(
+    factory: Callable[..., Player],
+    params: Mapping[str, Any] | None = None,
+    *,
+    steps: int = 400,
+    seed: int = 0,
+) -> None:
+    """Check that ``factory(**params)`` makes a well-behaved player, in both seats.
+
+    Args:
+        factory: The player's class (or a factory function).
+        params: Keyword parameters for it.
+        steps: Control steps per rollout (400 = 20 simulated seconds).
+        seed: Seed of the rollouts.
+
+    Raises:
+        AssertionError: What broke, and where.
+    """
+    params = dict(params or {})
+    name = getattr(factory, "__name__", repr(factory))
+    duration = steps / 20 + 1
+    for seat in (0, 1):
+        random.seed(1)
+        np.random.seed(1)
+        py_state, np_state = random.getstate(), np.random.get_state()
+        first, _player, _ = _rollout(factory, params, seed, steps, seat, duration)
+        assert random.getstate() == py_state, f"{name} used the global `random` RNG"
+        after = np.random.get_state()
+        assert all(np.array_equal(x, y) for x, y in zip(np_state, after, strict=True)), (
+            f"{name} used the global numpy RNG (np.random.*); use its own Generator"
+        )
+        for i, decision in enumerate(first):
+            assert isinstance(decision, Decision), f"{name}.act returned {type(decision)}"
+            action = np.asarray(decision.action)
+            assert action.shape == (3,), f"{name}: action {i} has shape {action.shape}"
+            assert np.all(np.isfinite(action)), f"{name}: action {i} is not finite: {action}"
+            assert np.all((action >= 0) & (action <= 1)), f"{name}: action {i} not in [0, 1]"
+            assert isinstance(decision.info, Mapping), f"{name}: info {i} is not a mapping"
+            try:
+                json.loads(to_json(dict(decision.info)))
+            except (TypeError, ValueError) as exc:
+                raise AssertionError(f"{name}: info {i} cannot be stored: {exc}") from exc
+        np.random.seed(99)
+        again, _, _ = _rollout(factory, params, seed, steps, seat, duration)
+        pairs = enumerate(zip(first, again, strict=False))
+        diverged = next((i for i, (a, b) in pairs if not _same(a, b)), None)
+        assert diverged is None and len(first) == len(again), (
+            f"{name} (seat {seat}): same seed, different decisions from step {diverged}"
+        )
+        _check_pickle(factory, params, seed, steps, seat, duration, name)
+
+
+def _check_pickle(
+    factory: Callable[..., Player],
+    params: Mapping[str, Any],
+    seed: int,
+    steps: int,
+    seat: int,
+    duration: float,
+    name: str,
+) -> None:
+    half = steps // 2
+    _, player, _ = _rollout(factory, params, seed, half, seat, duration)
+    try:
+        clone = pickle.loads(pickle.dumps(player))
+    except Exception as exc:
+        raise AssertionError(f"{name} is not picklable: {exc}") from exc
+    # Feed both the same made-up inputs: they must answer the same.
+    rng = np.random.default_rng(seed)
+    for k in range(50):
+        obs = rng.uniform(0, 1, 17).astype(np.float32)
+        a, b = player.act(obs), clone.act(obs)
+        assert _same(a, b), f"{name}: a pickled copy decides differently ({k} steps on)"
+        step = Step(duration + k * 0.05, seat, obs, ())
+        player.observe(step)
+        clone.observe(step)

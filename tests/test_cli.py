@@ -1,0 +1,126 @@
+"""The `cocreate` command: runs, listings, and one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from cocreate_ma import cli
+from cocreate_ma.trajectory import Trajectory
+
+SCENARIO = """
+description = "random player and a picker"
+duration_s = 4.0
+[env]
+ball_start = "seat_1"
+[seats.seat_0]
+player = "random"
+[seats.seat_1]
+player = "picker"
+"""
+
+
+@pytest.fixture
+def scenario_file(tmp_path):
+    path = tmp_path / "quick.toml"
+    path.write_text(SCENARIO)
+    return path
+
+
+def test_run_writes_a_trajectory_pandas_reads(scenario_file, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert cli.main(["run", str(scenario_file), "--seed", "2", "--out", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "quick seed 2: 80 steps" in printed and "trajectory:" in printed
+    frame = pd.read_parquet(out / "trajectory.parquet")
+    assert len(frame) == 81
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["seed"] == 2 and summary["steps"] == 80
+    meta = Trajectory.load(out).meta
+    assert meta["scenario"]["id"] == "quick" and meta["versions"]["pybullet"] == "3.2.7"
+    assert meta["env"]["world"]["physics_hz"] == 240
+    assert meta["players"][1]["class"] == "partners.picker:Picker"
+
+
+def test_same_seed_reproduces_the_run(scenario_file, tmp_path):
+    for name in ("a", "b"):
+        cli.main(["run", str(scenario_file), "--out", str(tmp_path / name), "--quiet"])
+    assert Trajectory.load(tmp_path / "a") == Trajectory.load(tmp_path / "b")
+
+
+def test_duration_and_video(scenario_file, tmp_path):
+    out = tmp_path / "v"
+    code = cli.main(
+        ["run", str(scenario_file), "--duration", "1.5", "--video", "--out", str(out), "--quiet"]
+    )
+    assert code == 0
+    assert len(Trajectory.load(out)) == 31
+    gif = (out / "video.gif").read_bytes()
+    assert gif[:6] in (b"GIF87a", b"GIF89a")
+
+
+def test_listings_are_one_line_each_name_first(capsys):
+    assert cli.main(["players"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert any(
+        line.startswith("responsive_passer  partners.passer:ResponsivePasser") for line in lines
+    )
+    assert cli.main(["scenarios"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert "ball_passing" in names and "paper_condition_4" in names
+
+
+def test_validate(scenario_file, tmp_path, capsys):
+    assert cli.main(["validate", str(scenario_file)]) == 0
+    assert capsys.readouterr().out.startswith("ok: quick:")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SCENARIO.replace("picker", "pickr"))
+    assert cli.main(["validate", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "seats.seat_1.player" in err and "did you mean 'picker'" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["run", "no_such_scenario"], "unknown scenario"),
+        (["run", "/nowhere/x.toml"], "no such scenario file"),
+        (["run", "SCEN", "--seed", "-1"], "--seed must be >= 0"),
+        (["run", "SCEN", "--duration", "0"], "--duration must be positive"),
+        (["run", "SCEN", "--seed", "many"], "invalid int value"),
+        (["run", "SCEN", "--colour"], "unrecognized arguments"),
+        (["dance"], "invalid choice"),
+        ([], "required"),
+        (["validate"], "required"),
+    ],
+)
+def test_user_mistakes_give_one_line_and_exit_2(argv, words, scenario_file, capsys):
+    argv = [str(scenario_file) if a == "SCEN" else a for a in argv]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and err.count("\n") == 0 and "Traceback" not in err
+
+
+def test_installed_command_runs(tmp_path, scenario_file):
+    exe = shutil.which("cocreate") or str(
+        __import__("pathlib").Path(sys.executable).with_name("cocreate")
+    )
+    proc = subprocess.run(
+        [exe, "validate", str(tmp_path / "missing.toml")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    proc = subprocess.run(
+        [exe, "run", str(scenario_file), "--out", str(tmp_path / "r"), "--duration", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr

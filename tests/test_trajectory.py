@@ -1,0 +1,137 @@
+"""The trajectory record: exact round trips, incremental writes, crash safety."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import cocreate_ma
+from cocreate_ma.events import detect_events
+from cocreate_ma.interfaces import Decision
+from cocreate_ma.session import run_session
+from cocreate_ma.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory
+from partners.baselines import RandomPlayer
+from partners.passer import ResponsivePasser
+
+
+def session(tmp_path=None, seed=0, seconds=6.0):
+    env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="seat_0")
+    return run_session(
+        env, [RandomPlayer(), ResponsivePasser()], seed, out_dir=tmp_path, meta={"note": "t"}
+    )
+
+
+def test_saved_trajectory_loads_back_exactly(tmp_path):
+    trajectory = session(tmp_path / "run")
+    loaded = Trajectory.load(tmp_path / "run")
+    assert loaded == trajectory
+    assert len(loaded) == 6 * 20 + 1
+    assert not (tmp_path / "run" / PARTS_DIR).exists()  # compacted
+    meta = json.loads((tmp_path / "run" / META_FILE).read_text())
+    assert meta["status"] == "complete" and meta["seed"] == 0 and meta["note"] == "t"
+    # Trajectory.save / load round trip too.
+    again = Trajectory.load(loaded.save(tmp_path / "copy"))
+    assert again == trajectory
+
+
+def test_pandas_reads_the_file(tmp_path):
+    session(tmp_path / "run")
+    frame = pd.read_parquet(tmp_path / "run" / DATA_FILE)
+    assert len(frame) == 121
+    assert {"t_s", "seat0_reach", "seat1_action_grasp", "holder", "events"} <= set(frame.columns)
+    assert frame["holder"].iloc[0] == 0
+    assert np.isnan(frame["seat0_action_reach"].iloc[0])  # the reset row has no action
+    assert frame["seat1_lapse"].notna().iloc[1:].all()  # a declared info field
+
+
+def test_events_and_states_come_back(tmp_path):
+    trajectory = session(tmp_path / "run")
+    assert trajectory.events == detect_events(trajectory.states())
+    modes = {info.get("mode") for info in trajectory.infos(1)[1:]}
+    assert modes <= {"rest", "take", "hold", "offer"}
+
+
+class Crash:
+    """A player that fails after some steps."""
+
+    info_fields = ()
+
+    def __init__(self, after: int) -> None:
+        self.after = after
+
+    def reset(self, seed=None):
+        self.n = 0
+
+    def act(self, observation):
+        self.n += 1
+        if self.n > self.after:
+            raise RuntimeError("player crashed")
+        return Decision(np.array([0.5, 0.5, 0.5]))
+
+    def observe(self, step):
+        pass
+
+
+def test_a_crash_keeps_what_was_recorded(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=10)
+    with pytest.raises(RuntimeError, match="player crashed"):
+        run_session(env, [Crash(after=70), RandomPlayer()], 0, out_dir=tmp_path / "run")
+    assert not (tmp_path / "run" / DATA_FILE).exists()
+    partial = Trajectory.load(tmp_path / "run")
+    assert len(partial) == 71  # the reset row and every completed step
+    assert partial.meta["status"] == "aborted" and "player crashed" in partial.meta["reason"]
+    assert list(partial.column("step")) == list(range(71))
+
+
+def test_a_killed_process_leaves_a_readable_file(tmp_path):
+    """SIGKILL mid-session: the part files written so far are readable."""
+    script = textwrap.dedent(
+        f"""
+        import os, signal, cocreate_ma
+        from cocreate_ma.session import run_session
+        from partners.baselines import RandomPlayer
+
+        class Killer(RandomPlayer):
+            def observe(self, step):
+                super().observe(step)
+                if step.t_s >= 5.02:
+                    os.kill(os.getpid(), signal.SIGKILL)
+
+        env = cocreate_ma.parallel_env(duration_s=60)
+        run_session(env, [Killer(), RandomPlayer()], 0, out_dir={str(tmp_path / "run")!r})
+        """
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, timeout=120)
+    assert proc.returncode == -signal.SIGKILL
+    partial = Trajectory.load(tmp_path / "run")
+    assert 81 <= len(partial) <= 101  # flushed at least once per simulated second
+    assert partial.meta["status"] == "running"
+    assert not any(p.suffix == ".tmp" for p in (tmp_path / "run" / PARTS_DIR).iterdir())
+
+
+def test_loading_nothing_is_a_clear_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no trajectory"):
+        Trajectory.load(tmp_path)
+
+
+def test_info_values_are_stored_as_json(tmp_path):
+    class Chatty(RandomPlayer):
+        info_fields = ("score",)
+
+        def act(self, observation):
+            d = super().act(observation)
+            return Decision(d.action, {"score": np.float32(0.5), "top": np.arange(3), "k": "x"})
+
+    env = cocreate_ma.parallel_env(duration_s=1)
+    traj = run_session(env, [Chatty(), RandomPlayer()], 0)
+    assert traj.infos(0)[1] == {"score": 0.5, "top": [0, 1, 2], "k": "x"}
+    assert traj.column("seat0_score")[1] == 0.5
+    assert os.environ.get("COCREATE_NEVER_SET") is None
