@@ -46,6 +46,9 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("players", help="list player aliases, one line each")
     validate = sub.add_parser("validate", help="check a scenario file")
     validate.add_argument("file")
+    games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
+    games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
+    games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
     return parser
 
 
@@ -59,8 +62,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _scenarios()
         if args.command == "players":
             return _players()
+        if args.command == "games":
+            return _games(args.trajectory, args.json)
         return _validate(args.file)
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
+        print(f"cocreate: error: {exc}", file=sys.stderr)
+        return USER_ERROR
+    except FileNotFoundError as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
     except KeyboardInterrupt:
@@ -111,8 +119,10 @@ def _run(args: argparse.Namespace) -> int:
         on_step=grab if args.video else None,
     )
     env.close()
+    catalogue = detect_games(trajectory)
     summary = summarize(trajectory)
     summary["cocreate_ma"] = __version__
+    summary["games"] = catalogue.as_dict()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     if args.video:
         write_video(out / "video.gif", frames, args.video_fps)
@@ -121,6 +131,7 @@ def _run(args: argparse.Namespace) -> int:
         f"in {summary['wall_s']:.1f} s"
     )
     print("events: " + ", ".join(f"{k} {n}" for k, n in summary["events"].items()))
+    print(catalogue_table(catalogue))
     print(f"trajectory: {out / 'trajectory.parquet'}")
     if args.video:
         print(f"video: {out / 'video.gif'}")
@@ -146,6 +157,46 @@ def _players() -> int:
             first = f"(unavailable: {exc})"
         print(f"{name}  {target}  {first}")
     return 0
+
+
+def _games(path: str, as_json: bool) -> int:
+    from cocreate_ma.trajectory import Trajectory
+
+    trajectory = Trajectory.load(path)
+    catalogue = detect_games(trajectory)
+    if as_json:
+        print(json.dumps(catalogue.as_dict(), indent=2))
+    else:
+        print(catalogue_table(catalogue))
+    return 0
+
+
+def detect_games(trajectory: Any) -> Any:
+    """The catalogue of a trajectory."""
+    from cocreate_ma import games
+
+    return games.detect(trajectory)
+
+
+def catalogue_table(catalogue: Any) -> str:
+    """A plain-text table of detections and new candidates."""
+    lines = []
+    if catalogue.detections:
+        lines.append("game           initiator  start_s   end_s  cycles  reciprocated")
+        for d in catalogue.detections:
+            lines.append(
+                f"{d.game:<14} seat_{d.initiator:<5} {d.start_s:8.1f} {d.end_s:7.1f} "
+                f"{d.n_cycles:7d}  {'yes' if d.reciprocated else 'no'}"
+            )
+    else:
+        lines.append("games: none detected")
+    new = [c for c in catalogue.candidates if c.matches is None]
+    known = len(catalogue.candidates) - len(new)
+    if new:
+        lines.append(f"candidate new games ({len(new)}; {known} more match named games):")
+        for c in new:
+            lines.append(f"  x{c.count} (chance {c.null_mean:.1f}): " + " ".join(c.tokens))
+    return "\n".join(lines)
 
 
 def _validate(file: str) -> int:

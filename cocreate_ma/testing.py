@@ -148,3 +148,118 @@ def _check_pickle(
         step = Step(duration + k * 0.05, seat, obs, ())
         player.observe(step)
         clone.observe(step)
+
+
+def mirror_trajectory(trajectory: Any) -> Any:
+    """The same session seen with the seats exchanged (x mirrored).
+
+    Every ``seat0_*`` column becomes ``seat1_*`` and back, world x positions
+    and velocities change sign (and so does the ball's spin), the holder and
+    every event's seat are swapped. A detector that treats the seats alike
+    finds the same games in it with the initiators swapped.
+    """
+    import pyarrow as pa
+
+    from cocreate_ma.trajectory import Trajectory
+
+    table = trajectory.table
+    swap = {0: 1, 1: 0, -1: -1}
+    columns: dict[str, Any] = {}
+    for name in table.column_names:
+        if name.startswith("seat0_"):
+            source = "seat1_" + name[6:]
+        elif name.startswith("seat1_"):
+            source = "seat0_" + name[6:]
+        else:
+            source = name
+        values = table.column(source).to_pylist()
+        if source.endswith(("_x_m", "_vx_m_s")) or source == "ball_spin_rad_s":
+            values = [-v for v in values]
+        if name == "holder":
+            values = [swap[v] for v in values]
+        if name == "events":
+            values = [
+                [
+                    {
+                        **e,
+                        "seat": None if e["seat"] is None else 1 - e["seat"],
+                        "subject": {"seat_0": "seat_1", "seat_1": "seat_0"}.get(
+                            e["subject"], e["subject"]
+                        ),
+                        "x_m": -e["x_m"],
+                        "vx_m_s": -e["vx_m_s"],
+                    }
+                    for e in row
+                ]
+                for row in values
+            ]
+        columns[name] = values
+    return Trajectory(trajectory.meta, pa.table(columns, schema=table.schema))
+
+
+def check_detector(
+    detect: Callable[[Any], Any], *, seeds: tuple[int, ...] = (0, 1), seconds: float = 30.0
+) -> None:
+    """Check a game detector on real sessions of random-action players.
+
+    - it returns a list of :class:`~cocreate_ma.games.base.Detection`, each
+      with seats (0, 1), an initiator 0 or 1, at least one cycle, cycles in
+      time order inside the session;
+    - it is deterministic and does not modify the trajectory;
+    - it treats the seats alike: on the seat-mirrored trajectory it finds the
+      same runs with the initiator swapped;
+    - it copes with a session in which nothing happens.
+
+    Raises:
+        AssertionError: What broke.
+    """
+    import cocreate_ma
+    from cocreate_ma.games.base import Detection
+    from cocreate_ma.session import run_session
+    from cocreate_ma.trajectory import tables_equal
+    from partners.baselines import RandomPlayer
+
+    name = getattr(detect, "__module__", repr(detect))
+    sessions = []
+    for seed in seeds:
+        env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="random")
+        sessions.append(run_session(env, [RandomPlayer(0.5), RandomPlayer(0.5)], seed))
+    env = cocreate_ma.parallel_env(duration_s=3.0, ball_start="middle")
+    sessions.append(run_session(env, [_Still(), _Still()], 0))
+    for trajectory in sessions:
+        before = trajectory.table
+        found = detect(trajectory)
+        assert tables_equal(before, trajectory.table), f"{name} modified the trajectory"
+        assert isinstance(found, list), f"{name} returned {type(found).__name__}, not a list"
+        end = float(trajectory.column("t_s")[-1])
+        for d in found:
+            assert isinstance(d, Detection), f"{name} returned a {type(d).__name__}"
+            assert d.seats == (0, 1) and d.initiator in (0, 1), f"{name}: bad seats in {d}"
+            assert d.cycles, f"{name}: a detection without cycles"
+            times = [(c.start_s, c.end_s) for c in d.cycles]
+            assert all(0 <= s <= e <= end + 1e-9 for s, e in times), f"{name}: cycle times {times}"
+            assert times == sorted(times), f"{name}: cycles out of order"
+        again = detect(trajectory)
+        assert [x.as_dict() for x in again] == [x.as_dict() for x in found], (
+            f"{name} is not deterministic"
+        )
+        mirrored = detect(mirror_trajectory(trajectory))
+        expected = [(d.game, 1 - d.initiator, d.n_cycles, d.start_s) for d in found]
+        got = [(d.game, d.initiator, d.n_cycles, d.start_s) for d in mirrored]
+        assert got == expected, f"{name} does not treat the seats alike: {expected} vs {got}"
+
+
+class _Still:
+    """A player that never moves (for the empty-session check)."""
+
+    info_fields: tuple[str, ...] = ()
+
+    def reset(self, seed: Any = None) -> None:
+        """Nothing to reset."""
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """Stay at rest."""
+        return Decision(np.array([0.3, 0.5, 0.2]))
+
+    def observe(self, step: Step) -> None:
+        """Nothing to learn."""

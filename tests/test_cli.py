@@ -124,3 +124,26 @@ def test_installed_command_runs(tmp_path, scenario_file):
         timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
+
+
+def test_games_command_prints_a_table_and_json(tmp_path, capsys):
+    import choreography as ch
+
+    trajectory = ch.perform(ch.passing(2), "seat_0")
+    trajectory.save(tmp_path / "run")
+    assert cli.main(["games", str(tmp_path / "run")]) == 0
+    table = capsys.readouterr().out
+    assert "passing" in table and "yes" in table
+    assert cli.main(["games", str(tmp_path / "run" / "trajectory.parquet"), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["detections"][0]["game"] == "passing" and data["detections"][0]["cycles"] == 2
+    assert cli.main(["games", str(tmp_path / "nothing")]) == 2
+    assert "no trajectory" in capsys.readouterr().err
+
+
+def test_run_prints_the_games(scenario_file, tmp_path, capsys):
+    cli.main(["run", str(scenario_file), "--out", str(tmp_path / "r"), "--quiet"])
+    out = capsys.readouterr().out
+    assert "games:" in out or "game " in out
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert "detections" in summary["games"]

@@ -1,0 +1,177 @@
+"""Scripted performances of each game in the real env (for the detector tests).
+
+A choreography is a joint script: (seconds, seat_0 target, seat_1 target)
+segments, written for initiator A = seat 0; :func:`mirror` swaps the roles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+import cocreate_ma
+from cocreate_ma.interfaces import Decision
+from cocreate_ma.session import run_session
+from cocreate_ma.trajectory import Trajectory
+
+C, O = 0.8, 0.0  # grasp closed / open  # noqa: E741
+Segment = tuple[float, tuple[float, float, float], tuple[float, float, float]]
+
+
+class Scripted:
+    """One seat of a joint script."""
+
+    info_fields = ()
+
+    def __init__(self, script: Sequence[Segment], seat: int) -> None:
+        self.ends = np.cumsum([s for s, _, _ in script])
+        self.targets = [seg[1 + seat] for seg in script]
+
+    def reset(self, seed=None):
+        self.t = 0.0
+
+    def act(self, observation):
+        i = min(int(np.searchsorted(self.ends, self.t + 1e-9, side="right")), len(self.ends) - 1)
+        return Decision(np.array(self.targets[i], float))
+
+    def observe(self, step):
+        self.t = step.t_s
+
+
+def mirror(script: Sequence[Segment]) -> list[Segment]:
+    return [(s, b, a) for s, a, b in script]
+
+
+def perform(script: Sequence[Segment], ball_start: str, swap: bool = False) -> Trajectory:
+    if swap:
+        script = mirror(script)
+        ball_start = {"seat_0": "seat_1", "seat_1": "seat_0"}.get(ball_start, ball_start)
+    seconds = float(sum(s for s, _, _ in script)) + 0.5
+    env = cocreate_ma.parallel_env(duration_s=seconds, ball_start=ball_start, posture_jitter=0.0)
+    return run_session(env, [Scripted(script, 0), Scripted(script, 1)], seed=0)
+
+
+def flip(script: Sequence[Segment]) -> list[Segment]:
+    """The same segments with the roles of the two seats exchanged (for halves)."""
+    return mirror(script)
+
+
+# -------------------------------------------------------------- passing
+def hand_over() -> list[Segment]:
+    """Seat 0 hands the ball to seat 1."""
+    return [
+        (1.0, (0.9, 0.5, C), (0.9, 0.5, C)),
+        (0.4, (0.9, 0.5, O), (0.9, 0.5, C)),
+        (1.0, (0.2, 0.5, O), (0.2, 0.5, C)),
+    ]
+
+
+def dropped_pass() -> list[Segment]:
+    """Seat 0 lets go with nobody there: the ball falls half-way."""
+    return [
+        (1.0, (0.9, 0.5, C), (0.2, 0.5, O)),
+        (1.5, (0.9, 0.5, O), (0.2, 0.5, O)),
+        (0.5, (0.2, 0.5, O), (0.2, 0.5, O)),
+    ]
+
+
+def passing(k: int) -> list[Segment]:
+    return [seg for _ in range(k) for seg in hand_over() + flip(hand_over())]
+
+
+# -------------------------------------------------------------- rolling
+def roll(strength: float = 0.9) -> list[Segment]:
+    """Seat 0 rolls the ball along the floor; seat 1 catches it low."""
+    return [
+        (0.8, (0.1, 0.0, C), (0.5, 0.0, C)),
+        (0.1, (strength, 0.0, C), (0.5, 0.0, C)),
+        (0.3, (strength, 0.0, O), (0.5, 0.0, C)),
+        (2.0, (0.3, 0.5, O), (0.5, 0.0, C)),
+    ]
+
+
+def weak_roll() -> list[Segment]:
+    """A roll that stops before the middle; the roller fetches it back."""
+    return [
+        (0.8, (0.1, 0.0, C), (0.5, 0.0, C)),
+        (0.3, (0.1, 0.0, O), (0.5, 0.0, C)),
+        (1.0, (0.05, 0.5, O), (0.5, 0.0, C)),
+        (2.0, (0.1, 0.0, C), (0.5, 0.0, C)),
+    ]
+
+
+def rolling(k: int) -> list[Segment]:
+    return [seg for _ in range(k) for seg in roll() + flip(roll())]
+
+
+# -------------------------------------------------------------- dropping and taking
+def drop_take_cycle() -> list[Segment]:
+    """Seat 0 drops on its side; seat 1 picks it up and hands it back."""
+    return [
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+        (1.2, (0.7, 0.3, O), (0.3, 0.5, O)),  # drop
+        (1.2, (0.3, 0.5, O), (0.87, 0.0, O)),  # the picker goes down to it
+        (0.5, (0.3, 0.5, O), (0.87, 0.0, C)),  # and takes it
+        (1.0, (0.9, 0.5, C), (0.9, 0.5, C)),  # hands it over
+        (0.4, (0.9, 0.5, C), (0.9, 0.5, O)),
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+    ]
+
+
+def drop_nobody_takes() -> list[Segment]:
+    return [
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+        (2.0, (0.7, 0.3, O), (0.3, 0.5, O)),
+        (1.0, (0.75, 0.0, O), (0.3, 0.5, O)),
+        (1.0, (0.75, 0.0, C), (0.3, 0.5, O)),  # the dropper picks it up itself
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+    ]
+
+
+def drop_take(k: int) -> list[Segment]:
+    return [seg for _ in range(k) for seg in drop_take_cycle()]
+
+
+# -------------------------------------------------------------- feint
+def feint_cycle() -> list[Segment]:
+    """Seat 0 offers the ball, seat 1 reaches, seat 0 pulls back, seat 1 pulls back."""
+    return [
+        (1.0, (0.9, 0.5, C), (0.3, 0.5, O)),
+        (1.0, (0.9, 0.5, C), (0.7, 0.5, O)),
+        (1.0, (0.2, 0.5, C), (0.7, 0.5, O)),
+        (1.0, (0.2, 0.5, C), (0.2, 0.5, O)),
+    ]
+
+
+def feint(k: int) -> list[Segment]:
+    return [seg for _ in range(k) for seg in feint_cycle()]
+
+
+# -------------------------------------------------------------- complementary arms
+def complementary(k: int) -> list[Segment]:
+    """Seat 1 goes out first (alone), then k cycles of opposite arm moves."""
+    prelude = [(1.5, (0.2, 0.5, O), (0.9, 0.5, O))]
+    cycle = [(1.5, (0.9, 0.5, O), (0.2, 0.5, O)), (1.5, (0.2, 0.5, O), (0.9, 0.5, O))]
+    return prelude + cycle * k + [(1.0, (0.2, 0.5, O), (0.9, 0.5, O))]
+
+
+def one_sided_arms() -> list[Segment]:
+    """Seat 0 moves its arm in and out; seat 1 never answers."""
+    return [(1.5, (0.9, 0.5, O), (0.3, 0.5, O)), (1.5, (0.2, 0.5, O), (0.3, 0.5, O))] * 3
+
+
+# -------------------------------------------------------------- a game no detector names
+def drop_across() -> list[Segment]:
+    """Seat 0 drops the ball on seat 1's side; seat 1 picks it up (a half of 'drop across')."""
+    return [
+        (1.2, (0.9, 0.3, C), (0.3, 0.5, O)),
+        (1.0, (0.9, 0.3, O), (0.3, 0.5, O)),  # drop: it lands past the middle
+        (1.0, (0.2, 0.5, O), (0.68, 0.0, O)),
+        (0.6, (0.2, 0.5, O), (0.68, 0.0, C)),  # seat 1 picks it up
+        (0.6, (0.2, 0.5, O), (0.5, 0.3, C)),
+    ]
+
+
+def drop_across_game(k: int) -> list[Segment]:
+    return [seg for _ in range(k) for seg in drop_across() + flip(drop_across())]
