@@ -46,6 +46,15 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("players", help="list player aliases, one line each")
     validate = sub.add_parser("validate", help="check a scenario file")
     validate.add_argument("file")
+    study = sub.add_parser("emergence", help="how often each game emerges, against baselines")
+    study.add_argument("--seeds", type=int, default=20, help="seeds per cell (0 .. N-1)")
+    study.add_argument("--first-seed", type=int, default=0)
+    study.add_argument("--duration", type=float, default=180.0, help="simulated s per session")
+    study.add_argument("--games", nargs="+", help="games to study (default: all five)")
+    study.add_argument("--conditions", nargs="+", help="seat-0 conditions (default: all four)")
+    study.add_argument("--workers", type=int, help="local processes (default: CPU count)")
+    study.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
+    study.add_argument("--out", type=Path, help="write per-session results and the table (JSON)")
     games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
     games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -64,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _players()
         if args.command == "games":
             return _games(args.trajectory, args.json)
+        if args.command == "emergence":
+            return _emergence(args)
         return _validate(args.file)
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
@@ -156,6 +167,44 @@ def _players() -> int:
         except roster.PlayerError as exc:
             first = f"(unavailable: {exc})"
         print(f"{name}  {target}  {first}")
+    return 0
+
+
+def _emergence(args: argparse.Namespace) -> int:
+    from cocreate_ma import study
+
+    games = args.games or list(study.GAME_SCENARIOS)
+    bad = [g for g in games if g not in study.GAME_SCENARIOS]
+    if bad:
+        raise UserError(f"unknown game(s) {bad}; known: {', '.join(study.GAME_SCENARIOS)}")
+    names = args.conditions or list(study.CONDITIONS)
+    bad = [c for c in names if c not in study.CONDITIONS]
+    if bad:
+        raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
+    if args.seeds <= 0 or args.duration <= 0:
+        raise UserError("--seeds and --duration must be positive")
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    total = len(games) * len(names) * args.seeds
+    done = [0]
+
+    def progress(_: int, result: dict[str, Any]) -> None:
+        done[0] += 1
+        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
+
+    results, rows = study.run(
+        list(seeds),
+        args.duration,
+        games,
+        {c: study.CONDITIONS[c] for c in names},
+        workers=args.workers,
+        scheduler=args.scheduler,
+        on_result=progress,
+    )
+    print(file=sys.stderr)
+    print(study.markdown(rows))
+    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions")
+    if args.out:
+        args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
     return 0
 
 

@@ -190,6 +190,7 @@ class World:
         self._ball_hand_collides = [True, True]
         self._colour_state = ["", ""]
         self._t_s = 0.0
+        self._steps = 0
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -253,6 +254,7 @@ class World:
         self._ball_hand_collides = [True, True]
         self._colour_state = ["", ""]
         self._t_s = 0.0
+        self._steps = 0
         self._last = None
         if ball_holder in (0, 1):
             start = self._grip_point(ball_holder, self.hand_xz(ball_holder, postures[ball_holder]))
@@ -415,7 +417,8 @@ class World:
             )
         for _ in range(cfg.substeps):
             p.stepSimulation()
-        self._t_s += dt
+        self._steps += 1
+        self._t_s = self._steps / cfg.control_hz  # not a running sum: no drift
         return self.state()
 
     def step_physics(self, n: int) -> None:

@@ -1,0 +1,136 @@
+"""Emergence, measured: how often each game is reciprocated, against baselines.
+
+For each bundled game scenario (the co-creation agent in seat 0 and the
+game's matching partner in seat 1), seat 0 is filled in turn by:
+
+- ``agent_fast``: the co-creation agent, gamma = 3 (the paper's faster habituation);
+- ``agent_slow``: the co-creation agent, gamma = 1;
+- ``no_habituation``: the agent with habituation switched off (baseline);
+- ``random``: a random action of the agent's grid every second (baseline).
+
+Every cell runs the same seeds; a session counts when the game was
+reciprocated (its cycle repeated at least twice in a row). The table gives
+the count, the fraction and a 95 % Wilson interval.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+from cocreate_ma.sweep import Job, SeatOverride, run_jobs
+
+#: Game -> the bundled scenario that pairs the agent with its matching partner.
+GAME_SCENARIOS: dict[str, str] = {
+    "passing": "ball_passing",
+    "rolling": "rolling",
+    "drop_take": "drop_take",
+    "feint": "feint",
+    "complementary": "complementary",
+}
+
+#: Condition -> who sits in seat 0.
+CONDITIONS: dict[str, SeatOverride] = {
+    "agent_fast": ("cocreation_agent", {"preset": "fast"}),
+    "agent_slow": ("cocreation_agent", {"preset": "slow"}),
+    "no_habituation": ("no_habituation_agent", {}),
+    "random": ("random", {}),
+}
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def jobs(
+    seeds: Sequence[int],
+    duration_s: float,
+    games: Sequence[str] = tuple(GAME_SCENARIOS),
+    conditions: Mapping[str, SeatOverride] | None = None,
+) -> list[Job]:
+    """One job per (game, condition, seed)."""
+    conditions = dict(CONDITIONS if conditions is None else conditions)
+    return [
+        Job(GAME_SCENARIOS[g], seed, label=f"{g}/{c}", duration_s=duration_s, seats=(seat0, None))
+        for g in games
+        for c, seat0 in conditions.items()
+        for seed in seeds
+    ]
+
+
+def tabulate(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One row per (game, condition): n, reciprocated count, fraction, interval."""
+    cells: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
+    for r in results:
+        game, condition = r["label"].split("/")
+        cells.setdefault((game, condition), []).append(r)
+    rows = []
+    for (game, condition), group in cells.items():
+        k = sum(bool(r["games"][game]["reciprocated"]) for r in group)
+        n = len(group)
+        low, high = wilson(k, n)
+        rows.append(
+            {
+                "game": game,
+                "condition": condition,
+                "n": n,
+                "reciprocated": k,
+                "fraction": k / n,
+                "ci95": [low, high],
+                "mean_max_cycles": sum(r["games"][game]["max_cycles"] for r in group) / n,
+                "other_games": sum(
+                    any(v["reciprocated"] for g, v in r["games"].items() if g != game)
+                    for r in group
+                ),
+                "distinct_actions": _mean(r["actions"][0]["distinct"] for r in group),
+            }
+        )
+    return rows
+
+
+def _mean(values: Any) -> float:
+    values = [v for v in values if v is not None and v == v]  # drop missing and NaN
+    return sum(values) / len(values) if values else math.nan
+
+
+def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The emergence table, one line per cell."""
+    lines = [
+        "| game | seat 0 | n | reciprocated | fraction | 95% CI | mean max cycles "
+        "| other games | distinct actions |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['game']} | {r['condition']} | {r['n']} | {r['reciprocated']} | "
+            f"{r['fraction']:.2f} | {r['ci95'][0]:.2f}-{r['ci95'][1]:.2f} | "
+            f"{r['mean_max_cycles']:.2f} | {r['other_games']} | {r['distinct_actions']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def run(
+    seeds: Sequence[int],
+    duration_s: float = 180.0,
+    games: Sequence[str] = tuple(GAME_SCENARIOS),
+    conditions: Mapping[str, SeatOverride] | None = None,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_result: Callable[[int, dict[str, Any]], None] | None = None,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Run the study; return (per-session results, table rows)."""
+    results = run_jobs(
+        jobs(seeds, duration_s, games, conditions),
+        workers=workers,
+        scheduler=scheduler,
+        on_result=on_result,
+    )
+    return results, tabulate(results)
