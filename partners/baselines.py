@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from cocreate_ma.interfaces import Decision, Step
@@ -48,3 +50,17 @@ class RandomPlayer:
     def observe(self, step: Step) -> None:
         """Advance the clock."""
         self.t_s = step.t_s
+
+
+def no_habituation_agent(preset: str = "fast", **params: Any) -> Any:
+    """The co-creation agent with habituation switched off (habit stays 0).
+
+    The baseline for the paper's claim that habituation matters: it learns
+    the same rules and prefers the same predictable actions, but never tires
+    of them. Takes the agent's keyword parameters except ``habituation``.
+    """
+    from cocreate_ma.agent import CoCreationAgent
+
+    if "habituation" in params:
+        raise ValueError("no_habituation_agent: habituation is always off")
+    return CoCreationAgent(preset=preset, habituation=False, **params)

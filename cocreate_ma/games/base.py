@@ -22,8 +22,9 @@ import numpy as np
 from cocreate_ma.events import Event
 from cocreate_ma.trajectory import Trajectory
 
-#: Decision.info keys of the co-creation agent that detections report per cycle.
-AGENT_KEYS = ("ruled", "prediction_error")
+#: Prefixes of the co-creation agent's Decision.info keys that detections
+#: report per cycle (``ruled_partner``, ``pred_error_ball``, ...).
+AGENT_KEYS = ("ruled", "pred_error")
 
 
 @dataclass(frozen=True)
@@ -33,8 +34,9 @@ class Cycle:
     Attributes:
         start_s: When the cycle began.
         end_s: When it was complete.
-        agent: Per seat with a co-creation agent, the mean of each of
-            :data:`AGENT_KEYS` over the agent's decisions in the cycle.
+        agent: Per seat with a co-creation agent, the mean over the cycle's
+            rows of each info column whose name starts with one of
+            :data:`AGENT_KEYS` (its ruled and prediction error per rule type).
     """
 
     start_s: float
@@ -183,12 +185,16 @@ class Series:
         self.holder = trajectory.column("holder")
         self.on_floor = trajectory.column("ball_on_floor").astype(bool)
         self.events = trajectory.events
-        names = set(trajectory.table.column_names)
-        self.agent_columns = {
-            s: {k: trajectory.column(f"seat{s}_{k}") for k in AGENT_KEYS if f"seat{s}_{k}" in names}
-            for s in (0, 1)
-        }
-        self.agent_columns = {s: c for s, c in self.agent_columns.items() if c}
+        self.agent_columns: dict[int, dict[str, np.ndarray]] = {}
+        for s in (0, 1):
+            prefix = f"seat{s}_"
+            columns = {
+                name[len(prefix) :]: trajectory.column(name)
+                for name in trajectory.table.column_names
+                if name.startswith(prefix) and name[len(prefix) :].startswith(AGENT_KEYS)
+            }
+            if columns:
+                self.agent_columns[s] = columns
 
     def arm_moves(self, out_reach: float = 0.6, in_reach: float = 0.45) -> list[ArmMove]:
         """Each seat's arm going out / in, in time order (hysteresis between thresholds)."""

@@ -1,0 +1,53 @@
+"""The agent's discrete action grid: 5 levels per posture dimension, 125 actions.
+
+Action index ``i_reach * 25 + i_height * 5 + i_grasp`` names the target posture
+``(LEVELS[i_reach], LEVELS[i_height], LEVELS[i_grasp])``.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import numpy as np
+
+#: Posture levels of each dimension (reach, height, grasp).
+LEVELS: Final[tuple[float, ...]] = (0.1, 0.3, 0.5, 0.7, 0.9)
+#: Number of levels per dimension.
+N_LEVELS: Final[int] = len(LEVELS)
+#: Number of actions (postures on the grid).
+N_ACTIONS: Final[int] = N_LEVELS**3
+
+
+def action_grid() -> np.ndarray:
+    """Return the (125, 3) target postures, row ``i`` being action ``i``."""
+    lv = np.asarray(LEVELS)
+    ir, ih, ig = np.meshgrid(lv, lv, lv, indexing="ij")
+    return np.stack([ir.ravel(), ih.ravel(), ig.ravel()], axis=1)
+
+
+def action_index(posture: np.ndarray) -> int:
+    """Return the index of the grid action nearest to ``posture`` (shape (3,))."""
+    steps = np.rint((np.asarray(posture, dtype=float) - LEVELS[0]) / (LEVELS[1] - LEVELS[0]))
+    i = np.clip(steps, 0, N_LEVELS - 1).astype(int)
+    return int(i[0] * N_LEVELS**2 + i[1] * N_LEVELS + i[2])
+
+
+def action_kernel(bandwidth: float | None) -> np.ndarray:
+    """Return the (125, 125) action kernel ``K[a, a']``, each column summing to 1.
+
+    ``K[a, a']`` is how much of a sample taken with action ``a'`` counts for action
+    ``a``: a Gaussian over the actions' grid postures with ``bandwidth`` in posture
+    units, normalised over ``a`` so that every sample carries unit action mass.
+    A bandwidth of 0 or ``None`` gives exact matching (the identity).
+
+    Args:
+        bandwidth: Standard deviation of the Gaussian, in posture units (one grid
+            step is 0.2).
+    """
+    if not bandwidth:
+        return np.eye(N_ACTIONS)
+    g = action_grid()
+    d2 = ((g[:, None, :] - g[None, :, :]) ** 2).sum(axis=2)
+    k: np.ndarray = np.exp(-0.5 * d2 / bandwidth**2)
+    k /= k.sum(axis=0, keepdims=True)
+    return k

@@ -1,0 +1,356 @@
+"""The co-creation agent: response prediction and habituation (paper section III).
+
+Description:
+    For each rule type (by default the partner's response and the ball's
+    response) the agent keeps a :class:`~cocreate_ma.agent.density.KernelMemory`
+    of (c, a, r) samples and a :class:`~cocreate_ma.agent.indices.HabitTrace`.
+    Once a second it picks ``argmax_a Σ_k ruled_k(c, a) · exp(-habit_k(c, a))``
+    over the 125 grid postures; it then holds that target posture.
+
+Observation timing (paper IV.A):
+    A rule type *observes* when its target (the other seat's hand, or the
+    ball) turns or stops, and at the latest ``observe_interval_s`` after its
+    previous observation. An observation scores the response against the
+    memory (surprise, entropy), updates the habit at the context and action of
+    the current decision, and only then adds the sample.
+
+Context and response (DESIGN open point 4):
+    Each :class:`RuleSpec` names observation fields (see
+    :mod:`cocreate_ma.observation`) for ``c`` and ``r``; since observations are
+    ego-centric, one spec serves either seat. Defaults: the partner rule sees
+    both postures and predicts the other's posture; the ball rule sees the own
+    posture, the ball's position and whether it holds the ball, and predicts
+    the ball's position and whether it holds it.
+
+Exploration (DESIGN open point 3):
+    Comes from the memory's broad prior pseudo-observation: an untried (c, a)
+    has a broad conditional, hence a large I (the paper's over-estimation),
+    tempered by ``trust = (count / N)^β``.
+
+Arguments:
+    config: An :class:`AgentConfig`; or build one with ``preset`` ("fast":
+    γ = 3, "slow": γ = 1) and keyword overrides.
+
+Version history:
+    0.1: first version.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from cocreate_ma.agent.actions import N_ACTIONS, action_grid
+from cocreate_ma.agent.density import KernelMemory, MemoryConfig
+from cocreate_ma.agent.indices import (
+    HABIT_FUNCTIONS,
+    HabitTrace,
+    act,
+    delta_habit,
+    motiv,
+    ruled,
+    trust,
+)
+from cocreate_ma.interfaces import Decision, Step
+from cocreate_ma.observation import FIELDS, INDEX
+
+__all__ = ["BALL_RULE", "PARTNER_RULE", "AgentConfig", "CoCreationAgent", "RuleSpec"]
+
+
+@dataclass(frozen=True)
+class RuleSpec:
+    """What one rule type looks at.
+
+    Attributes:
+        name: Short name, used in ``Decision.info`` keys.
+        target: Whose turn/stop events trigger an observation: ``"other"`` (the
+            other seat's hand) or ``"ball"``.
+        context: Observation fields of the context ``c``.
+        response: Observation fields of the response ``r``.
+        response_low: Lower corner of the response box (the prior's support).
+        response_high: Upper corner of the response box.
+    """
+
+    name: str
+    target: str
+    context: tuple[str, ...]
+    response: tuple[str, ...]
+    response_low: tuple[float, ...]
+    response_high: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if self.target not in ("other", "ball"):
+            raise ValueError(f"rule {self.name!r}: target must be 'other' or 'ball'")
+        for f in (*self.context, *self.response):
+            if f not in INDEX:
+                raise ValueError(f"rule {self.name!r}: unknown observation field {f!r}")
+        if not len(self.response_low) == len(self.response_high) == len(self.response):
+            raise ValueError(f"rule {self.name!r}: response box must match the response fields")
+
+
+PARTNER_RULE = RuleSpec(
+    name="partner",
+    target="other",
+    context=("own_reach", "own_height", "own_grasp", "other_reach", "other_height", "other_grasp"),
+    response=("other_reach", "other_height", "other_grasp"),
+    response_low=(0.0, 0.0, 0.0),
+    response_high=(1.0, 1.0, 1.0),
+)
+BALL_RULE = RuleSpec(
+    name="ball",
+    target="ball",
+    context=("own_reach", "own_height", "own_grasp", "ball_reach", "ball_height", "i_hold"),
+    response=("ball_reach", "ball_height", "i_hold"),
+    # Heights above 2 (high tosses) fall outside the prior's box, which is fine.
+    response_low=(-0.5, -0.2, 0.0),
+    response_high=(2.5, 2.0, 1.0),
+)
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Parameters of the co-creation agent.
+
+    Attributes:
+        gamma: Habituation step ``γ`` (paper: 3 fast, 1 slow).
+        beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
+        habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"``.
+        habituation: False for the never-habituating baseline.
+        decision_interval_s: Seconds between decisions.
+        observe_interval_s: Longest time between a rule type's observations.
+        rules: The rule types.
+        memory: Memory settings shared by the rule types (dimensions and the
+            response box come from each :class:`RuleSpec`).
+    """
+
+    gamma: float = 3.0
+    beta: float = 0.5
+    habit_fn: str = "step"
+    habituation: bool = True
+    decision_interval_s: float = 1.0
+    observe_interval_s: float = 1.0
+    rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
+    memory: MemoryConfig = field(
+        default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
+    )
+
+    def __post_init__(self) -> None:
+        if self.habit_fn not in HABIT_FUNCTIONS:
+            raise ValueError(f"habit_fn must be one of {sorted(HABIT_FUNCTIONS)}")
+        if self.gamma < 0 or self.beta < 0:
+            raise ValueError("gamma and beta must be >= 0")
+        if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
+            raise ValueError("intervals must be positive")
+        if not self.rules:
+            raise ValueError("at least one rule type is needed")
+
+    @classmethod
+    def preset(cls, name: str, **overrides: Any) -> AgentConfig:
+        """Return the ``"fast"`` (γ = 3) or ``"slow"`` (γ = 1) habituation preset."""
+        presets = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
+        if name not in presets:
+            raise ValueError(f"unknown preset {name!r}; choose from {sorted(presets)}")
+        return cls(**{**presets[name], **overrides})
+
+    def memory_config(self, rule: RuleSpec) -> MemoryConfig:
+        """The memory settings of one rule type."""
+        return dataclasses.replace(
+            self.memory,
+            context_dim=len(rule.context),
+            response_dim=len(rule.response),
+            response_low=rule.response_low,
+            response_high=rule.response_high,
+        )
+
+
+class _Rule:
+    """One rule type's memory, habit trace and bookkeeping."""
+
+    def __init__(self, spec: RuleSpec, config: AgentConfig) -> None:
+        self.spec = spec
+        self.ctx_idx = np.array([INDEX[f] for f in spec.context])
+        self.resp_idx = np.array([INDEX[f] for f in spec.response])
+        self.memory = KernelMemory(config.memory_config(spec))
+        self.habit = HabitTrace(len(spec.context), self.memory.bandwidths[0])
+        self.context = np.zeros(len(spec.context))
+        self.last_obs_s = 0.0
+        self.info: dict[str, float] = {}
+
+
+class CoCreationAgent:
+    """The paper's robot model as a :class:`~cocreate_ma.interfaces.Player`.
+
+    Args:
+        config: Full configuration; if given, ``preset`` and overrides must be unset.
+        preset: ``"fast"`` (γ = 3) or ``"slow"`` (γ = 1).
+        gamma: Override of the habituation step.
+        beta: Override of the trust exponent.
+        habit_fn: Override of the habit function (``"step"``, ``"linear"``, ``"tanh"``).
+        habituation: False for the never-habituating baseline.
+        prior_weight: Override of the memories' prior weight.
+        action_bandwidth: Override of the memories' action kernel bandwidth.
+        estimator: Override of the memories' I estimator.
+    """
+
+    def __init__(
+        self,
+        config: AgentConfig | None = None,
+        *,
+        preset: str = "fast",
+        gamma: float | None = None,
+        beta: float | None = None,
+        habit_fn: str | None = None,
+        habituation: bool | None = None,
+        prior_weight: float | None = None,
+        action_bandwidth: float | None = None,
+        estimator: str | None = None,
+    ) -> None:
+        overrides: dict[str, Any] = {
+            k: v
+            for k, v in {
+                "gamma": gamma,
+                "beta": beta,
+                "habit_fn": habit_fn,
+                "habituation": habituation,
+            }.items()
+            if v is not None
+        }
+        if config is None:
+            config = AgentConfig.preset(preset, **overrides)
+        elif overrides:
+            raise ValueError("pass either a config or keyword overrides, not both")
+        memory: dict[str, Any] = {
+            k: v
+            for k, v in {
+                "prior_weight": prior_weight,
+                "action_bandwidth": action_bandwidth,
+                "estimator": estimator,
+            }.items()
+            if v is not None
+        }
+        if memory:
+            config = dataclasses.replace(
+                config, memory=dataclasses.replace(config.memory, **memory)
+            )
+        self.config = config
+        keys = ("info", "trust", "ruled", "habit", "ess", "surprise", "pred_error")
+        per_rule = [f"{key}_{r.name}" for r in config.rules for key in keys]
+        self.info_fields: tuple[str, ...] = ("decided", "action_index", "motiv", *per_rule)
+        self._h = HABIT_FUNCTIONS[config.habit_fn](config.gamma)
+        self._grid = action_grid()
+        self.reset(None)
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Forget everything; seed the tie-breaking generator."""
+        self.rng = np.random.default_rng(seed)
+        self._rules = [_Rule(spec, self.config) for spec in self.config.rules]
+        self.t_s = 0.0
+        self._next_decision_s = 0.0
+        self._action = -1
+        self._target = np.array([0.3, 0.5, 0.2])
+        self._decision_info: dict[str, float] = {}
+        self.action_history: list[int] = []
+
+    # ------------------------------------------------------------------ acting
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """Decide a new target posture once per ``decision_interval_s``; else hold it."""
+        decided = self.t_s >= self._next_decision_s - 1e-9
+        if decided:
+            self._decide(np.asarray(observation, dtype=float))
+            self._next_decision_s += self.config.decision_interval_s
+        info = dict(self._decision_info)
+        for rule in self._rules:
+            info.update(rule.info)
+        info["decided"] = float(decided)
+        return Decision(self._target.copy(), info)
+
+    def _decide(self, observation: np.ndarray) -> None:
+        motivs, parts = [], {}
+        for rule in self._rules:
+            rule.context = observation[rule.ctx_idx].copy()
+            stats = rule.memory.evaluate(rule.context)
+            tr = trust(stats.log_count, stats.n_total, self.config.beta)
+            ru = ruled(stats.info, tr)
+            h_c = rule.memory.bandwidths[0]
+            if not np.array_equal(h_c, rule.habit.bandwidth):
+                rule.habit.set_bandwidth(h_c)
+            habit = rule.habit.habit(rule.context)
+            motivs.append(motiv(ru, habit))
+            parts[rule.spec.name] = (stats.info, tr, ru, habit, stats.ess)
+        self._action = act(motivs, self.rng)
+        self._target = self._grid[self._action].copy()
+        self.action_history.append(self._action)
+        a = self._action
+        info = {"action_index": float(a), "motiv": _finite(sum(m[a] for m in motivs))}
+        for name, (i_, tr, ru, habit, ess) in parts.items():
+            info |= {
+                f"info_{name}": _finite(i_[a]),
+                f"trust_{name}": _finite(tr[a]),
+                f"ruled_{name}": _finite(ru[a]),
+                f"habit_{name}": _finite(habit[a]),
+                f"ess_{name}": _finite(ess[a]),
+            }
+        self._decision_info = info
+
+    # ------------------------------------------------------------------ observing
+
+    def observe(self, step: Step) -> None:
+        """Score, habituate and remember the rule types whose target turned or stopped."""
+        self.t_s = step.t_s
+        if self._action < 0:
+            return
+        other = f"seat_{1 - step.seat}"
+        subjects = {e.subject for e in step.events if e.kind in ("turn", "stop")}
+        observation = np.asarray(step.observation, dtype=float)
+        for rule in self._rules:
+            target = other if rule.spec.target == "other" else "ball"
+            due = step.t_s - rule.last_obs_s >= self.config.observe_interval_s - 1e-9
+            if target in subjects or due:
+                self._learn(rule, observation[rule.resp_idx])
+                rule.last_obs_s = step.t_s
+
+    def _learn(self, rule: _Rule, response: np.ndarray) -> None:
+        c, a, mem = rule.context, self._action, rule.memory
+        surprise = mem.surprise(c, a, response)
+        _, entropy, _ = mem.evaluate_action(c, a)
+        if self.config.habituation:
+            delta = float(delta_habit(np.array([entropy]), np.array([surprise]), self._h)[0])
+            rule.habit.add(c, a, delta)
+        mem.add(c, a, response)
+        name = rule.spec.name
+        rule.info = {
+            f"surprise_{name}": _finite(surprise),
+            f"pred_error_{name}": _finite(surprise - entropy),
+        }
+
+    # ------------------------------------------------------------------ measures
+
+    def distinct_actions(self) -> int:
+        """Number of different actions tried so far."""
+        return len(set(self.action_history))
+
+    def action_entropy(self, last: int | None = None) -> float:
+        """Entropy (nats) of the action distribution, over the ``last`` decisions or all."""
+        hist = self.action_history[-last:] if last else self.action_history
+        if not hist:
+            return 0.0
+        p = np.bincount(hist, minlength=N_ACTIONS) / len(hist)
+        p = p[p > 0]
+        return float(-(p * np.log(p)).sum())
+
+
+def _finite(x: float | np.floating[Any]) -> float:
+    """A JSON-safe float (NaN and infinities become 0 / ±1e300)."""
+    v = float(x)
+    if math.isnan(v):
+        return 0.0
+    return max(min(v, 1e300), -1e300)
+
+
+# Fields must stay in the observation layout this module was written against.
+assert {"own_reach", "other_reach", "ball_reach", "i_hold"} <= set(FIELDS)

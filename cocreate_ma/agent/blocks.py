@@ -1,0 +1,282 @@
+"""Remembered samples grouped by action, with cached response Gram matrices.
+
+With exact action matching, the conditional of action ``a`` only involves the
+samples taken with ``a``, so each action's samples form a *block* whose
+response Gram matrix ``G_ij = exp(-|zr_i - zr_j|² / 2)`` does not depend on the
+context and is cached (one row/column per added sample, O(n_a)). Blocks of
+similar size are stacked, zero-padded, in *buckets* of one width so that one
+batched matrix product serves them all; widths grow by about 1.25 so padding
+stays small even when a few actions hold most samples.
+
+For the element-wise work the padded rows of all buckets are laid end to end
+in one flat *layout*; per-action sums are segment reductions over it. Padding
+entries point at a dummy slot whose log weight is ``-inf``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from cocreate_ma.agent.actions import N_ACTIONS
+
+__all__ = ["BlockStore", "Layout", "gram_rows"]
+
+_MIN_WIDTH = 8
+
+
+def gram_rows(z: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Unnormalised kernel ``exp(-|rows_i - z_j|² / 2)``, shape (len(rows), len(z)).
+
+    Written as an explicit difference so that a block's Gram matrix is bitwise
+    the same whether built incrementally or in one go.
+    """
+    out: np.ndarray = np.exp(-0.5 * ((rows[:, None, :] - z[None, :, :]) ** 2).sum(axis=2))
+    return out
+
+
+def _next_width(width: int) -> int:
+    """Padded block width after ``width``: about 1.25 times, a multiple of 8."""
+    return max(_MIN_WIDTH, -(-math.ceil(1.25 * width) // 8) * 8)
+
+
+class _Bucket:
+    """Blocks of one padded width, stacked for one batched product each."""
+
+    def __init__(self, width: int, n_prior: int, pad: int) -> None:
+        self.width = width
+        self.pad = pad
+        self.k = 0
+        self.actions = np.zeros(4, dtype=np.intp)
+        self.idx = np.full((4, width), pad, dtype=np.intp)
+        self.gram = np.zeros((4, width, width))
+        self.pgram = np.zeros((4, n_prior, width))
+
+    def add_row(self, action: int) -> int:
+        if self.k == len(self.actions):
+            grow = len(self.actions)
+            self.actions = np.concatenate([self.actions, np.zeros(grow, np.intp)])
+            self.idx = np.concatenate([self.idx, np.full((grow, self.width), self.pad, np.intp)])
+            self.gram = np.concatenate([self.gram, np.zeros((grow, *self.gram.shape[1:]))])
+            self.pgram = np.concatenate([self.pgram, np.zeros((grow, *self.pgram.shape[1:]))])
+        row = self.k
+        self.actions[row] = action
+        self.idx[row] = self.pad
+        self.gram[row] = 0.0
+        self.pgram[row] = 0.0
+        self.k += 1
+        return row
+
+    def remove_row(self, row: int) -> int:
+        """Remove ``row`` by moving the last row into it; return the moved action or -1."""
+        last = self.k - 1
+        moved = -1
+        if row != last:
+            for arr in (self.actions, self.idx, self.gram, self.pgram):
+                arr[row] = arr[last]
+            moved = int(self.actions[row])
+        self.k -= 1
+        return moved
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The padded rows of all non-empty blocks, end to end.
+
+    Attributes:
+        idx: (T,) sample slot of every entry (the dummy slot for padding).
+        starts: (R,) offset of each row (one row per non-empty action).
+        row_of: (T,) row of every entry.
+        actions: (R,) action of each row.
+        segments: ``(bucket, offset, k)`` per bucket: its ``k`` rows start at ``offset``.
+    """
+
+    idx: np.ndarray
+    starts: np.ndarray
+    row_of: np.ndarray
+    actions: np.ndarray
+    segments: tuple[tuple[_Bucket, int, int], ...]
+
+
+class BlockStore:
+    """Per-action blocks of sample slots with their cached Gram matrices.
+
+    Args:
+        capacity: Number of sample slots; slot ``capacity`` is the padding dummy.
+        n_prior: Number of prior quadrature points (columns of the prior Gram).
+    """
+
+    def __init__(self, capacity: int, n_prior: int) -> None:
+        self.pad = capacity
+        self.n_prior = n_prior
+        self.n = np.zeros(N_ACTIONS, dtype=np.intp)
+        self._width = np.zeros(N_ACTIONS, dtype=np.intp)
+        self._row = np.zeros(N_ACTIONS, dtype=np.intp)
+        self._pos = np.zeros(capacity + 1, dtype=np.intp)
+        self._buckets: dict[int, _Bucket] = {}
+        self._layout: Layout | None = None
+
+    def members(self, action: int) -> np.ndarray:
+        """Return the slots of ``action``'s samples, in block order."""
+        n = int(self.n[action])
+        if not n:
+            return np.zeros(0, dtype=np.intp)
+        return self._buckets[int(self._width[action])].idx[int(self._row[action]), :n]
+
+    def block_gram(self, action: int) -> tuple[np.ndarray, np.ndarray]:
+        """Return views of ``action``'s response Gram (n, n) and prior Gram (n_prior, n)."""
+        n = int(self.n[action])
+        bucket = self._buckets[int(self._width[action])]
+        row = int(self._row[action])
+        return bucket.gram[row, :n, :n], bucket.pgram[row, :, :n]
+
+    def _bucket(self, width: int) -> _Bucket:
+        if width not in self._buckets:
+            self._buckets[width] = _Bucket(width, self.n_prior, self.pad)
+        return self._buckets[width]
+
+    def _detach(self, action: int) -> None:
+        bucket = self._buckets[int(self._width[action])]
+        moved = bucket.remove_row(int(self._row[action]))
+        if moved >= 0:
+            self._row[moved] = self._row[action]
+        self._width[action] = 0
+
+    def _attach(self, action: int, width: int) -> _Bucket:
+        bucket = self._bucket(width)
+        self._row[action] = bucket.add_row(action)
+        self._width[action] = width
+        return bucket
+
+    def append(
+        self, action: int, slot: int, zr: np.ndarray | None = None, zp: np.ndarray | None = None
+    ) -> None:
+        """Add ``slot`` to ``action``'s block; fill its Gram row from ``zr``, ``zp`` if given."""
+        n = int(self.n[action])
+        width = int(self._width[action])
+        if width == 0 or n == width:
+            old = self._buckets.get(width)
+            orow = int(self._row[action])
+            if old is not None:
+                saved = (old.idx[orow, :n].copy(), old.gram[orow, :n, :n].copy())
+                saved_p = old.pgram[orow, :, :n].copy()
+                self._detach(action)
+            new = self._attach(action, _next_width(width))
+            if old is not None:
+                row = int(self._row[action])
+                new.idx[row, :n], new.gram[row, :n, :n] = saved
+                new.pgram[row, :, :n] = saved_p
+        bucket = self._buckets[int(self._width[action])]
+        row = int(self._row[action])
+        members = bucket.idx[row, :n]
+        bucket.idx[row, n] = slot
+        if zr is not None and zp is not None:
+            g = gram_rows(zr[members], zr[slot : slot + 1])[0]
+            bucket.gram[row, n, :n] = g
+            bucket.gram[row, :n, n] = g
+            bucket.gram[row, n, n] = 1.0
+            bucket.pgram[row, :, n] = gram_rows(zp, zr[slot : slot + 1])[0]
+        self._pos[slot] = n
+        self.n[action] = n + 1
+        self._layout = None
+
+    def remove(self, action: int, slot: int) -> None:
+        """Remove ``slot`` from ``action``'s block (the block's last sample fills the hole)."""
+        bucket = self._buckets[int(self._width[action])]
+        row = int(self._row[action])
+        p, last = int(self._pos[slot]), int(self.n[action]) - 1
+        if p != last:
+            moved = int(bucket.idx[row, last])
+            bucket.idx[row, p] = moved
+            bucket.gram[row, [p, last], :] = bucket.gram[row, [last, p], :]
+            bucket.gram[row, :, [p, last]] = bucket.gram[row, :, [last, p]]
+            bucket.pgram[row, :, p] = bucket.pgram[row, :, last]
+            self._pos[moved] = p
+        bucket.idx[row, last] = self.pad
+        bucket.gram[row, last, :] = 0.0
+        bucket.gram[row, :, last] = 0.0
+        bucket.pgram[row, :, last] = 0.0
+        self.n[action] = last
+        if last == 0:
+            self._detach(action)
+        self._layout = None
+
+    def refill(self, zr: np.ndarray, zp: np.ndarray) -> None:
+        """Recompute every block's Gram matrices from whitened responses ``zr``."""
+        for bucket in self._buckets.values():
+            for row in range(bucket.k):
+                n = int(self.n[bucket.actions[row]])
+                z = zr[bucket.idx[row, :n]]
+                bucket.gram[row] = 0.0
+                bucket.gram[row, :n, :n] = gram_rows(z, z)
+                bucket.pgram[row] = 0.0
+                bucket.pgram[row, :, :n] = gram_rows(z, zp)
+
+    def layout(self) -> Layout:
+        """Return the flat layout of the current blocks (cached until they change)."""
+        if self._layout is None:
+            segments, idx, actions, offset = [], [], [], 0
+            for width in sorted(self._buckets):
+                bucket = self._buckets[width]
+                if bucket.k:
+                    segments.append((bucket, offset, bucket.k))
+                    idx.append(bucket.idx[: bucket.k].ravel())
+                    actions.append(bucket.actions[: bucket.k])
+                    offset += bucket.k * width
+            widths = [np.full(b.k, b.width) for b, _, _ in segments]
+            w = np.concatenate([np.zeros(0, np.intp), *widths])
+            self._layout = Layout(
+                idx=np.concatenate([np.zeros(0, np.intp), *idx]),
+                starts=np.concatenate([[0], np.cumsum(w)[:-1]]).astype(np.intp)
+                if len(w)
+                else np.zeros(0, np.intp),
+                row_of=np.repeat(np.arange(len(w)), w),
+                actions=np.concatenate([np.zeros(0, np.intp), *actions]),
+                segments=tuple(segments),
+            )
+        return self._layout
+
+    @staticmethod
+    def apply_gram(layout: Layout, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(G @ π per block, flat (T,); prior Gram @ π, (R, n_prior))``."""
+        q = np.empty_like(pi)
+        qp = []
+        for bucket, off, k in layout.segments:
+            seg = pi[off : off + k * bucket.width].reshape(k, bucket.width, 1)
+            q[off : off + k * bucket.width] = np.matmul(bucket.gram[:k], seg).ravel()
+            qp.append(np.matmul(bucket.pgram[:k], seg)[:, :, 0])
+        return q, np.concatenate(qp) if qp else np.zeros((0, 0))
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Return the block layout (not the Gram matrices) as numpy arrays."""
+        widths = sorted(w for w, b in self._buckets.items() if b.k)
+        buckets = [self._buckets[w] for w in widths]
+        return {
+            "block_n": self.n.copy(),
+            "block_members": np.concatenate(
+                [np.zeros(0, np.intp)]
+                + [b.idx[r, : self.n[b.actions[r]]] for b in buckets for r in range(b.k)]
+            ),
+            "bucket_widths": np.asarray(widths, dtype=np.intp),
+            "bucket_sizes": np.asarray([b.k for b in buckets], dtype=np.intp),
+            "bucket_actions": np.concatenate(
+                [np.zeros(0, np.intp)] + [b.actions[: b.k] for b in buckets]
+            ),
+        }
+
+    def load_state_dict(self, state: dict[str, np.ndarray], zr: np.ndarray, zp: np.ndarray) -> None:
+        """Restore a layout saved by :meth:`state_dict` and rebuild its Gram matrices."""
+        self.n = state["block_n"].astype(np.intp)
+        members, acts, offset = state["block_members"], state["bucket_actions"], 0
+        for width, size in zip(state["bucket_widths"], state["bucket_sizes"], strict=True):
+            for action in acts[:size]:
+                bucket = self._attach(int(action), int(width))
+                nb = int(self.n[action])
+                bucket.idx[int(self._row[action]), :nb] = members[offset : offset + nb]
+                self._pos[members[offset : offset + nb]] = np.arange(nb)
+                offset += nb
+            acts = acts[size:]
+        self.refill(zr, zp)
+        self._layout = None

@@ -1,0 +1,207 @@
+"""The estimator arithmetic of :class:`~cocreate_ma.agent.density.KernelMemory`.
+
+Pure numpy functions from context log weights and cached Gram products to the
+per-action estimates (I, H, ess, log count); the definitions are in
+:mod:`cocreate_ma.agent.density`. Two layouts feed them: the exact-match blocks
+(rows of padded per-action entries laid end to end, summed by segment) and the
+dense action-kernel form (a 2-D array of all actions by all samples).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from cocreate_ma.agent.actions import N_ACTIONS
+
+__all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise"]
+
+_TINY = 1e-300
+
+
+@dataclass(frozen=True)
+class Scales:
+    """The constants of one memory state that the estimates need.
+
+    Attributes:
+        ck: Response kernel normaliser ``1 / ((2π)^(d_r/2) Π h_r)``.
+        u_box: Uniform prior density over the response box.
+        kernel_entropy: Entropy of one response kernel.
+        prior_weight: Prior weight ``w0`` in sample equivalents.
+        loo: Leave-one-out scoring.
+        mean_log_pmarg: Mean log marginal at the prior quadrature points.
+    """
+
+    ck: float
+    u_box: float
+    kernel_entropy: float
+    prior_weight: float
+    loo: bool
+    mean_log_pmarg: float
+
+
+def flat_stats(
+    s: Scales,
+    lw: np.ndarray,
+    starts: np.ndarray,
+    row_of: np.ndarray,
+    log_marg: np.ndarray,
+    log_marg_loo: np.ndarray,
+    u_at: np.ndarray,
+    apply_gram: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Indices for rows of flat log weights ``lw``; each row has a finite entry.
+
+    Args:
+        s: The memory's constants.
+        lw: (T,) log context weights (sample equivalents), rows end to end.
+        starts: (R,) offset of each row.
+        row_of: (T,) row of each entry.
+        log_marg: (T,) ``log p(r)`` at each entry's response.
+        log_marg_loo: (T,) the same without the entry's own kernel.
+        u_at: (T,) prior density at each entry's response.
+        apply_gram: Maps weights ``π`` (T,) to (Gram @ π per row, flat;
+            prior-point Gram @ π, (R, M)).
+    """
+    m = np.maximum.reduceat(lw, starts)
+    u = np.exp(lw - m[row_of])
+    total = np.add.reduceat(u, starts)
+    log_count = m + np.log(total)
+    ess = total**2 / np.add.reduceat(u * u, starts)
+    pi0, scale = normalise(s, m, log_count, total)
+    pi = u * scale[row_of]
+    q, qp = apply_gram(pi)
+    info, entropy = finish(
+        s,
+        pi,
+        pi0,
+        pi0[row_of],
+        q,
+        qp,
+        (log_marg_loo if s.loo else log_marg),
+        u_at,
+        lambda x: np.add.reduceat(x, starts),
+    )
+    return info, entropy, ess, log_count
+
+
+def normalise(
+    s: Scales, m: np.ndarray, log_count: np.ndarray, total: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Prior share ``π_0`` and the factor from row-max-shifted weights to ``π``."""
+    w0 = s.prior_weight
+    if w0 > 0:
+        log_z = np.logaddexp(log_count, math.log(w0))
+        return np.exp(math.log(w0) - log_z), np.exp(m - log_z)
+    return np.zeros(len(m)), 1.0 / total
+
+
+def finish(
+    s: Scales,
+    pi: np.ndarray,
+    pi0: np.ndarray,
+    pi0_at: np.ndarray,
+    q: np.ndarray,
+    qp: np.ndarray,
+    log_marg: np.ndarray,
+    u_at: np.ndarray,
+    reduce: Callable[[np.ndarray], np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """I and H from weights ``π`` and unnormalised Gram products ``q``, ``qp``.
+
+    ``pi0_at`` is ``π_0`` broadcast to ``π``'s entries, ``reduce`` sums each
+    row's entries; ``log_marg`` is the (leave-one-out, if so) marginal.
+    """
+    w0 = s.prior_weight
+    q *= s.ck
+    if w0 > 0:
+        q += pi0_at * u_at
+    if s.loo:
+        # Without entry i: drop its own kernel (Gram diagonal 1) and weight.
+        q -= s.ck * pi
+        q /= np.maximum(1.0 - pi, _TINY)
+    # A zero weight meets a zero density only where the product must be 0.
+    log_q = np.log(np.maximum(q, _TINY))
+    s_q = reduce(pi * log_q)
+    info = s_q - reduce(pi * log_marg)
+    entropy = -s_q
+    if w0 > 0:
+        qp *= s.ck
+        qp += pi0[:, None] * s.u_box
+        mean_log_qp = np.add.reduce(np.log(qp), axis=1) / qp.shape[1]
+        info += pi0 * (mean_log_qp - s.mean_log_pmarg)
+        entropy -= pi0 * mean_log_qp
+    # The entropy of a mixture is at least the weighted entropies of its
+    # components; the bound lifts resubstitution's in-sample optimism.
+    h_k = s.kernel_entropy
+    entropy = np.maximum(entropy, h_k + pi0 * (-math.log(s.u_box) - h_k))
+    return info, entropy
+
+
+def dense_stats(
+    s: Scales,
+    ev: np.ndarray,
+    slots: np.ndarray,
+    acts: np.ndarray,
+    log_ka: np.ndarray,
+    gram: np.ndarray,
+    pgram: np.ndarray,
+    log_marg: np.ndarray,
+    u_at: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Rows, I, H, ess, log count with an action kernel, in O(N² + 125² N).
+
+    The weight of sample j for action a factorises as ``K_a[a, a_j] · w_j``,
+    so ``Σ_j π_aj G_ij = s_a Σ_b A[a, b] SG[b, i]`` with the per-block sums
+    ``SG[b, i] = Σ_{j in b} w_j G_ij``. Shifts per block (``w_j ≤ 1``) and per
+    row (``A ≤ 1``) keep every weight in the log domain's range.
+
+    Args:
+        s: The memory's constants.
+        ev: (n,) log context weights of the valid samples.
+        slots: (n,) their slots (columns of ``gram``).
+        acts: (n,) their actions.
+        log_ka: (125, 125) log action kernel.
+        gram: (≥ max slot + 1, hi) response Gram rows by slot (zero for evicted slots).
+        pgram: (M, ≥ hi) prior-point Gram by slot.
+        log_marg: (n,) the (leave-one-out, if so) log marginal of the valid samples.
+        u_at: (n,) prior density at their responses.
+    """
+    hi = gram.shape[1]
+    m_b = np.full(N_ACTIONS, -np.inf)
+    np.maximum.at(m_b, acts, ev)
+    blocks = np.flatnonzero(m_b > -np.inf)
+    col = np.full(N_ACTIONS, -1, dtype=np.intp)
+    col[blocks] = np.arange(len(blocks))
+    cols = col[acts]
+    w = np.exp(ev - m_b[acts])
+    big = log_ka[:, blocks] + m_b[blocks]
+    m_rows = np.maximum.reduce(big, axis=1)
+    rows = np.flatnonzero(m_rows > -np.inf)
+    m_rows = m_rows[rows]
+    a_mat = np.exp(big[rows] - m_rows[:, None])
+    u_sum = np.bincount(cols, weights=w, minlength=len(blocks))
+    u_sq = np.bincount(cols, weights=w * w, minlength=len(blocks))
+    total = a_mat @ u_sum
+    log_count = m_rows + np.log(total)
+    ess = total**2 / ((a_mat * a_mat) @ u_sq)
+    pi0, scale = normalise(s, m_rows, log_count, total)
+    pi = (scale[:, None] * a_mat[:, cols]) * w[None, :]
+    order = np.argsort(cols, kind="stable")
+    starts = np.searchsorted(cols[order], np.arange(len(blocks)))
+    # Whole rows (a fast gather); columns of evicted slots are zero anyway.
+    rows_g = gram[slots[order], :]
+    rows_g *= w[order, None]
+    sg = np.add.reduceat(rows_g, starts, axis=0)
+    if len(slots) < hi:
+        sg = sg[:, slots]
+    sgp = np.add.reduceat(pgram[:, slots[order]] * w[order], starts, axis=1)
+    q = scale[:, None] * (a_mat @ sg)
+    qp = scale[:, None] * (a_mat @ sgp.T)
+    info, entropy = finish(
+        s, pi, pi0, pi0[:, None], q, qp, log_marg, u_at, lambda x: np.add.reduce(x, axis=1)
+    )
+    return rows, info, entropy, ess, log_count

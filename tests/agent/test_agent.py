@@ -1,0 +1,113 @@
+"""The co-creation agent on a physics-free toy, and the Player conformance check."""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cocreate_ma.agent import AgentConfig, CoCreationAgent
+from cocreate_ma.agent.actions import action_grid
+from cocreate_ma.interfaces import Step
+from cocreate_ma.observation import FIELDS, INDEX
+
+CONTINGENT = (12, 87)
+
+
+def _toy_session(agent: CoCreationAgent, seed: int, seconds: int = 120) -> CoCreationAgent:
+    """20 Hz steps; the partner answers two actions predictably and the rest at random.
+
+    The ball rests on the floor in the middle, so the ball rule's response is
+    near-deterministic. No physics.
+    """
+    rng = np.random.default_rng(1000 + seed)
+    grid = action_grid()
+    agent.reset(seed)
+    obs = np.zeros(len(FIELDS))
+    obs[INDEX["ball_reach"]], obs[INDEX["ball_height"]] = 1.0, 0.0
+    other = np.array([0.3, 0.5, 0.2])
+    for step in range(seconds * 20):
+        decision = agent.act(obs)
+        obs[0:3] = decision.action
+        if step % 20 == 10:  # the partner reacts half a second after each decision
+            a = int(np.argmin(((grid - decision.action) ** 2).sum(axis=1)))
+            if a in CONTINGENT:
+                other = np.array([0.9, 0.2, 0.8]) if a == CONTINGENT[0] else np.full(3, 0.1)
+            else:
+                other = rng.random(3)
+            obs[5:8] = other
+        obs[INDEX["ball_reach"]] = 1.0 + 0.01 * rng.standard_normal()
+        agent.observe(Step((step + 1) / 20, 0, obs.copy(), ()))
+    return agent
+
+
+def test_same_seed_same_session() -> None:
+    runs = [_toy_session(CoCreationAgent(), seed=3, seconds=40).action_history for _ in range(2)]
+    assert runs[0] == runs[1]
+    other = _toy_session(CoCreationAgent(), seed=4, seconds=40).action_history
+    assert other != runs[0]
+
+
+def test_exploration_comes_from_the_model() -> None:
+    # Measured on this toy (120 decisions, seeds 0-1): the default (action kernel
+    # 0.1) tries dozens of actions and finds the contingent ones; exact action
+    # matching gives untried actions zero trust and locks onto a handful.
+    for seed in (0, 1):
+        smooth = _toy_session(CoCreationAgent(), seed)
+        exact = _toy_session(CoCreationAgent(action_bandwidth=0.0), seed)
+        assert smooth.distinct_actions() >= 40
+        assert exact.distinct_actions() <= 15
+        assert set(CONTINGENT) & set(smooth.action_history)
+        assert smooth.action_entropy() > exact.action_entropy()
+
+
+def test_learning_bookkeeping_and_info() -> None:
+    agent = _toy_session(CoCreationAgent(preset="slow"), seed=0, seconds=10)
+    assert agent.config.gamma == 1.0
+    # One observation per rule per second (the timer), none before the first decision.
+    assert [len(r.memory) for r in agent._rules] == [10, 10]
+    decision = agent.act(np.zeros(len(FIELDS)))
+    assert set(agent.info_fields) <= set(decision.info)
+    assert all(np.isfinite(v) for v in decision.info.values())
+    assert 0 <= decision.info["action_index"] < 125
+
+
+def test_never_habituating_baseline_keeps_zero_habit() -> None:
+    agent = _toy_session(CoCreationAgent(habituation=False), seed=0, seconds=20)
+    assert all(len(r.habit) == 0 for r in agent._rules)
+    assert all(agent._decision_info[f"habit_{r.spec.name}"] == 0.0 for r in agent._rules)
+
+
+def test_pickled_agent_continues_identically() -> None:
+    agent = _toy_session(CoCreationAgent(), seed=2, seconds=15)
+    copy = pickle.loads(pickle.dumps(agent))
+    obs = np.full(len(FIELDS), 0.4)
+    for t in range(40):
+        d1, d2 = agent.act(obs), copy.act(obs)
+        assert np.array_equal(d1.action, d2.action) and d1.info == d2.info
+        for a in (agent, copy):
+            a.observe(Step(15 + (t + 1) / 20, 0, obs, ()))
+
+
+def test_config_validation() -> None:
+    with pytest.raises(ValueError, match="preset"):
+        AgentConfig.preset("medium")
+    with pytest.raises(ValueError, match="habit_fn"):
+        CoCreationAgent(habit_fn="sigmoid")
+    with pytest.raises(ValueError, match="either a config"):
+        CoCreationAgent(AgentConfig(), gamma=2.0)
+
+
+def test_agent_never_imports_pybullet() -> None:
+    code = "import sys, cocreate_ma.agent; assert 'pybullet' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_player_conformance_in_the_real_world() -> None:
+    pytest.importorskip("pybullet")
+    from cocreate_ma.testing import check_player
+
+    check_player(CoCreationAgent, {"preset": "fast"}, steps=200)
