@@ -55,6 +55,9 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--workers", type=int, help="local processes (default: CPU count)")
     study.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
     study.add_argument("--out", type=Path, help="write per-session results and the table (JSON)")
+    explore = sub.add_parser("exploration", help="the agent's exploration over time")
+    explore.add_argument("--seeds", type=int, default=4)
+    explore.add_argument("--duration", type=float, default=180.0)
     games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
     games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -75,6 +78,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _games(args.trajectory, args.json)
         if args.command == "emergence":
             return _emergence(args)
+        if args.command == "exploration":
+            return _exploration(args)
         return _validate(args.file)
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
@@ -205,6 +210,26 @@ def _emergence(args: argparse.Namespace) -> int:
     print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions")
     if args.out:
         args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
+    return 0
+
+
+def _exploration(args: argparse.Namespace) -> int:
+    from cocreate_ma import study
+
+    if args.seeds <= 0 or args.duration <= 0:
+        raise UserError("--seeds and --duration must be positive")
+    rows = study.exploration(range(args.seeds), args.duration)
+    for row in rows:
+        distinct = ", ".join(
+            f"{k[9:]} {v[1]:.0f} ({v[0]}-{v[2]})"
+            for k, v in row.items()
+            if k.startswith("distinct")
+        )
+        entropy = " ".join(f"{e:.2f}" for e in row["entropy_bits_per_window"])
+        print(
+            f"{row['preset']:<5} vs {row['partner']:<18} n={row['n']}  distinct actions: "
+            f"{distinct}  entropy per 30 decisions (bits): {entropy}"
+        )
     return 0
 
 

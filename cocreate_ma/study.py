@@ -134,3 +134,65 @@ def run(
         on_result=on_result,
     )
     return results, tabulate(results)
+
+
+#: Exploration study: partner -> the scenario the agent meets it in.
+EXPLORATION_PARTNERS: dict[str, SeatOverride] = {
+    "still": ("still", {}),
+    "responsive_passer": ("responsive_passer", {}),
+}
+CHECKPOINTS_S = (30, 60, 120, 180)
+
+
+def exploration_stats(actions: Sequence[int], window: int = 30) -> dict[str, Any]:
+    """Distinct actions at the checkpoints and action entropy (bits) per window."""
+    import numpy as np
+
+    out: dict[str, Any] = {
+        f"distinct_{t}s": len(set(actions[:t])) for t in CHECKPOINTS_S if t <= len(actions)
+    }
+    entropies = []
+    for start in range(0, len(actions) - window + 1, window):
+        counts = np.bincount(actions[start : start + window], minlength=125)
+        p = counts[counts > 0] / window
+        entropies.append(float(-(p * np.log2(p)).sum()))
+    out["entropy_bits_per_window"] = entropies
+    return out
+
+
+def exploration(
+    seeds: Sequence[int], duration_s: float = 180.0, presets: Sequence[str] = ("fast", "slow")
+) -> list[dict[str, Any]]:
+    """Distinct actions and entropy over time: fast vs slow, unresponsive vs contingent partner.
+
+    Runs the agent (seat 0) in ``ball_passing`` with seat 1 replaced by each of
+    :data:`EXPLORATION_PARTNERS`; returns one row per (preset, partner) with
+    means over seeds.
+    """
+    from cocreate_ma import roster, scenario
+    from cocreate_ma.session import run_session
+
+    spec = scenario.load("ball_passing")
+    rows = []
+    for preset in presets:
+        for partner, override in EXPLORATION_PARTNERS.items():
+            assert override is not None
+            per_seed = []
+            for seed in seeds:
+                agent = roster.build("cocreation_agent", {"preset": preset})
+                other = roster.build(override[0], dict(override[1]))
+                env = spec.make_env(duration_s=duration_s)
+                trajectory = run_session(env, [agent, other], seed)
+                env.close()
+                decided = trajectory.column("seat0_decided") > 0.5
+                actions = trajectory.column("seat0_action_index")[decided].astype(int).tolist()
+                per_seed.append(exploration_stats(actions))
+            row: dict[str, Any] = {"preset": preset, "partner": partner, "n": len(per_seed)}
+            for key in per_seed[0]:
+                if key.startswith("distinct"):
+                    values = [s[key] for s in per_seed]
+                    row[key] = [min(values), sum(values) / len(values), max(values)]
+            windows = zip(*(s["entropy_bits_per_window"] for s in per_seed), strict=False)
+            row["entropy_bits_per_window"] = [sum(w) / len(w) for w in windows]
+            rows.append(row)
+    return rows

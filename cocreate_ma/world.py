@@ -89,7 +89,9 @@ class WorldConfig:
         touch_margin_m: Slack added to the contact distance for grasping.
         restitution: Restitution of ball, floor and walls.
         lateral_friction: Friction of ball and floor.
-        rolling_friction: Rolling friction of the ball (a rolling ball stops).
+        rolling_friction: Rolling friction of the ball: a ball rolled hard from one
+            side crosses the middle and stops within the other's reach (a carpet,
+            not ice), so a dropped or rolled ball stays in play.
         gravity_m_s2: Gravity along -z.
         solver_iterations: Constraint solver iterations per physics step
             (pybullet's default is 50; 20 holds the grasp just as well here
@@ -111,7 +113,7 @@ class WorldConfig:
     touch_margin_m: float = 0.04
     restitution: float = 0.6
     lateral_friction: float = 0.6
-    rolling_friction: float = 0.0004
+    rolling_friction: float = 0.014
     gravity_m_s2: float = 9.81
     solver_iterations: int = 20
 

@@ -64,3 +64,28 @@ def no_habituation_agent(preset: str = "fast", **params: Any) -> Any:
     if "habituation" in params:
         raise ValueError("no_habituation_agent: habituation is always off")
     return CoCreationAgent(preset=preset, habituation=False, **params)
+
+
+class Still:
+    """A partner who never moves: hand at rest, open (the unresponsive baseline).
+
+    Args:
+        posture: The posture held all session.
+    """
+
+    info_fields: tuple[str, ...] = ()
+
+    def __init__(self, posture: tuple[float, float, float] = (0.3, 0.5, 0.2)) -> None:
+        if len(posture) != 3 or not all(0.0 <= float(v) <= 1.0 for v in posture):
+            raise ValueError(f"Still: posture must be three numbers in [0, 1], got {posture}")
+        self.posture = tuple(float(v) for v in posture)
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Nothing to reset: a still partner uses no randomness."""
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """The same posture, always."""
+        return Decision(np.array(self.posture))
+
+    def observe(self, step: Step) -> None:
+        """A still partner ignores what happens."""

@@ -5,7 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 from cocreate_ma.observation import View
-from partners.human import PRESSED, RELEASED, HumanLikePartner, grip_target, offer, take
+from partners.human import (
+    PRESSED,
+    RELEASED,
+    HumanLikePartner,
+    ball_resting,
+    grip_target,
+    offer,
+    take,
+)
 from partners.human import within_reach as _within_reach
 
 
@@ -21,19 +29,30 @@ class ResponsivePasser(HumanLikePartner):
       other's hand has closed on it. If nobody takes it within
       ``patience_s``, pull back and wait until the other extends toward me
       (``ask_reach``), then offer again.
+    - **fetch**: a dropped ball has lain still within my reach for
+      ``fetch_after_s`` -> pick it up (and then offer it back, as above): a
+      person who wants to go on playing keeps the ball in play.
     - **rest** otherwise.
 
     Args:
         hold_s: How long to keep a ball before offering it back.
+        fetch_after_s: How long a dropped ball lies within reach before I
+            pick it up (``inf``: never).
         patience_s: How long to hold the ball out before giving up.
         ask_reach: The other's reach that reads as asking for the ball.
         **timing: :class:`~partners.human.HumanLikePartner` timing parameters.
     """
 
     def __init__(
-        self, hold_s: float = 0.8, patience_s: float = 4.0, ask_reach: float = 0.6, **timing: Any
+        self,
+        hold_s: float = 0.8,
+        patience_s: float = 4.0,
+        ask_reach: float = 0.6,
+        fetch_after_s: float = 1.5,
+        **timing: Any,
     ) -> None:
         self.hold_s = float(hold_s)
+        self.fetch_after_s = float(fetch_after_s)
         self.patience_s = float(patience_s)
         self.ask_reach = float(ask_reach)
         super().__init__(**timing)
@@ -56,11 +75,16 @@ class ResponsivePasser(HumanLikePartner):
         self.memory.pop("gave_up", None)
         if view.other_holds > 0.5 and _within_reach(view, *grip_target(view)):
             return "take"
+        reachable = ball_resting(view) and _within_reach(view, *grip_target(view))
+        if self.since("resting", reachable) >= self.fetch_after_s or (
+            reachable and self.mode == "fetch"
+        ):
+            return "fetch"
         return "rest"
 
     def target(self, mode: str, view: View) -> tuple[float, float, float]:
         """Postures of the modes."""
-        if mode == "take":
+        if mode in ("take", "fetch"):
             return take(view)
         if mode == "offer":
             return offer(view)

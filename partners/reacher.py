@@ -10,8 +10,11 @@ from partners.human import (
     PRESSED,
     RELEASED,
     HumanLikePartner,
+    ball_resting,
+    grip_target,
     offer,
     take,
+    within_reach,
 )
 
 
@@ -27,22 +30,32 @@ class Reacher(HumanLikePartner):
       Between the two thresholds the current response goes on.
     - **hold** / **offer**: a ball I got is kept for ``hold_s``, then held out
       to the other's hand and let go once the other has hold of it.
+    - **fetch**: a dropped ball has lain still within my reach for
+      ``fetch_after_s`` -> pick it up (and offer it back).
 
     Args:
         extended: The other's reach that reads as "reaching out to me".
         retracted: The other's reach that reads as "pulled back".
         hold_s: How long to keep a ball before handing it back.
+        fetch_after_s: How long a dropped ball lies within reach before I
+            pick it up (``inf``: never).
         **timing: :class:`~partners.human.HumanLikePartner` timing parameters.
     """
 
     def __init__(
-        self, extended: float = 0.6, retracted: float = 0.45, hold_s: float = 0.8, **timing: Any
+        self,
+        extended: float = 0.6,
+        retracted: float = 0.45,
+        hold_s: float = 0.8,
+        fetch_after_s: float = 1.5,
+        **timing: Any,
     ) -> None:
         if not retracted <= extended:
             raise ValueError(f"Reacher: retracted ({retracted}) must be <= extended ({extended})")
         self.extended = float(extended)
         self.retracted = float(retracted)
         self.hold_s = float(hold_s)
+        self.fetch_after_s = float(fetch_after_s)
         super().__init__(**timing)
 
     def choose(self, view: View) -> str:
@@ -50,6 +63,11 @@ class Reacher(HumanLikePartner):
         if view.i_hold > 0.5:
             return "hold" if self.since("held", True) < self.hold_s else "offer"
         self.since("held", False)
+        reachable = ball_resting(view) and within_reach(view, *grip_target(view))
+        if self.since("resting", reachable) >= self.fetch_after_s or (
+            reachable and self.mode == "fetch"
+        ):
+            return "fetch"
         if view.other_reach > self.extended:
             return "reach"
         if view.other_reach < self.retracted:
@@ -62,6 +80,8 @@ class Reacher(HumanLikePartner):
             if view.other_holds > 0.5:
                 return take(view)
             return view.other_hand_reach - GRIP_REACH, view.other_height, RELEASED
+        if mode == "fetch":
+            return take(view)
         if mode == "offer":
             return offer(view)
         if mode == "hold":
