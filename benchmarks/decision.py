@@ -3,7 +3,10 @@
 For each memory size N: two kernel memories (partner and ball rule types), each
 with N random samples (context dim 6, response dim 3, actions uniform over the
 125), default :class:`MemoryConfig` (exact action match, prior weight 1,
-leave-one-out I, twice Scott's bandwidths), and a habit trace of N increments.
+leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats), and a habit
+trace of N increments. ``kept_fraction`` is the share of samples within τ of
+their action's largest weight at the query context, ``max_abs_diff_exact`` the
+largest |ΔI| against the same memory with ``truncation = inf``.
 One *decision* is, for both memories, I, trust, ruled, habit and motiv of all
 125 actions, then the argmax. One *update* is adding one sample to one memory.
 
@@ -20,6 +23,7 @@ Run: ``python benchmarks/decision.py`` (one JSON line per N).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -122,9 +126,10 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 def run(n: int, seed: int = 0) -> dict[str, object]:
     rng = np.random.default_rng(seed)
     cfg = MemoryConfig(capacity=2 * n)
-    mems, traces = [], []
+    mems, traces, data = [], [], []
     for _ in range(2):
         c, a, r = rng.random((n, D_C)), rng.integers(0, N_ACTIONS, n), rng.random((n, D_R))
+        data.append((c, a, r))
         mems.append(KernelMemory.from_samples(c, a, r, cfg))
         trace = HabitTrace(D_C, bandwidth=mems[-1].bandwidths[0], capacity=n)
         trace.load_state_dict(
@@ -151,6 +156,13 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     update_ms, update_min = _times_ms(lambda: mems[0].add(*next(new)), 30)
 
     query = contexts[1]
+    exact = KernelMemory.from_samples(*data[1], dataclasses.replace(cfg, truncation=math.inf))
+    diff_exact = float(np.max(np.abs(mems[1].evaluate(query).info - exact.evaluate(query).info)))
+    c1, a1, _ = data[1]
+    log_w = -0.5 * (((c1 - query) / exact.bandwidths[0]) ** 2).sum(axis=1)
+    best = np.full(N_ACTIONS, -np.inf)
+    np.maximum.at(best, a1, log_w)
+    kept = float(np.mean(log_w > best[a1] - cfg.truncation))
     full = n <= 5000
     naive_actions = np.arange(N_ACTIONS) if full else np.arange(0, N_ACTIONS, 25)
     fast = [m.evaluate(query).info for m in mems]
@@ -171,6 +183,9 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "naive_ms": round(naive_ms, 1),
         "speedup_vs_naive": round(naive_ms / decision_ms, 1),
         "max_abs_diff": diff,
+        "truncation": cfg.truncation,
+        "kept_fraction": round(kept, 4),
+        "max_abs_diff_exact": diff_exact,
         "naive_actions_evaluated": evaluated,
         "naive_extrapolated": not full,
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",

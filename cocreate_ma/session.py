@@ -8,6 +8,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from cocreate_ma.environment import AGENTS, CoCreationEnv
 from cocreate_ma.interfaces import Player, Step
@@ -54,6 +55,10 @@ def run_session(
     writer = TrajectoryWriter({**(meta or {}), "seed": seed}, fields, out_dir, flush_every=hz)
     bar = _progress_bar(env.max_cycles) if progress else None
     start = time.perf_counter()
+    # One BLAS thread: the agent's products are small, and a multithreaded
+    # BLAS made them 10-20x slower on a loaded machine; sessions run in
+    # parallel side by side instead (see sweep.py).
+    limits = threadpool_limits(limits=1, user_api="blas")
     try:
         observations, infos = env.reset(seed=env_seed)
         for player, seat_seed in zip(players, seat_seeds, strict=True):
@@ -80,6 +85,7 @@ def run_session(
         writer.abort(f"{type(exc).__name__}: {exc}")
         raise
     finally:
+        limits.restore_original_limits()
         if bar is not None:
             bar.close()
     return writer.close(wall_s=time.perf_counter() - start, steps=step)

@@ -38,7 +38,9 @@ Version history:
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,7 +58,7 @@ from cocreate_ma.agent.indices import (
     trust,
 )
 from cocreate_ma.interfaces import Decision, Step
-from cocreate_ma.observation import FIELDS, INDEX
+from cocreate_ma.observation import FIELDS, INDEX, OWN_POSTURE
 
 __all__ = ["BALL_RULE", "PARTNER_RULE", "AgentConfig", "CoCreationAgent", "RuleSpec"]
 
@@ -120,7 +122,13 @@ class AgentConfig:
         beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
         habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"``.
         habituation: False for the never-habituating baseline.
+        trust_prior: Pseudo-count per action added to p(c, a) in trust (0: none).
         decision_interval_s: Seconds between decisions.
+        motion: ``"glide"`` (default): the commanded posture moves linearly to
+            the chosen action over the decision interval, as the paper's
+            action is "the posture one second after the robot begins to act";
+            ``"jump"``: the action is commanded at once (the hand then gets
+            there at the env's speed limit, in about half a second).
         observe_interval_s: Longest time between a rule type's observations.
         rules: The rule types.
         memory: Memory settings shared by the rule types (dimensions and the
@@ -133,6 +141,8 @@ class AgentConfig:
     habituation: bool = True
     decision_interval_s: float = 1.0
     observe_interval_s: float = 1.0
+    motion: str = "glide"
+    trust_prior: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     memory: MemoryConfig = field(
         default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
@@ -143,6 +153,8 @@ class AgentConfig:
             raise ValueError(f"habit_fn must be one of {sorted(HABIT_FUNCTIONS)}")
         if self.gamma < 0 or self.beta < 0:
             raise ValueError("gamma and beta must be >= 0")
+        if self.motion not in ("glide", "jump"):
+            raise ValueError(f"motion must be 'glide' or 'jump', got {self.motion!r}")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -194,6 +206,7 @@ class CoCreationAgent:
         prior_weight: Override of the memories' prior weight.
         action_bandwidth: Override of the memories' action kernel bandwidth.
         estimator: Override of the memories' I estimator.
+        motion: Override of how an action is carried out (``"glide"``, ``"jump"``).
     """
 
     def __init__(
@@ -208,6 +221,7 @@ class CoCreationAgent:
         prior_weight: float | None = None,
         action_bandwidth: float | None = None,
         estimator: str | None = None,
+        motion: str | None = None,
     ) -> None:
         overrides: dict[str, Any] = {
             k: v
@@ -216,6 +230,7 @@ class CoCreationAgent:
                 "beta": beta,
                 "habit_fn": habit_fn,
                 "habituation": habituation,
+                "motion": motion,
             }.items()
             if v is not None
         }
@@ -252,29 +267,51 @@ class CoCreationAgent:
         self._next_decision_s = 0.0
         self._action = -1
         self._target = np.array([0.3, 0.5, 0.2])
+        self._start = self._target.copy()
+        self._decided_s = 0.0
+        self._dt_s = 0.05
         self._decision_info: dict[str, float] = {}
         self.action_history: list[int] = []
 
     # ------------------------------------------------------------------ acting
 
     def act(self, observation: np.ndarray) -> Decision:
-        """Decide a new target posture once per ``decision_interval_s``; else hold it."""
+        """Decide a new target posture once per ``decision_interval_s``; else move toward it.
+
+        With ``motion="glide"`` (the paper's "posture at one second after the
+        robot begins to act") the commanded posture moves linearly from where
+        the hand was at the decision to the chosen action over the interval;
+        with ``"jump"`` the action is commanded at once.
+        """
         decided = self.t_s >= self._next_decision_s - 1e-9
         if decided:
+            self._start = np.asarray(observation, dtype=float)[OWN_POSTURE].copy()
+            self._decided_s = self.t_s
             self._decide(np.asarray(observation, dtype=float))
             self._next_decision_s += self.config.decision_interval_s
         info = dict(self._decision_info)
         for rule in self._rules:
             info.update(rule.info)
         info["decided"] = float(decided)
-        return Decision(self._target.copy(), info)
+        target = self._target
+        if self.config.motion == "glide":
+            interval = self.config.decision_interval_s
+            frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / interval)
+            target = self._start + frac * (self._target - self._start)
+        return Decision(np.clip(target, 0.0, 1.0), info)
 
     def _decide(self, observation: np.ndarray) -> None:
         motivs, parts = [], {}
         for rule in self._rules:
             rule.context = observation[rule.ctx_idx].copy()
             stats = rule.memory.evaluate(rule.context)
-            tr = trust(stats.log_count, stats.n_total, self.config.beta)
+            # The prior pseudo-observation that makes the conditional broad for
+            # an unexperienced (c, a) is counted in p(c, a) too (``trust_prior``
+            # sample equivalents per action), so an untried action keeps a small
+            # trust instead of exactly none, and a habituated rule can be left.
+            k = self.config.trust_prior
+            log_count = np.logaddexp(stats.log_count, math.log(k)) if k > 0 else stats.log_count
+            tr = trust(log_count, stats.n_total + round(k * N_ACTIONS), self.config.beta)
             ru = ruled(stats.info, tr)
             h_c = rule.memory.bandwidths[0]
             if not np.array_equal(h_c, rule.habit.bandwidth):
@@ -301,6 +338,8 @@ class CoCreationAgent:
 
     def observe(self, step: Step) -> None:
         """Score, habituate and remember the rule types whose target turned or stopped."""
+        if step.t_s > self.t_s:
+            self._dt_s = step.t_s - self.t_s
         self.t_s = step.t_s
         if self._action < 0:
             return
@@ -342,6 +381,164 @@ class CoCreationAgent:
         p = np.bincount(hist, minlength=N_ACTIONS) / len(hist)
         p = p[p > 0]
         return float(-(p * np.log(p)).sum())
+
+    # ------------------------------------------------------------------ checkpoint
+
+    @staticmethod
+    def _checkpoint_format() -> str:
+        """The checkpoint format tag; :meth:`load` refuses any other."""
+        return "cocreate_ma.agent.CoCreationAgent/1"
+
+    @staticmethod
+    def _plain_state(
+        obj: object, skip: set[str], prefix: str
+    ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        """Split ``obj``'s attributes (but ``skip``) into JSON values and arrays.
+
+        Raises:
+            TypeError: An attribute is neither an array nor JSON-serialisable
+                (so a new kind of state cannot be silently left out).
+        """
+        plain: dict[str, Any] = {}
+        arrays: dict[str, np.ndarray] = {}
+        for name, value in vars(obj).items():
+            if name in skip:
+                continue
+            if isinstance(value, np.ndarray):
+                arrays[prefix + name] = value
+                continue
+            try:
+                json.dumps(value)
+            except (TypeError, ValueError) as exc:
+                raise TypeError(f"cannot checkpoint attribute {name!r}: {exc}") from exc
+            plain[name] = value
+        return plain, arrays
+
+    @staticmethod
+    def _restore_plain(
+        obj: object, plain: dict[str, Any], arrays: dict[str, np.ndarray], prefix: str
+    ) -> None:
+        for name, value in plain.items():
+            setattr(obj, name, value)
+        for key, value in arrays.items():
+            if key.startswith(prefix) and "/" not in key[len(prefix) :]:
+                setattr(obj, key[len(prefix) :], np.array(value))
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the agent's whole state to one ``.npz`` file (no pickled objects).
+
+        The file holds, as JSON, the configuration, the generator's bit
+        generator state and every plain attribute (clocks, current action,
+        decision info, action history, ...); as arrays, the array attributes
+        (target posture, ...) and per rule type the memory's and the habit
+        trace's state dicts. An agent restored with :meth:`load` continues
+        exactly as this one would.
+
+        Args:
+            path: File to write (any name; nothing is appended).
+
+        Raises:
+            TypeError: Some attribute cannot be stored without pickling.
+        """
+        derived = {"config", "rng", "_rules", "_h", "_grid", "info_fields"}
+        plain, arrays = self._plain_state(self, derived, "agent/")
+        rules = []
+        for k, rule in enumerate(self._rules):
+            rule_plain, rule_arrays = self._plain_state(
+                rule, {"spec", "ctx_idx", "resp_idx", "memory", "habit"}, f"rule{k}/"
+            )
+            rules.append(rule_plain)
+            arrays.update(rule_arrays)
+            for key, value in rule.memory.state_dict().items():
+                arrays[f"rule{k}/memory/{key}"] = value
+            for key, value in rule.habit.state_dict().items():
+                arrays[f"rule{k}/habit/{key}"] = value
+        meta = {
+            "format": self._checkpoint_format(),
+            "config": dataclasses.asdict(self.config),
+            "rng": self.rng.bit_generator.state,
+            "agent": plain,
+            "rules": rules,
+            "arrays": sorted(arrays),
+        }
+        arrays["meta"] = np.asarray(json.dumps(meta))
+        with open(path, "wb") as f:
+            np.savez(f, allow_pickle=False, **arrays)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> CoCreationAgent:
+        """Restore an agent written by :meth:`save`.
+
+        Args:
+            path: The checkpoint file.
+
+        Returns:
+            A new agent in the saved state.
+
+        Raises:
+            FileNotFoundError: No such file.
+            ValueError: The file is not a readable checkpoint, is corrupt, or was
+                written in another checkpoint format.
+        """
+        where = repr(os.fspath(path))
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"no agent checkpoint at {where}")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {key: data[key] for key in data.files}
+            meta = json.loads(str(arrays.pop("meta")))
+            fmt = meta.get("format")
+        except Exception as exc:
+            raise ValueError(f"{where} is not a readable agent checkpoint: {exc}") from exc
+        if fmt != cls._checkpoint_format():
+            raise ValueError(
+                f"{where} has checkpoint format {fmt!r}; this version reads"
+                f" {cls._checkpoint_format()!r}"
+            )
+        try:
+            missing = sorted(set(meta["arrays"]) - set(arrays))
+            if missing:
+                raise ValueError(f"missing arrays {missing}")
+            agent = cls(cls._config_from_dict(meta["config"]))
+            bit_gen = meta["rng"]
+            agent.rng = np.random.Generator(getattr(np.random, bit_gen["bit_generator"])())
+            agent.rng.bit_generator.state = bit_gen
+            expected = set(vars(agent))
+            cls._restore_plain(agent, meta["agent"], arrays, "agent/")
+            if set(vars(agent)) != expected:
+                raise ValueError(f"unknown attributes {sorted(set(vars(agent)) - expected)}")
+            if len(meta["rules"]) != len(agent._rules):
+                raise ValueError("the number of rule types does not match the config")
+            for k, (rule, saved) in enumerate(zip(agent._rules, meta["rules"], strict=True)):
+                prefix = f"rule{k}/"
+                mem_state = {
+                    key[len(prefix) + 7 :]: v
+                    for key, v in arrays.items()
+                    if key.startswith(prefix + "memory/")
+                }
+                habit_state = {
+                    key[len(prefix) + 6 :]: v
+                    for key, v in arrays.items()
+                    if key.startswith(prefix + "habit/")
+                }
+                rule.memory = KernelMemory.from_state_dict(mem_state, rule.memory.config)
+                rule.habit.load_state_dict(habit_state)
+                cls._restore_plain(rule, saved, arrays, prefix)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            raise ValueError(f"{where} is a corrupt agent checkpoint: {exc!r}") from exc
+        return agent
+
+    @staticmethod
+    def _config_from_dict(d: dict[str, Any]) -> AgentConfig:
+        """Rebuild an :class:`AgentConfig` from ``dataclasses.asdict`` output read from JSON."""
+
+        def tuples(fields: dict[str, Any]) -> dict[str, Any]:
+            return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
+
+        rules = tuple(RuleSpec(**tuples(r)) for r in d["rules"])
+        memory = MemoryConfig(**tuples(d["memory"]))
+        rest = {k: v for k, v in d.items() if k not in ("rules", "memory")}
+        return AgentConfig(**rest, rules=rules, memory=memory)
 
 
 def _finite(x: float | np.floating[Any]) -> float:

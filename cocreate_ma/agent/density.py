@@ -81,6 +81,29 @@ actions in 180 s in the real world and on a toy); a neighbour's sample gives
 untried actions a little trust and the prior a large I, and 70-96 distinct
 actions are tried with γ = 3 (about 50-60 with γ = 1, 20-30 without habituation).
 
+Truncation (``truncation = τ``, nats): a sample enters the sums of I and H for
+an action only if its log weight for that action is above the action's largest
+minus ``τ`` (with an action kernel: for at least one action, so that the
+factorised products stay exact on the kept set). The dropped samples leave the
+conditional's mixture *and* the outer average; ``count``, ``ess``, the
+normalisation ``count + w0`` (hence the prior's share) and the marginal still
+use every sample, and leave-one-out removes a kept response's own kernel and
+weight as before. ``math.inf`` is the exact path. When fewer than half the
+block entries are kept the products run over the kept pairs only (O(Σ_a |S_a|²)
+instead of O(Σ_a n_a²)). Measured (20 contexts each; uniform 6-D contexts at
+N = 1000 / 5000, clustered and lattice contexts at N = 3000, the memories of a
+900 s ``ball_passing`` session): largest |ΔI|, |ΔH| of 1e-2 to 9e-2 nats at
+τ = 5, 1e-5 to 2e-4 at τ = 10, 7e-7 at τ = 15, and at most 2e-15 at τ = 20 and
+the default 25. But at the default bandwidths (twice Scott's) the context
+weights are *not* concentrated in support, only in mass: a 6-D context cloud
+spans only ~3-4 bandwidths per dimension, so every sample of an action lies
+within ~15 nats of its largest weight. The fraction kept is 1.00 at τ = 15-25
+on all those data (0.96 / 0.89 at τ = 10 for uniform N = 5000 / 20000, 0.59 /
+0.36 at τ = 5); only the ball rule's action-kernel memory drops 15% (its
+``i_hold`` dimension at the bandwidth floor splits the samples). So the
+default cut is exact in effect and does not make a decision cheaper; it pays
+off for memories whose contexts span many bandwidths.
+
 Eviction: when ``capacity`` samples are held, adding one first drops the oldest.
 """
 
@@ -94,7 +117,7 @@ import numpy as np
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
 from cocreate_ma.agent.blocks import BlockStore, Layout, gram_rows
-from cocreate_ma.agent.estimator import Scales, dense_stats, flat_stats
+from cocreate_ma.agent.estimator import Scales, compact_gram, dense_keep, dense_stats, flat_stats
 
 __all__ = ["ActionStats", "KernelMemory", "MemoryConfig"]
 
@@ -130,6 +153,9 @@ class MemoryConfig:
             factor since the last estimate.
         estimator: ``"resubstitution"`` or ``"loo"`` (leave-one-out: each
             remembered response is scored by the densities without itself).
+        truncation: ``τ`` in nats: a sample enters the sums of I and H for an
+            action only if its log weight is above that action's largest minus
+            ``τ`` (``math.inf``: exact; see the module doc).
     """
 
     context_dim: int = 6
@@ -148,8 +174,11 @@ class MemoryConfig:
     min_samples_for_bandwidth: int = 20
     rebuild_growth: float = 1.5
     estimator: str = "loo"
+    truncation: float = 25.0
 
     def __post_init__(self) -> None:
+        if not self.truncation > 0:
+            raise ValueError("truncation must be positive (math.inf for exact sums)")
         if self.estimator not in ("resubstitution", "loo"):
             raise ValueError(f"estimator must be 'resubstitution' or 'loo', got {self.estimator!r}")
         if self.estimator == "loo" and self.prior_weight <= 0:
@@ -549,6 +578,15 @@ class KernelMemory:
                 log_marg_loo,
                 u_at,
                 lambda pi: BlockStore.apply_gram(layout, pi),
+                lambda kept, pi: compact_gram(
+                    layout.row_of,
+                    kept,
+                    pi,
+                    layout.col,
+                    lambda r, i, j: BlockStore.gather_gram(layout, r, i, j),
+                    lambda r, c: BlockStore.gather_pgram(layout, r, c),
+                    len(rows),
+                ),
             )
         if self._n:
             for dst, src in zip(out, res, strict=True):
@@ -573,10 +611,15 @@ class KernelMemory:
         """
         self._refresh_marginal()
         e = self._context_log_weights(context)
+        keep = None
         if self._dense:
             slots = np.arange(self._hi)
             lw = self._log_ka[action, self._a[: self._hi]] + e[: self._hi]
             gram, pgram = self._gram_full[: self._hi, : self._hi], self._pgram_full[:, : self._hi]
+            if self.config.truncation < math.inf:
+                keep = dense_keep(
+                    e[: self._hi], self._a[: self._hi], self._log_ka, self.config.truncation
+                )
         elif self._blocks.n[action]:
             slots = self._blocks.members(action)
             lw = e[slots]
@@ -596,6 +639,7 @@ class KernelMemory:
             self._log_marg_loo[slots],
             self._u_at[slots],
             lambda pi: (gram @ pi, (pgram @ pi)[None, :]),
+            keep=keep,
         )
         return float(res[0][0]), float(res[1][0]), float(res[2][0])
 
@@ -607,6 +651,7 @@ class KernelMemory:
             prior_weight=self.config.prior_weight,
             loo=self._loo,
             mean_log_pmarg=self._mean_log_pmarg,
+            truncation=self.config.truncation,
         )
 
     def _flat_layout(self) -> tuple[Layout, np.ndarray, np.ndarray, np.ndarray]:

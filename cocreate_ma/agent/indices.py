@@ -234,20 +234,35 @@ class HabitTrace:
         return (np.arange(self.capacity) + self._next) % self.capacity
 
     def state_dict(self) -> dict[str, np.ndarray]:
-        """Return the state as a dict of numpy arrays (copies, oldest first)."""
+        """Return the state as a dict of numpy arrays (copies, oldest first).
+
+        ``"ring_next"`` is the ring buffer's write position, so that a full trace
+        reloads into the same slots (sums in the same order, bitwise equal).
+        """
         order = self._chronological()
         return {
             "contexts": self._c[order],
             "actions": self._a[order],
             "increments": self._d[order],
             "bandwidth": self._h.copy(),
+            "ring_next": np.asarray(self._next, dtype=np.int64),
         }
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
-        """Restore a state saved by :meth:`state_dict` (keeps the newest ``capacity``)."""
+        """Restore a state saved by :meth:`state_dict` (keeps the newest ``capacity``).
+
+        ``"ring_next"`` is optional; without it the increments fill the slots
+        from 0.
+        """
         n = min(len(state["increments"]), self.capacity)
-        self._c[:n] = state["contexts"][-n:] if n else self._c[:0]
-        self._a[:n] = state["actions"][-n:] if n else self._a[:0]
-        self._d[:n] = state["increments"][-n:] if n else self._d[:0]
-        self._n, self._next = n, n % self.capacity
+        slots = np.arange(n)
+        nxt = n % self.capacity
+        same_size = len(state["increments"]) == n == self.capacity
+        if "ring_next" in state and same_size:
+            nxt = int(state["ring_next"]) % self.capacity
+            slots = (slots + nxt) % self.capacity
+        self._c[slots] = state["contexts"][len(state["contexts"]) - n :]
+        self._a[slots] = state["actions"][len(state["actions"]) - n :]
+        self._d[slots] = state["increments"][len(state["increments"]) - n :]
+        self._n, self._next = n, nxt
         self.set_bandwidth(state["bandwidth"])

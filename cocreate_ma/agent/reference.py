@@ -41,6 +41,7 @@ def reference_stats(
     action_bandwidth: float = 0.0,
     only: Sequence[int] | None = None,
     estimator: str = "resubstitution",
+    truncation: float = math.inf,
 ) -> dict[str, np.ndarray]:
     """Return info, entropy, ess and log_density per action, computed naively.
 
@@ -62,6 +63,10 @@ def reference_stats(
         only: Compute these actions only (the others are left at 0).
         estimator: ``"resubstitution"`` or ``"loo"`` (each remembered response
             scored by the conditional and marginal without itself).
+        truncation: ``τ``: the conditional's mixture and the average over
+            remembered responses use only the samples whose weight, for some
+            action, exceeds ``exp(-τ)`` times that action's largest (the count,
+            ess, normalisation and marginal use all).
     """
     n, d_r = responses.shape
     ka = action_kernel(action_bandwidth)
@@ -81,24 +86,35 @@ def reference_stats(
         return float((total + w0 * u(r)) / (n - (skip >= 0) + w0))
 
     kc = [_gauss(context, contexts[j], h_c) for j in range(n)]
+    keep = [truncation == math.inf] * n
+    for a in range(N_ACTIONS):
+        row = [ka[a, actions[j]] * kc[j] for j in range(n)]
+        cut = max(row, default=0.0) * math.exp(-truncation)
+        for j in range(n):
+            keep[j] = keep[j] or (row[j] > 0 and row[j] > cut)
     out = {k: np.zeros(N_ACTIONS) for k in ("info", "entropy", "ess", "log_density")}
     for a in range(N_ACTIONS) if only is None else only:
         kca = [ka[a, actions[j]] * kc[j] for j in range(n)]
+        kept = [kca[j] if keep[j] else 0.0 for j in range(n)]
         p_ca = sum(kca) / n
         count = n * p_ca * v_c
         weights = [w * v_c for w in kca]
 
         def conditional(
-            r: np.ndarray, skip: int = -1, kca: list[float] = kca, count: float = count
+            r: np.ndarray,
+            skip: int = -1,
+            kca: list[float] = kca,
+            kept: list[float] = kept,
+            count: float = count,
         ) -> float:
-            p_car = sum(kca[j] * _gauss(r, responses[j], h_r) for j in range(n) if j != skip) / n
+            p_car = sum(kept[j] * _gauss(r, responses[j], h_r) for j in range(n) if j != skip) / n
             own = kca[skip] * v_c if skip >= 0 else 0.0
             return float(n * p_car * v_c + w0 * u(r)) / (count - own + w0)
 
         info = entropy = 0.0
         for j in range(n):
             pi = weights[j] / (count + w0) if count + w0 > 0 else 0.0
-            if pi > 0:
+            if pi > 0 and keep[j]:
                 skip = j if estimator == "loo" else -1
                 cond = conditional(responses[j], skip)
                 info += pi * math.log(cond / marginal(responses[j], skip))

@@ -179,7 +179,7 @@ def test_entropy_never_below_kernel_entropy() -> None:
         h = mem.evaluate(rng.random(6)).entropy
         assert np.all(h[np.isfinite(h)] >= kernel_entropy - 1e-12)
     # A lone kernel's entropy is attained exactly.
-    one = KernelMemory.from_samples(np.zeros((1, 6)), [3], np.full((1, 3), 0.5), cfg)
+    one = KernelMemory.from_samples(np.zeros((1, 6)), np.array([3]), np.full((1, 3), 0.5), cfg)
     assert one.evaluate(np.zeros(6)).entropy[3] == pytest.approx(kernel_entropy, abs=1e-12)
 
 
@@ -322,7 +322,8 @@ def test_kl_between_gaussians() -> None:
     grid = np.linspace(-8, 8, 20001)
 
     def normal(m: float, s2: float) -> np.ndarray:
-        return np.exp(-0.5 * (grid - m) ** 2 / s2) / np.sqrt(2 * np.pi * s2)
+        out: np.ndarray = np.exp(-0.5 * (grid - m) ** 2 / s2) / np.sqrt(2 * np.pi * s2)
+        return out
 
     p1 = normal(1.0, 0.09 + h**2)
     marg = 0.1 * p1 + 0.9 * normal(0.0, 1.0 + h**2)
@@ -425,3 +426,103 @@ def test_config_validation() -> None:
         MemoryConfig(response_low=1.0, response_high=0.0)
     with pytest.raises(ValueError, match="action must be"):
         KernelMemory().add(np.zeros(6), 125, np.zeros(3))
+
+
+# ---------------------------------------------------------------- truncation
+
+
+@pytest.mark.parametrize("action_bandwidth", [0.0, 0.15])
+@pytest.mark.parametrize("estimator", ["resubstitution", "loo"])
+@pytest.mark.parametrize("truncation", [0.7, 3.0])
+def test_truncated_sums_agree_with_reference(
+    action_bandwidth: float, estimator: str, truncation: float
+) -> None:
+    """A small τ drops many samples; fast and plain forms drop the same ones."""
+    rng = np.random.default_rng(11)
+    n = 40
+    c, r = rng.random((n, 2)), rng.random((n, 2))
+    a = rng.integers(0, 4, n)
+    cfg = MemoryConfig(
+        context_dim=2,
+        response_dim=2,
+        capacity=64,
+        context_bandwidth=(0.15, 0.1),
+        response_bandwidth=(0.15, 0.25),
+        action_bandwidth=action_bandwidth,
+        estimator=estimator,
+        truncation=truncation,
+    )
+    mem = _fill(cfg, c, a, r)
+    only = [0, 1, 2, 3, 5, 30]
+    for query in rng.random((3, 2)):
+        got = mem.evaluate(query)
+        ref = reference_stats(
+            c,
+            a,
+            r,
+            query,
+            np.array([0.15, 0.1]),
+            np.array([0.15, 0.25]),
+            action_bandwidth=action_bandwidth,
+            only=only,
+            estimator=estimator,
+            truncation=truncation,
+        )
+        for f in FIELDS:
+            np.testing.assert_allclose(
+                getattr(got, f)[only], ref[f][only], rtol=0, atol=1e-9, err_msg=f
+            )
+        for act in only:
+            one = mem.evaluate_action(query, act)
+            want = (got.info[act], got.entropy[act], got.ess[act])
+            np.testing.assert_allclose(one, want, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("action_bandwidth", [0.0, 0.1])
+def test_exact_path_is_unchanged_by_infinite_truncation(action_bandwidth: float) -> None:
+    c, a, r = _random_samples(12, 300)
+    cfg = MemoryConfig(capacity=400, action_bandwidth=action_bandwidth, truncation=math.inf)
+    exact = KernelMemory.from_samples(c, a, r, cfg)
+    ref_cfg = dataclasses.replace(cfg, truncation=1e300)
+    huge = KernelMemory.from_samples(c, a, r, ref_cfg)
+    for query in np.random.default_rng(13).random((3, 6)):
+        _assert_stats_close(exact.evaluate(query), huge.evaluate(query), 1e-12)
+
+
+#: Largest |I_τ - I_exact| (nats) allowed at the default τ, on any data tried.
+DEFAULT_TRUNCATION_TOL = 1e-7
+
+
+def _clustered(seed: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Contexts on a few tight clusters (postures on the grid), responses contingent."""
+    rng = np.random.default_rng(seed)
+    centres = rng.random((8, 6))
+    c = centres[rng.integers(0, 8, n)] + 0.01 * rng.standard_normal((n, 6))
+    a = rng.integers(0, N_ACTIONS, n)
+    r = np.clip(action_grid()[a] + 0.05 * rng.standard_normal((n, 3)), 0, 1)
+    return c, a, r
+
+
+@pytest.mark.parametrize("action_bandwidth", [0.0, 0.1])
+@pytest.mark.parametrize("kind", ["uniform", "clustered"])
+def test_default_truncation_error_is_tiny(action_bandwidth: float, kind: str) -> None:
+    n = 2000
+    if kind == "uniform":
+        rng = np.random.default_rng(14)
+        c, a, r = rng.random((n, 6)), rng.integers(0, N_ACTIONS, n), rng.random((n, 3))
+    else:
+        c, a, r = _clustered(15, n)
+    cfg = MemoryConfig(capacity=n, action_bandwidth=action_bandwidth)
+    assert cfg.truncation < math.inf
+    cut = KernelMemory.from_samples(c, a, r, cfg)
+    exact = KernelMemory.from_samples(c, a, r, dataclasses.replace(cfg, truncation=math.inf))
+    rng = np.random.default_rng(16)
+    queries = np.vstack([rng.random((4, 6)), c[rng.integers(0, n, 4)]])
+    for query in queries:
+        x, y = cut.evaluate(query), exact.evaluate(query)
+        np.testing.assert_array_equal(x.ess, y.ess)
+        np.testing.assert_array_equal(x.log_count, y.log_count)
+        for f in ("info", "entropy"):
+            np.testing.assert_allclose(
+                getattr(x, f), getattr(y, f), rtol=0, atol=DEFAULT_TRUNCATION_TOL, err_msg=f
+            )
