@@ -56,7 +56,7 @@ def test_events_and_states_come_back(tmp_path):
     trajectory = session(tmp_path / "run")
     assert trajectory.events == detect_events(trajectory.states())
     modes = {info.get("mode") for info in trajectory.infos(1)[1:]}
-    assert modes <= {"rest", "take", "hold", "offer"}
+    assert modes <= {"rest", "take", "hold", "offer", "fetch"}
 
 
 class Crash:
