@@ -149,6 +149,27 @@ class HumanLikePartner:
         """The target posture of ``mode`` in the situation seen."""
         raise NotImplementedError
 
+    def target_of_common(self, mode: str, view: View) -> tuple[float, float, float]:
+        """Targets of the modes the ball partners share.
+
+        ``take`` / ``fetch``: go for the ball; ``offer``: hold it out and let
+        go once the other has it; ``hold``: keep it at rest; anything else:
+        rest with the hand open.
+        """
+        if mode in ("take", "fetch"):
+            return take(view)
+        if mode == "offer":
+            return offer(view)
+        if mode == "hold":
+            return (*self.rest, PRESSED)
+        return (*self.rest, RELEASED)
+
+    def wants_fetch(self, view: View, after_s: float) -> bool:
+        """A dropped ball has lain still within reach for ``after_s`` (or I am fetching it)."""
+        reachable = ball_resting(view) and within_reach(view, *grip_target(view))
+        waited = self.since("resting", reachable) >= after_s
+        return waited or (reachable and self.mode == "fetch")
+
     def since(self, key: str, active: bool) -> float:
         """Seconds for which ``active`` has been true (0 when it is false).
 

@@ -5,16 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from cocreate_ma.observation import View
-from partners.human import (
-    PRESSED,
-    RELEASED,
-    HumanLikePartner,
-    ball_resting,
-    grip_target,
-    offer,
-    take,
-)
-from partners.human import within_reach as _within_reach
+from partners.human import HumanLikePartner, grip_target, within_reach
 
 
 class ResponsivePasser(HumanLikePartner):
@@ -73,21 +64,10 @@ class ResponsivePasser(HumanLikePartner):
             return "offer"
         self.since("held", False)
         self.memory.pop("gave_up", None)
-        if view.other_holds > 0.5 and _within_reach(view, *grip_target(view)):
+        if view.other_holds > 0.5 and within_reach(view, *grip_target(view)):
             return "take"
-        reachable = ball_resting(view) and _within_reach(view, *grip_target(view))
-        if self.since("resting", reachable) >= self.fetch_after_s or (
-            reachable and self.mode == "fetch"
-        ):
-            return "fetch"
-        return "rest"
+        return "fetch" if self.wants_fetch(view, self.fetch_after_s) else "rest"
 
     def target(self, mode: str, view: View) -> tuple[float, float, float]:
         """Postures of the modes."""
-        if mode in ("take", "fetch"):
-            return take(view)
-        if mode == "offer":
-            return offer(view)
-        if mode == "hold":
-            return (*self.rest, PRESSED)
-        return (*self.rest, RELEASED)
+        return self.target_of_common(mode, view)

@@ -5,16 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from cocreate_ma.observation import View
-from partners.human import (
-    PRESSED,
-    RELEASED,
-    HumanLikePartner,
-    ball_resting,
-    grip_target,
-    offer,
-    take,
-    within_reach,
-)
+from partners.human import HumanLikePartner, ball_resting, grip_target, within_reach
 
 
 class Picker(HumanLikePartner):
@@ -49,10 +40,4 @@ class Picker(HumanLikePartner):
 
     def target(self, mode: str, view: View) -> tuple[float, float, float]:
         """Postures of the modes."""
-        if mode == "fetch":
-            return take(view)
-        if mode == "offer":
-            return offer(view)
-        if mode == "hold":
-            return (*self.rest, PRESSED)
-        return (*self.rest, RELEASED)
+        return self.target_of_common(mode, view)

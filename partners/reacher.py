@@ -5,17 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from cocreate_ma.observation import View
-from partners.human import (
-    GRIP_REACH,
-    PRESSED,
-    RELEASED,
-    HumanLikePartner,
-    ball_resting,
-    grip_target,
-    offer,
-    take,
-    within_reach,
-)
+from partners.human import GRIP_REACH, RELEASED, HumanLikePartner, take
 
 
 class Reacher(HumanLikePartner):
@@ -63,10 +53,7 @@ class Reacher(HumanLikePartner):
         if view.i_hold > 0.5:
             return "hold" if self.since("held", True) < self.hold_s else "offer"
         self.since("held", False)
-        reachable = ball_resting(view) and within_reach(view, *grip_target(view))
-        if self.since("resting", reachable) >= self.fetch_after_s or (
-            reachable and self.mode == "fetch"
-        ):
+        if self.wants_fetch(view, self.fetch_after_s):
             return "fetch"
         if view.other_reach > self.extended:
             return "reach"
@@ -80,10 +67,4 @@ class Reacher(HumanLikePartner):
             if view.other_holds > 0.5:
                 return take(view)
             return view.other_hand_reach - GRIP_REACH, view.other_height, RELEASED
-        if mode == "fetch":
-            return take(view)
-        if mode == "offer":
-            return offer(view)
-        if mode == "hold":
-            return (*self.rest, PRESSED)
-        return (*self.rest, RELEASED)
+        return self.target_of_common(mode, view)
