@@ -128,7 +128,9 @@ class AgentConfig:
             the chosen action over the decision interval, as the paper's
             action is "the posture one second after the robot begins to act";
             ``"jump"``: the action is commanded at once (the hand then gets
-            there at the env's speed limit, in about half a second).
+            there at the env's speed limit, in about half a second);
+            ``"glide_grasp"``: reach and height at once, grasp gliding (a
+            fast arm with a hand that opens and closes over the second).
         observe_interval_s: Longest time between a rule type's observations.
         rules: The rule types.
         memory: Memory settings shared by the rule types (dimensions and the
@@ -153,8 +155,10 @@ class AgentConfig:
             raise ValueError(f"habit_fn must be one of {sorted(HABIT_FUNCTIONS)}")
         if self.gamma < 0 or self.beta < 0:
             raise ValueError("gamma and beta must be >= 0")
-        if self.motion not in ("glide", "jump"):
-            raise ValueError(f"motion must be 'glide' or 'jump', got {self.motion!r}")
+        if self.motion not in ("glide", "glide_grasp", "jump"):
+            raise ValueError(
+                f"motion must be 'glide', 'glide_grasp' or 'jump', got {self.motion!r}"
+            )
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -294,10 +298,12 @@ class CoCreationAgent:
             info.update(rule.info)
         info["decided"] = float(decided)
         target = self._target
-        if self.config.motion == "glide":
+        if self.config.motion != "jump":
             interval = self.config.decision_interval_s
             frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / interval)
             target = self._start + frac * (self._target - self._start)
+            if self.config.motion == "glide_grasp":  # the arm goes at once, the hand slowly
+                target[:2] = self._target[:2]
         return Decision(np.clip(target, 0.0, 1.0), info)
 
     def _decide(self, observation: np.ndarray) -> None:
