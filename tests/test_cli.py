@@ -147,3 +147,29 @@ def test_run_prints_the_games(scenario_file, tmp_path, capsys):
     assert "games:" in out or "game " in out
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert "detections" in summary["games"]
+
+
+def test_emergence_command_prints_the_table(tmp_path, capsys):
+    out = tmp_path / "study.json"
+    argv = [
+        "emergence",
+        "--seeds",
+        "2",
+        "--duration",
+        "4",
+        "--games",
+        "passing",
+        "--conditions",
+        "random",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
+    assert cli.main(argv) == 0
+    table = capsys.readouterr().out
+    assert "| passing | random | 2 |" in table and "seeds 0-1" in table
+    data = json.loads(out.read_text())
+    assert len(data["sessions"]) == 2 and data["rows"][0]["n"] == 2
+    assert cli.main(["emergence", "--games", "tag"]) == 2
+    assert "unknown game" in capsys.readouterr().err
