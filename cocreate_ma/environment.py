@@ -148,6 +148,11 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         return self._world
 
     @property
+    def event_config(self) -> EventConfig:
+        """The event detector's thresholds."""
+        return self._detector.config
+
+    @property
     def state_now(self) -> WorldState:
         """The world state after the last reset or step."""
         if self._state is None:

@@ -12,6 +12,7 @@ from threadpoolctl import threadpool_limits
 
 from cocreate_ma.environment import AGENTS, CoCreationEnv
 from cocreate_ma.interfaces import Player, Step
+from cocreate_ma.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.trajectory import Trajectory, TrajectoryWriter
 
 
@@ -43,7 +44,9 @@ def run_session(
         players: The players of ``seat_0`` and ``seat_1``.
         seed: The session's seed.
         out_dir: Directory to write the trajectory to, or None for memory only.
-        meta: Extra sidecar content (scenario, parameters).
+        meta: Extra sidecar content (e.g. the scenario). The sidecar always
+            records the seed, package versions, every env parameter and each
+            player's class and parameters.
         progress: Show a progress bar on stderr.
         on_step: Called with the env after the reset and after every step
             (e.g. to render video frames).
@@ -52,7 +55,14 @@ def run_session(
     step = 0
     fields = [tuple(getattr(p, "info_fields", ())) for p in players]
     hz = env.world.config.control_hz
-    writer = TrajectoryWriter({**(meta or {}), "seed": seed}, fields, out_dir, flush_every=hz)
+    recorded = {
+        **(meta or {}),
+        "seed": seed,
+        "versions": versions(),
+        "env": env_parameters(env),
+        "players": [player_parameters(p) for p in players],
+    }
+    writer = TrajectoryWriter(recorded, fields, out_dir, flush_every=hz)
     bar = _progress_bar(env.max_cycles) if progress else None
     start = time.perf_counter()
     # One BLAS thread: the agent's products are small, and a multithreaded
