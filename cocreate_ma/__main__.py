@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import os
 import sys
 import time
 import zlib
@@ -19,8 +20,9 @@ import numpy as np
 import cocreate_ma
 
 
-def write_png(path: Path, rgb: np.ndarray) -> None:
+def write_png(path: str | os.PathLike[str], rgb: np.ndarray) -> None:
     """Write an RGB uint8 image as PNG with the standard library only."""
+    path = Path(path)
     height, width, _ = rgb.shape
     raw = b"".join(b"\x00" + rgb[row].tobytes() for row in range(height))
 

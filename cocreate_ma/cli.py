@@ -12,6 +12,7 @@ import argparse
 import collections
 import inspect
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -84,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
-    except FileNotFoundError as exc:
+    except OSError as exc:  # a missing file, a bad or unwritable --out
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
     except KeyboardInterrupt:
@@ -100,8 +101,8 @@ def _run(args: argparse.Namespace) -> int:
     seed = spec.seed if args.seed is None else args.seed
     if seed < 0:
         raise UserError(f"--seed must be >= 0, got {seed}")
-    if args.duration is not None and not args.duration > 0:
-        raise UserError(f"--duration must be positive, got {args.duration}")
+    if args.duration is not None:
+        _check_duration(args.duration)
     if args.video_fps <= 0:
         raise UserError(f"--video-fps must be positive, got {args.video_fps}")
     out = args.out or Path("runs") / f"{spec.id}-seed{seed}"
@@ -119,17 +120,22 @@ def _run(args: argparse.Namespace) -> int:
             frames.append(env_now.render())
         calls[0] += 1
 
-    meta: dict[str, Any] = {"scenario": spec.as_dict()}
-    trajectory = run_session(
-        env,
-        players,
-        seed,
-        out_dir=out,
-        meta=meta,
-        progress=not args.quiet,
-        on_step=grab if args.video else None,
-    )
-    env.close()
+    meta: dict[str, Any] = {
+        "scenario": spec.as_dict(),
+        "duration_s": env.max_cycles / env.world.config.control_hz,  # as run, after --duration
+    }
+    try:
+        trajectory = run_session(
+            env,
+            players,
+            seed,
+            out_dir=out,
+            meta=meta,
+            progress=not args.quiet,
+            on_step=grab if args.video else None,
+        )
+    finally:
+        env.close()
     catalogue = detect_games(trajectory)
     summary = summarize(trajectory)
     summary["cocreate_ma"] = __version__
@@ -147,6 +153,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.video:
         print(f"video: {out / 'video.gif'}")
     return 0
+
+
+def _check_duration(duration: float) -> None:
+    # 20 Hz is the default control rate; the env repeats the check with the scenario's.
+    if not (math.isfinite(duration) and duration >= 0.05):
+        raise UserError(f"--duration must be a finite number of seconds >= 0.05, got {duration}")
 
 
 def _scenarios() -> int:
@@ -181,8 +193,15 @@ def _emergence(args: argparse.Namespace) -> int:
     bad = [c for c in names if c not in study.CONDITIONS]
     if bad:
         raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
-    if args.seeds <= 0 or args.duration <= 0:
-        raise UserError("--seeds and --duration must be positive")
+    if args.seeds <= 0:
+        raise UserError(f"--seeds must be positive, got {args.seeds}")
+    if args.first_seed < 0:
+        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    _check_duration(args.duration)
+    if args.out is not None and not args.out.parent.is_dir():
+        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     total = len(games) * len(names) * args.seeds
     done = [0]
@@ -211,8 +230,9 @@ def _emergence(args: argparse.Namespace) -> int:
 def _exploration(args: argparse.Namespace) -> int:
     from cocreate_ma import study
 
-    if args.seeds <= 0 or args.duration <= 0:
-        raise UserError("--seeds and --duration must be positive")
+    if args.seeds <= 0:
+        raise UserError(f"--seeds must be positive, got {args.seeds}")
+    _check_duration(args.duration)
     rows = study.exploration(range(args.seeds), args.duration)
     for row in rows:
         distinct = ", ".join(

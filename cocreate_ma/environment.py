@@ -109,8 +109,11 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             raise TypeError(f"unknown argument(s) {sorted(unknown)} for CoCreationEnv")
         config = world or WorldConfig(**world_kwargs)
         if max_cycles is None:
-            if not duration_s > 0:
-                raise ValueError(f"duration_s must be positive, got {duration_s}")
+            if not (math.isfinite(duration_s) and duration_s * config.control_hz >= 0.5):
+                raise ValueError(
+                    f"duration_s must be finite and at least one control step "
+                    f"({1 / config.control_hz:g} s), got {duration_s}"
+                )
             max_cycles = round(duration_s * config.control_hz)
         if max_cycles <= 0:
             raise ValueError(f"max_cycles must be positive, got {max_cycles}")
@@ -304,8 +307,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         pygame.display.flip()
 
     def close(self) -> None:
-        """Release the physics client and any window."""
+        """Release the physics client and any window; the env needs reset() again."""
         self._world.close()
+        self.agents = []
+        self._state = None
         if self._window is not None:
             import pygame
 

@@ -154,7 +154,11 @@ class EventDetector:
         self._retracting = [False, False]
         self._rolling = False
         self._airborne = state is not None and not state.ball_on_floor and state.holder < 0
-        self._side = 0 if state is None or state.ball_pos_m[0] < 0 else 1
+        # A ball starting in the dead band (e.g. exactly in the middle) is on
+        # nobody's side yet: its first move to either side is a crossing.
+        x0 = 0.0 if state is None else float(state.ball_pos_m[0])
+        band = self.config.cross_deadband_m
+        self._side: int | None = None if abs(x0) <= band else (0 if x0 < 0 else 1)
 
     def update(self, state: WorldState) -> list[Event]:
         """Return the events between the previous state and ``state``."""

@@ -332,6 +332,11 @@ def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
     duration = _number(source, "duration_s", data["duration_s"], 1e-3, 86_400.0, False)
     seed = _number(source, "seed", data.get("seed", 0), 0, 2**63 - 1, True)
     env = _env(source, _table(source, "env", data.get("env", {})))
+    control_hz = env.get("control_hz", 20)
+    if duration * control_hz < 0.5:
+        raise ScenarioError(
+            source, "duration_s", f"{duration!r} is shorter than one control step (1/{control_hz})"
+        )
     events = _events(source, _table(source, "events", data.get("events", {})))
     seats_table = _table(source, "seats", data.get("seats", {}))
     _unknown(source, "seats.", seats_table, set(SEATS))

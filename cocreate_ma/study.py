@@ -182,8 +182,10 @@ def exploration(
                 agent = roster.build("cocreation_agent", {"preset": preset})
                 other = roster.build(override[0], dict(override[1]))
                 env = spec.make_env(duration_s=duration_s)
-                trajectory = run_session(env, [agent, other], seed)
-                env.close()
+                try:
+                    trajectory = run_session(env, [agent, other], seed)
+                finally:
+                    env.close()
                 decided = trajectory.column("seat0_decided") > 0.5
                 actions = trajectory.column("seat0_action_index")[decided].astype(int).tolist()
                 per_seed.append(exploration_stats(actions))

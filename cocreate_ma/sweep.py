@@ -58,9 +58,16 @@ def run_job(job: Job) -> dict[str, Any]:
         for seat, override in zip(spec.seats, job.seats, strict=True)
     ]
     env = spec.make_env(duration_s=job.duration_s)
-    meta = {"scenario": spec.as_dict(), "label": job.label, "seats": _seat_names(spec, job)}
-    trajectory = run_session(env, players, job.seed, out_dir=job.out_dir, meta=meta)
-    env.close()
+    meta = {
+        "scenario": spec.as_dict(),
+        "label": job.label,
+        "seats": _seat_names(spec, job),
+        "duration_s": env.max_cycles / env.world.config.control_hz,
+    }
+    try:
+        trajectory = run_session(env, players, job.seed, out_dir=job.out_dir, meta=meta)
+    finally:
+        env.close()
     catalogue = games.detect(trajectory)
     per_game: dict[str, dict[str, Any]] = {}
     for name in games.DETECTORS:

@@ -135,6 +135,14 @@ class TrajectoryWriter:
     ) -> None:
         self.meta = json.loads(to_json(dict(meta)))
         self.info_fields = (tuple(info_fields[0]), tuple(info_fields[1]))
+        builtin = set(schema(((), ())).names)
+        for s, keys in enumerate(self.info_fields):
+            clash = [k for k in keys if f"seat{s}_{k}" in builtin]
+            if clash or len(set(keys)) != len(keys):
+                raise ValueError(
+                    f"seat {s}'s player declares info_fields {list(keys)}: "
+                    f"{clash or 'duplicates'} would overwrite the trajectory's own columns"
+                )
         self.schema = schema(self.info_fields)
         self.directory = Path(directory) if directory is not None else None
         self.flush_every = max(1, int(flush_every))
@@ -159,34 +167,38 @@ class TrajectoryWriter:
         infos: Sequence[Mapping[str, Any]],
         events: Sequence[Event],
     ) -> None:
-        """Add the row of one control step (``actions`` None for the reset row)."""
-        col = self._columns
-        col["step"].append(step)
-        col["t_s"].append(state.t_s)
+        """Add the row of one control step (``actions`` None for the reset row).
+
+        The row is built completely before any column grows, so a bad value
+        (say an info that is not a mapping) raises without leaving the
+        columns of unequal length.
+        """
+        row: dict[str, Any] = {"step": step, "t_s": state.t_s}
         for s in (0, 1):
             p = f"seat{s}_"
+            info = dict(infos[s] or {})
             for i, name in enumerate(_POSTURE):
-                col[p + name].append(float(state.posture[s, i]))
-                col[p + "action_" + name].append(
-                    math.nan if actions is None else float(actions[s][i])
-                )
-            col[p + "reach_vel"].append(float(state.posture_vel[s, 0]))
-            col[p + "height_vel"].append(float(state.posture_vel[s, 1]))
-            col[p + "x_m"].append(float(state.hand_pos_m[s, 0]))
-            col[p + "z_m"].append(float(state.hand_pos_m[s, 1]))
-            col[p + "vx_m_s"].append(float(state.hand_vel_m_s[s, 0]))
-            col[p + "vz_m_s"].append(float(state.hand_vel_m_s[s, 1]))
-            col[p + "info"].append(to_json(dict(infos[s])))
+                row[p + name] = float(state.posture[s, i])
+                row[p + "action_" + name] = math.nan if actions is None else float(actions[s][i])
+            row[p + "reach_vel"] = float(state.posture_vel[s, 0])
+            row[p + "height_vel"] = float(state.posture_vel[s, 1])
+            row[p + "x_m"] = float(state.hand_pos_m[s, 0])
+            row[p + "z_m"] = float(state.hand_pos_m[s, 1])
+            row[p + "vx_m_s"] = float(state.hand_vel_m_s[s, 0])
+            row[p + "vz_m_s"] = float(state.hand_vel_m_s[s, 1])
+            row[p + "info"] = to_json(info)
             for key in self.info_fields[s]:
-                col[p + key].append(_number(infos[s].get(key)))
-        col["ball_x_m"].append(float(state.ball_pos_m[0]))
-        col["ball_z_m"].append(float(state.ball_pos_m[1]))
-        col["ball_vx_m_s"].append(float(state.ball_vel_m_s[0]))
-        col["ball_vz_m_s"].append(float(state.ball_vel_m_s[1]))
-        col["ball_spin_rad_s"].append(float(state.ball_spin_rad_s))
-        col["holder"].append(int(state.holder))
-        col["ball_on_floor"].append(bool(state.ball_on_floor))
-        col["events"].append([e.__dict__ for e in events])
+                row[p + key] = _number(info.get(key))
+        row["ball_x_m"] = float(state.ball_pos_m[0])
+        row["ball_z_m"] = float(state.ball_pos_m[1])
+        row["ball_vx_m_s"] = float(state.ball_vel_m_s[0])
+        row["ball_vz_m_s"] = float(state.ball_vel_m_s[1])
+        row["ball_spin_rad_s"] = float(state.ball_spin_rad_s)
+        row["holder"] = int(state.holder)
+        row["ball_on_floor"] = bool(state.ball_on_floor)
+        row["events"] = [e.__dict__ for e in events]
+        for name, column in self._columns.items():
+            column.append(row[name])
         if self.directory is not None and len(self) - self._written >= self.flush_every:
             self.flush()
 
@@ -221,8 +233,11 @@ class TrajectoryWriter:
         """Keep what was recorded after a failure; mark the sidecar."""
         if self.directory is None:
             return
-        self.flush()
-        self._write_meta({**self.meta, "status": "aborted", "reason": reason, "rows": len(self)})
+        try:
+            self.flush()
+        finally:  # the sidecar says what happened even if the flush failed
+            meta = {**self.meta, "status": "aborted", "reason": reason, "rows": self._written}
+            self._write_meta(meta)
 
     def _write_meta(self, meta: Mapping[str, Any]) -> None:
         assert self.directory is not None
@@ -266,7 +281,14 @@ class Trajectory:
             FileNotFoundError: Nothing readable at ``path``.
         """
         path = Path(path)
-        directory = path.parent if path.suffix == ".parquet" else path
+        if path.suffix == ".parquet":
+            if not path.is_file():
+                raise FileNotFoundError(f"no trajectory at {path}")
+            # Only a file named trajectory.parquet has the sidecar beside it.
+            meta_file = path.parent / META_FILE
+            has_meta = path.name == DATA_FILE and meta_file.exists()
+            return cls(json.loads(meta_file.read_text()) if has_meta else {}, pq.read_table(path))
+        directory = path
         meta_file = directory / META_FILE
         meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
         data = directory / DATA_FILE

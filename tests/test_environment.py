@@ -218,3 +218,18 @@ def test_other_hand_reach_is_the_other_hand_in_my_frame():
     assert view.own_reach == obs["seat_0"][0]
     with pytest.raises(AttributeError, match="no observation field"):
         _ = view.nonsense
+
+
+def test_step_after_close_asks_for_reset():
+    env = cocreate_ma.parallel_env(duration_s=5)
+    env.reset(seed=0)
+    env.close()
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step({})
+    assert not env.world.connected
+
+
+@pytest.mark.parametrize("duration", [0.01, float("inf"), float("nan")])
+def test_durations_shorter_than_a_step_or_not_finite_are_refused(duration):
+    with pytest.raises(ValueError, match="duration_s"):
+        cocreate_ma.parallel_env(duration_s=duration)

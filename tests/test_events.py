@@ -95,3 +95,13 @@ def test_detector_without_a_start_state_emits_nothing_first(make_env):
     env = make_env()
     env.reset(seed=0)
     assert EventDetector().update(env.state_now) == []
+
+
+@pytest.mark.parametrize("direction", [-1.0, 1.0])
+def test_a_ball_starting_in_the_middle_crosses_to_either_side_alike(make_env, direction):
+    env = make_env(ball_start="middle")
+    env.reset(seed=0)
+    env.world.client.resetJointState(env.world.bodies["ball"], 0, 0.0, targetVelocity=direction)
+    events = run_script(env, [(1.0, (0.1, 0.9, OPEN), (0.1, 0.9, OPEN))])
+    crosses = kinds(events, "cross")
+    assert [e.seat for e in crosses] == [0 if direction < 0 else 1]

@@ -133,7 +133,8 @@ def test_no_partner_plays_a_game_alone(cls, start):
     t = run(cls(), still, ball_start=start, seconds=40, seed=2)
     assert not grasps(t, 0)
     assert len([e for e in t.events if e.kind == "grasp"]) <= 1
-    assert len([e for e in t.events if e.kind == "cross"]) <= 2
+    # Fetching the ball from the middle, holding it out and taking it back: at most 3.
+    assert len([e for e in t.events if e.kind == "cross"]) <= 3
 
 
 def test_timing_parameters_are_validated():

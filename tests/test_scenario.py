@@ -39,6 +39,11 @@ MALFORMED = [
     ('description = "d"\n' + SEATS, "duration_s", "missing"),
     ('description = "d"\nduration_s = "long"\n' + SEATS, "duration_s", "must be a number"),
     ('description = "d"\nduration_s = -1.0\n' + SEATS, "duration_s", "out of range"),
+    (
+        'description = "d"\nduration_s = 0.01\n' + SEATS,
+        "duration_s",
+        "shorter than one control step",
+    ),
     ('description = "d"\nduration_s = true\n' + SEATS, "duration_s", "must be a number"),
     (HEAD + "seed = -4\n" + SEATS, "seed", "out of range"),
     (HEAD + "seed = 1.5\n" + SEATS, "seed", "must be an integer"),

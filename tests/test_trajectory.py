@@ -135,3 +135,39 @@ def test_info_values_are_stored_as_json(tmp_path):
     assert traj.infos(0)[1] == {"score": 0.5, "top": [0, 1, 2], "k": "x"}
     assert traj.column("seat0_score")[1] == 0.5
     assert os.environ.get("COCREATE_NEVER_SET") is None
+
+
+class BadInfo(Crash):
+    """A player whose Decision.info is not a mapping, after some steps."""
+
+    def act(self, observation):
+        self.n += 1
+        return Decision(np.array([0.5, 0.5, 0.5]), 3 if self.n > self.after else {})
+
+
+def test_a_bad_row_keeps_the_rows_before_it_and_says_why(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=10)
+    with pytest.raises(TypeError):
+        run_session(env, [BadInfo(after=30), RandomPlayer()], 0, out_dir=tmp_path / "run")
+    partial = Trajectory.load(tmp_path / "run")
+    assert partial.meta["status"] == "aborted" and len(partial) == 31
+
+
+def test_loading_a_named_parquet_file_reads_that_file(tmp_path):
+    short, longer = session(tmp_path / "a", seconds=2), session(tmp_path / "b", seconds=3)
+    import shutil
+
+    shutil.copy(tmp_path / "b" / DATA_FILE, tmp_path / "a" / "copy.parquet")
+    assert len(Trajectory.load(tmp_path / "a" / "copy.parquet")) == len(longer)
+    assert Trajectory.load(tmp_path / "a" / DATA_FILE) == short
+    with pytest.raises(FileNotFoundError):
+        Trajectory.load(tmp_path / "a" / "absent.parquet")
+
+
+def test_info_fields_may_not_shadow_the_trajectorys_columns():
+    class Shadow(RandomPlayer):
+        info_fields = ("info",)
+
+    env = cocreate_ma.parallel_env(duration_s=1)
+    with pytest.raises(ValueError, match="overwrite the trajectory's own columns"):
+        run_session(env, [Shadow(), RandomPlayer()], 0)
