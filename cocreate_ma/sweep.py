@@ -16,7 +16,7 @@ import os
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any
 
@@ -44,7 +44,6 @@ class Job:
     duration_s: float | None = None
     seats: tuple[SeatOverride, SeatOverride] = (None, None)
     out_dir: str | None = None
-    extra: Mapping[str, Any] = field(default_factory=dict)
 
 
 def run_job(job: Job) -> dict[str, Any]:

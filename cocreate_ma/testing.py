@@ -217,7 +217,7 @@ def check_detector(
     from cocreate_ma.games.base import Detection
     from cocreate_ma.session import run_session
     from cocreate_ma.trajectory import tables_equal
-    from partners.baselines import RandomPlayer
+    from partners.baselines import RandomPlayer, Still
 
     name = getattr(detect, "__module__", repr(detect))
     sessions = []
@@ -225,7 +225,7 @@ def check_detector(
         env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="random")
         sessions.append(run_session(env, [RandomPlayer(0.5), RandomPlayer(0.5)], seed))
     env = cocreate_ma.parallel_env(duration_s=3.0, ball_start="middle")
-    sessions.append(run_session(env, [_Still(), _Still()], 0))
+    sessions.append(run_session(env, [Still(), Still()], 0))
     for trajectory in sessions:
         before = trajectory.table
         found = detect(trajectory)
@@ -247,19 +247,3 @@ def check_detector(
         expected = [(d.game, 1 - d.initiator, d.n_cycles, d.start_s) for d in found]
         got = [(d.game, d.initiator, d.n_cycles, d.start_s) for d in mirrored]
         assert got == expected, f"{name} does not treat the seats alike: {expected} vs {got}"
-
-
-class _Still:
-    """A player that never moves (for the empty-session check)."""
-
-    info_fields: tuple[str, ...] = ()
-
-    def reset(self, seed: Any = None) -> None:
-        """Nothing to reset."""
-
-    def act(self, observation: np.ndarray) -> Decision:
-        """Stay at rest."""
-        return Decision(np.array([0.3, 0.5, 0.2]))
-
-    def observe(self, step: Step) -> None:
-        """Nothing to learn."""
