@@ -30,3 +30,23 @@ def test_the_paper_conditions_are_there():
     assert durations == {1: 60.0, 2: 180.0, 3: 180.0, 4: 840.0}
     presets = {i: scenario.load(f"paper_condition_{i}").seats[0].params["preset"] for i in (1, 3)}
     assert presets == {1: "fast", 3: "slow"}
+
+
+def test_a_regular_install_ships_the_bundled_scenarios(tmp_path):
+    """Not only the editable install: the TOML files are package data of the wheel."""
+    import subprocess
+    import sys
+    import zipfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path), str(root)],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
+    (wheel,) = tmp_path.glob("cocreate_ma-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert {f"scenarios/{name}.toml" for name in BUNDLED} <= names
+    assert {"partners/passer.py", "cocreate_ma/py.typed"} <= names
