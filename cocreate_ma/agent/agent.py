@@ -227,30 +227,16 @@ class CoCreationAgent:
         estimator: str | None = None,
         motion: str | None = None,
     ) -> None:
-        overrides: dict[str, Any] = {
-            k: v
-            for k, v in {
-                "gamma": gamma,
-                "beta": beta,
-                "habit_fn": habit_fn,
-                "habituation": habituation,
-                "motion": motion,
-            }.items()
-            if v is not None
-        }
+        overrides = _given(
+            gamma=gamma, beta=beta, habit_fn=habit_fn, habituation=habituation, motion=motion
+        )
         if config is None:
             config = AgentConfig.preset(preset, **overrides)
         elif overrides:
             raise ValueError("pass either a config or keyword overrides, not both")
-        memory: dict[str, Any] = {
-            k: v
-            for k, v in {
-                "prior_weight": prior_weight,
-                "action_bandwidth": action_bandwidth,
-                "estimator": estimator,
-            }.items()
-            if v is not None
-        }
+        memory = _given(
+            prior_weight=prior_weight, action_bandwidth=action_bandwidth, estimator=estimator
+        )
         if memory:
             config = dataclasses.replace(
                 config, memory=dataclasses.replace(config.memory, **memory)
@@ -545,6 +531,11 @@ class CoCreationAgent:
         memory = MemoryConfig(**tuples(d["memory"]))
         rest = {k: v for k, v in d.items() if k not in ("rules", "memory")}
         return AgentConfig(**rest, rules=rules, memory=memory)
+
+
+def _given(**values: Any) -> dict[str, Any]:
+    """The keyword arguments that were given (not None)."""
+    return {k: v for k, v in values.items() if v is not None}
 
 
 def _finite(x: float | np.floating[Any]) -> float:

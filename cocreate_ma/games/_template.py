@@ -22,7 +22,7 @@ not part of the bundled catalogue.
 
 from __future__ import annotations
 
-from cocreate_ma.games.base import ArmMove, Detection, Series, Unit, runs
+from cocreate_ma.games.base import Detection, Series, Unit, next_move, runs
 from cocreate_ma.trajectory import Trajectory
 
 NAME = "mirroring"
@@ -35,19 +35,15 @@ def detect(
     series = Series(trajectory)
     moves = series.arm_moves()
 
-    def after(seat: int, t_s: float) -> ArmMove | None:
-        # Strictly later: a tie has no leader, and the seats must be treated alike.
-        return next((m for m in moves if m.seat == seat and m.t_s > t_s), None)
-
     units: list[Unit] = []
     resume_s = -1.0
     for a_out in moves:
         if not a_out.out or a_out.t_s <= resume_s:
             continue
         a, b = a_out.seat, 1 - a_out.seat
-        b_out = after(b, a_out.t_s)
-        a_in = after(a, a_out.t_s)
-        b_in = after(b, b_out.t_s) if b_out is not None else None
+        b_out = next_move(moves, b, a_out.t_s)
+        a_in = next_move(moves, a, a_out.t_s)
+        b_in = next_move(moves, b, b_out.t_s) if b_out is not None else None
         if (
             b_out is not None
             and a_in is not None

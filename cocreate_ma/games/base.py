@@ -171,6 +171,14 @@ class ArmMove:
     t_s: float
 
 
+def next_move(moves: Sequence[ArmMove], seat: int, after_s: float) -> ArmMove | None:
+    """The first arm move of ``seat`` strictly after ``after_s``.
+
+    Strictly later: a tie has no leader, so the seats are treated alike.
+    """
+    return next((m for m in moves if m.seat == seat and m.t_s > after_s), None)
+
+
 class Series:
     """The state columns detectors use, as numpy arrays.
 

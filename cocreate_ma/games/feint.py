@@ -11,14 +11,10 @@ way (B never reaches, or takes the ball) ends the run. The initiator is A.
 
 from __future__ import annotations
 
-from cocreate_ma.games.base import ArmMove, Detection, Series, Unit, runs
+from cocreate_ma.games.base import Detection, Series, Unit, next_move, runs
 from cocreate_ma.trajectory import Trajectory
 
 NAME = "feint"
-
-
-def _next(moves: list[ArmMove], seat: int, after_s: float) -> ArmMove | None:
-    return next((m for m in moves if m.seat == seat and m.t_s > after_s), None)
 
 
 def detect(
@@ -41,9 +37,9 @@ def detect(
         row = int(abs(series.t_s - m.t_s).argmin())
         if series.holder[row] != a:
             continue  # an arm going out without the ball is no feint
-        a_in = _next(moves, a, m.t_s)
-        b_out = _next(moves, b, m.t_s)
-        b_in = _next(moves, b, b_out.t_s) if b_out is not None else None
+        a_in = next_move(moves, a, m.t_s)
+        b_out = next_move(moves, b, m.t_s)
+        b_in = next_move(moves, b, b_out.t_s) if b_out is not None else None
         ok = (
             a_in is not None
             and not a_in.out
