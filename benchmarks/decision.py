@@ -2,7 +2,8 @@
 
 For each memory size N: two kernel memories (partner and ball rule types), each
 with N random samples (context dim 6, response dim 3, actions uniform over the
-125), default :class:`MemoryConfig` (exact action match, prior weight 1,
+125), the agent's default memory settings (``AgentConfig().memory``: exact action
+match in the conditional, an action kernel of 0.1 on p(c, a), prior weight 1,
 leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats), and a habit
 trace of N increments. ``kept_fraction`` is the share of samples within τ of
 their action's largest weight at the query context, ``max_abs_diff_exact`` the
@@ -32,7 +33,8 @@ import numpy as np
 from scipy.stats import gaussian_kde
 
 from cocreate_ma.agent.actions import N_ACTIONS
-from cocreate_ma.agent.density import KernelMemory, MemoryConfig
+from cocreate_ma.agent.agent import AgentConfig
+from cocreate_ma.agent.density import KernelMemory
 from cocreate_ma.agent.indices import HabitTrace, act, motiv, ruled, trust
 
 SIZES = (1000, 5000, 10_000, 20_000)
@@ -125,7 +127,7 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 
 def run(n: int, seed: int = 0) -> dict[str, object]:
     rng = np.random.default_rng(seed)
-    cfg = MemoryConfig(capacity=2 * n)
+    cfg = dataclasses.replace(AgentConfig().memory, capacity=2 * n)
     mems, traces, data = [], [], []
     for _ in range(2):
         c, a, r = rng.random((n, D_C)), rng.integers(0, N_ACTIONS, n), rng.random((n, D_R))

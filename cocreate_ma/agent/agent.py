@@ -146,9 +146,7 @@ class AgentConfig:
     motion: str = "glide"
     trust_prior: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
-    memory: MemoryConfig = field(
-        default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
-    )
+    memory: MemoryConfig = field(default_factory=lambda: MemoryConfig(density_action_bandwidth=0.1))
 
     def __post_init__(self) -> None:
         if self.habit_fn not in HABIT_FUNCTIONS:
@@ -208,7 +206,11 @@ class CoCreationAgent:
         habit_fn: Override of the habit function (``"step"``, ``"linear"``, ``"tanh"``).
         habituation: False for the never-habituating baseline.
         prior_weight: Override of the memories' prior weight.
-        action_bandwidth: Override of the memories' action kernel bandwidth.
+        action_bandwidth: Override of the action kernel bandwidth of the memories'
+            conditional and density alike (0: exact match everywhere; > 0: the
+            dense path, at most 4096 samples).
+        density_action_bandwidth: Override of the action kernel of the density
+            p(c, a) alone (the default, 0.1, with an exact-match conditional).
         estimator: Override of the memories' I estimator.
         motion: Override of how an action is carried out (``"glide"``, ``"jump"``).
     """
@@ -224,6 +226,7 @@ class CoCreationAgent:
         habituation: bool | None = None,
         prior_weight: float | None = None,
         action_bandwidth: float | None = None,
+        density_action_bandwidth: float | None = None,
         estimator: str | None = None,
         motion: str | None = None,
     ) -> None:
@@ -235,8 +238,16 @@ class CoCreationAgent:
         elif overrides:
             raise ValueError("pass either a config or keyword overrides, not both")
         memory = _given(
-            prior_weight=prior_weight, action_bandwidth=action_bandwidth, estimator=estimator
+            prior_weight=prior_weight,
+            action_bandwidth=action_bandwidth,
+            density_action_bandwidth=density_action_bandwidth,
+            estimator=estimator,
         )
+        if action_bandwidth is not None and density_action_bandwidth is None:
+            # One kernel for both: the conditional's (or exact matching everywhere).
+            memory["density_action_bandwidth"] = None
+            if action_bandwidth > 0:
+                memory["capacity"] = min(config.memory.capacity, 4000)
         if memory:
             config = dataclasses.replace(
                 config, memory=dataclasses.replace(config.memory, **memory)

@@ -74,12 +74,20 @@ O(N²/125). A Gaussian over the actions' grid postures (``action_bandwidth > 0``
 as in the paper, whose kernels sit in the joint (c, a, r) space) uses a dense
 Gram matrix of all samples and the factorisation of
 :func:`~cocreate_ma.agent.estimator.dense_stats`: O(N² + 125² N) per decision,
-for memories of a few thousand samples (``capacity`` at most 4096). The agent
-uses 0.1: with exact matching an untried action has count 0, hence trust 0 and
-motiv 0, and the agent locks onto the first few actions it tried (3-10 distinct
-actions in 180 s in the real world and on a toy); a neighbour's sample gives
-untried actions a little trust and the prior a large I, and 70-96 distinct
-actions are tried with γ = 3 (about 50-60 with γ = 1, 20-30 without habituation).
+for memories of a few thousand samples (``capacity`` at most 4096).
+
+An action kernel on the density alone (``density_action_bandwidth``, with an
+exact-match conditional) smooths only the per-action counts behind ``p(c, a)``
+and trust, ``count(c, a) = Σ_b K[a, b] count_b(c)``, a (125, 125) product per
+decision, so the cost stays that of exact matching. The agent uses 0.1 this
+way. With exact matching everywhere an untried action has count 0, hence trust
+0 and motiv 0, and the agent locks onto the first few actions it tried (3-10
+distinct actions in 180 s in the real world and on a toy); a neighbour's
+sample gives an untried action a little trust while its conditional is the
+prior alone, whose I is large (the paper's over-estimation), so the agent
+explores. Keeping the conditional exact also keeps the better detection of
+contingent actions above (0.83 vs 0.59), and a decision costs 0.3-0.7 ms at
+N = 1000-5000 instead of 7-40 ms for the dense path (``benchmarks/decision.py``).
 
 Truncation (``truncation = τ``, nats): a sample enters the sums of I and H for
 an action only if its log weight for that action is above the action's largest
@@ -140,7 +148,11 @@ class MemoryConfig:
             equivalents (0 switches it off).
         prior_points_per_dim: Midpoint-grid points per response dimension used to
             integrate over the prior's share.
-        action_bandwidth: Action kernel bandwidth in posture units (0: exact match).
+        action_bandwidth: Action kernel bandwidth in posture units (0: exact match)
+            of the conditional p(r|c, a), hence of I and H.
+        density_action_bandwidth: Action kernel bandwidth of the density p(c, a)
+            alone (``ActionStats.log_count``, behind trust), with an exact-match
+            conditional; ``None``: the conditional's kernel (see the module doc).
         context_bandwidth: Fixed context bandwidths (scalar or per dimension);
             ``None`` estimates them from the data.
         response_bandwidth: Fixed response bandwidths; ``None`` estimates them.
@@ -166,6 +178,7 @@ class MemoryConfig:
     prior_weight: float = 1.0
     prior_points_per_dim: int = 3
     action_bandwidth: float = 0.0
+    density_action_bandwidth: float | None = None
     context_bandwidth: float | tuple[float, ...] | None = None
     response_bandwidth: float | tuple[float, ...] | None = None
     bandwidth_scale: float = 2.0
@@ -192,6 +205,14 @@ class MemoryConfig:
                 f"action_bandwidth > 0 needs capacity <= {_DENSE_MAX_CAPACITY}"
                 f" (got {self.capacity})"
             )
+        if self.density_action_bandwidth is not None:
+            if self.density_action_bandwidth < 0:
+                raise ValueError("density_action_bandwidth must be >= 0")
+            if self.action_bandwidth > 0:
+                raise ValueError(
+                    "density_action_bandwidth needs an exact-match conditional"
+                    " (action_bandwidth = 0); leave it None to share the action kernel"
+                )
         if self.prior_weight < 0 or self.action_bandwidth < 0:
             raise ValueError("prior_weight and action_bandwidth must be >= 0")
         low = np.broadcast_to(np.asarray(self.response_low, float), (self.response_dim,))
@@ -213,7 +234,8 @@ class ActionStats:
         entropy: ``H(R|c, a)`` in nats (NaN where undefined: no data, no prior).
         ess: Effective number of remembered samples behind the conditional,
             ``(Σ W)² / Σ W²`` (prior excluded; 0 for no data).
-        log_count: ``log Σ_j W_aj``, the kernel mass at (c, a) in sample equivalents.
+        log_count: ``log Σ_j W_aj``, the kernel mass at (c, a) in sample equivalents
+            (under ``density_action_bandwidth``'s kernel if set).
         log_density: ``log p(c, a)``.
         n_total: Number of samples in memory.
     """
@@ -279,6 +301,10 @@ class KernelMemory:
         self._blocks = BlockStore(cap, len(self._prior_pts))
         self._flat: tuple[Layout, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._dense = cfg.action_bandwidth > 0
+        # Smoothing of the per-action counts alone: a (125, 125) product per decision.
+        self._count_ka = (
+            action_kernel(cfg.density_action_bandwidth) if cfg.density_action_bandwidth else None
+        )
         if self._dense:
             with np.errstate(divide="ignore"):
                 self._log_ka = np.log(action_kernel(cfg.action_bandwidth))
@@ -592,6 +618,8 @@ class KernelMemory:
             for dst, src in zip(out, res, strict=True):
                 dst[rows] = src
         info, entropy, ess, log_count = out
+        if self._count_ka is not None and self._n:
+            log_count = self._smooth_log_count(log_count)
         with np.errstate(divide="ignore"):
             log_n = math.log(self._n) if self._n else np.inf
         return ActionStats(
@@ -602,6 +630,17 @@ class KernelMemory:
             log_density=log_count - log_n - self._log_vc,
             n_total=self._n,
         )
+
+    def _smooth_log_count(self, log_count: np.ndarray) -> np.ndarray:
+        """``log Σ_b K[a, b] count_b``: the counts under the density's action kernel."""
+        top = float(log_count.max())
+        if not np.isfinite(top):
+            return log_count
+        assert self._count_ka is not None
+        mass = self._count_ka @ np.exp(log_count - top)
+        with np.errstate(divide="ignore"):
+            out: np.ndarray = np.log(mass) + top
+        return out
 
     def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
         """Return ``(I, H, ess)`` of one action at ``context``; equal to :meth:`evaluate`'s.

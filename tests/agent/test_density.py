@@ -415,7 +415,30 @@ def test_memory_order_does_not_matter(perm: list[int], seed: int) -> None:
     _assert_stats_close(one.evaluate(query), two.evaluate(query), 1e-10)
 
 
+def test_density_action_kernel_smooths_counts_only() -> None:
+    # The density's kernel alone: p(c, a) equals the dense path's with the same
+    # kernel, while I, H and ess stay those of exact matching.
+    rng = np.random.default_rng(12)
+    c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
+    base = dict(capacity=200, truncation=math.inf)
+    hybrid = _fill(MemoryConfig(**base, density_action_bandwidth=0.1), c, a, r)
+    exact = _fill(MemoryConfig(**base), c, a, r)
+    dense = _fill(MemoryConfig(**base, action_bandwidth=0.1), c, a, r)
+    query = rng.random(6)
+    h, e, d = hybrid.evaluate(query), exact.evaluate(query), dense.evaluate(query)
+    np.testing.assert_allclose(h.log_density, d.log_density, rtol=0, atol=1e-9)
+    for f in ("info", "entropy", "ess"):
+        np.testing.assert_array_equal(getattr(h, f), getattr(e, f), err_msg=f)
+    # Untried actions next to tried ones get a finite count; far ones stay tiny.
+    assert np.isfinite(h.log_count[45]) and not np.isfinite(e.log_count[45])
+    assert h.log_count[45] > h.log_count[124]
+
+
 def test_config_validation() -> None:
+    with pytest.raises(ValueError, match="exact-match conditional"):
+        MemoryConfig(action_bandwidth=0.1, capacity=100, density_action_bandwidth=0.1)
+    with pytest.raises(ValueError, match="density_action_bandwidth must be"):
+        MemoryConfig(density_action_bandwidth=-1.0)
     with pytest.raises(ValueError, match="capacity"):
         MemoryConfig(action_bandwidth=0.1, capacity=10_000)
     with pytest.raises(ValueError, match="needs prior_weight"):
