@@ -60,7 +60,10 @@ from cocreate_ma.agent.indices import (
 from cocreate_ma.interfaces import Decision, Step
 from cocreate_ma.observation import FIELDS, INDEX, OWN_POSTURE
 
-__all__ = ["BALL_RULE", "PARTNER_RULE", "AgentConfig", "CoCreationAgent", "RuleSpec"]
+__all__ = ["BALL_RULE", "MOTIONS", "PARTNER_RULE", "AgentConfig", "CoCreationAgent", "RuleSpec"]
+
+#: How an action is carried out (see :class:`AgentConfig`).
+MOTIONS = ("glide", "min_jerk", "glide_grasp", "jump")
 
 
 @dataclass(frozen=True)
@@ -129,8 +132,10 @@ class AgentConfig:
             action is "the posture one second after the robot begins to act";
             ``"jump"``: the action is commanded at once (the hand then gets
             there at the env's speed limit, in about half a second);
-            ``"glide_grasp"``: reach and height at once, grasp gliding (a
-            fast arm with a hand that opens and closes over the second).
+            ``"min_jerk"``: the same path with a minimum-jerk time course
+            (Flash & Hogan 1985), slow at both ends and 1.875 times the mean
+            speed mid-move; ``"glide_grasp"``: reach and height at once, grasp
+            gliding (a fast arm with a hand that opens and closes over the second).
         observe_interval_s: Longest time between a rule type's observations.
         rules: The rule types.
         memory: Memory settings shared by the rule types (dimensions and the
@@ -153,10 +158,8 @@ class AgentConfig:
             raise ValueError(f"habit_fn must be one of {sorted(HABIT_FUNCTIONS)}")
         if self.gamma < 0 or self.beta < 0:
             raise ValueError("gamma and beta must be >= 0")
-        if self.motion not in ("glide", "glide_grasp", "jump"):
-            raise ValueError(
-                f"motion must be 'glide', 'glide_grasp' or 'jump', got {self.motion!r}"
-            )
+        if self.motion not in MOTIONS:
+            raise ValueError(f"motion must be one of {', '.join(MOTIONS)}; got {self.motion!r}")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -298,6 +301,10 @@ class CoCreationAgent:
         if self.config.motion != "jump":
             interval = self.config.decision_interval_s
             frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / interval)
+            if self.config.motion == "min_jerk":
+                # Flash & Hogan's minimum-jerk profile: bell-shaped speed, peak
+                # 1.875 times the mean at mid-move, as in human reaching.
+                frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
             target = self._start + frac * (self._target - self._start)
             if self.config.motion == "glide_grasp":  # the arm goes at once, the hand slowly
                 target[:2] = self._target[:2]

@@ -49,3 +49,17 @@ def test_glide_grasp_moves_the_arm_at_once_and_the_hand_slowly() -> None:
 def test_unknown_motion_is_refused() -> None:
     with pytest.raises(ValueError, match="motion"):
         CoCreationAgent(motion="teleport")
+
+
+def test_min_jerk_follows_the_glide_path_with_a_bell_shaped_speed() -> None:
+    goal, out = commands("min_jerk")
+    start = np.array([0.3, 0.5, 0.2])
+    along = [
+        float(np.dot(c - start, goal - start) / np.dot(goal - start, goal - start)) for c in out
+    ]
+    for command, s in zip(out, along, strict=True):
+        np.testing.assert_allclose(command, start + s * (goal - start), atol=1e-6)
+    steps = np.diff([0.0, *along])
+    assert steps.argmax() in (9, 10)  # fastest mid-move
+    assert steps.max() == pytest.approx(1.875 / 20, rel=0.02)
+    np.testing.assert_allclose(out[-1], goal, atol=1e-9)
