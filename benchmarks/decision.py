@@ -8,6 +8,8 @@ leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats), and a habit
 trace of N increments. ``kept_fraction`` is the share of samples within τ of
 their action's largest weight at the query context, ``max_abs_diff_exact`` the
 largest |ΔI| against the same memory with ``truncation = inf``.
+``dense_decision_ms`` (N <= 4096, that path's capacity) times the same decision
+with an action kernel of 0.1 in the conditional as well (``action_bandwidth``).
 One *decision* is, for both memories, I, trust, ruled, habit and motiv of all
 125 actions, then the argmax. One *update* is adding one sample to one memory.
 
@@ -157,6 +159,14 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     )
     update_ms, update_min = _times_ms(lambda: mems[0].add(*next(new)), 30)
 
+    dense_ms = None
+    if n <= 4096:  # the dense action-kernel path's capacity
+        dense_cfg = dataclasses.replace(
+            cfg, action_bandwidth=0.1, density_action_bandwidth=None, capacity=4096
+        )
+        dense = [KernelMemory.from_samples(*d, dense_cfg) for d in data]
+        dense_ms, _ = _times_ms(lambda: _decide(dense, traces, next(it), rng), 20)
+
     query = contexts[1]
     exact = KernelMemory.from_samples(*data[1], dataclasses.replace(cfg, truncation=math.inf))
     diff_exact = float(np.max(np.abs(mems[1].evaluate(query).info - exact.evaluate(query).info)))
@@ -188,6 +198,7 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "truncation": cfg.truncation,
         "kept_fraction": round(kept, 4),
         "max_abs_diff_exact": diff_exact,
+        "dense_decision_ms": None if dense_ms is None else round(dense_ms, 3),
         "naive_actions_evaluated": evaluated,
         "naive_extrapolated": not full,
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",

@@ -151,7 +151,14 @@ class AgentConfig:
     motion: str = "glide"
     trust_prior: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
-    memory: MemoryConfig = field(default_factory=lambda: MemoryConfig(density_action_bandwidth=0.1))
+    # The action kernel sits in the conditional as well as in p(c, a), as the
+    # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
+    # conditional (``action_bandwidth=0, density_action_bandwidth=0.1``) decides
+    # 20-60x faster but made passing emerge about half as often (7 vs 14 of 40
+    # sessions, seeds 20-59).
+    memory: MemoryConfig = field(
+        default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
+    )
 
     def __post_init__(self) -> None:
         if self.habit_fn not in HABIT_FUNCTIONS:
@@ -210,10 +217,11 @@ class CoCreationAgent:
         habituation: False for the never-habituating baseline.
         prior_weight: Override of the memories' prior weight.
         action_bandwidth: Override of the action kernel bandwidth of the memories'
-            conditional and density alike (0: exact match everywhere; > 0: the
-            dense path, at most 4096 samples).
-        density_action_bandwidth: Override of the action kernel of the density
-            p(c, a) alone (the default, 0.1, with an exact-match conditional).
+            conditional and density alike (default 0.1, the dense path, at most
+            4000 samples; 0: exact match everywhere).
+        density_action_bandwidth: An action kernel on the density p(c, a) alone,
+            with an exact-match conditional (``action_bandwidth`` then defaults
+            to 0): the fast variant, 20-60x cheaper per decision.
         estimator: Override of the memories' I estimator.
         motion: Override of how an action is carried out (``"glide"``, ``"jump"``).
     """
@@ -246,11 +254,12 @@ class CoCreationAgent:
             density_action_bandwidth=density_action_bandwidth,
             estimator=estimator,
         )
-        if action_bandwidth is not None and density_action_bandwidth is None:
-            # One kernel for both: the conditional's (or exact matching everywhere).
-            memory["density_action_bandwidth"] = None
-            if action_bandwidth > 0:
-                memory["capacity"] = min(config.memory.capacity, 4000)
+        if density_action_bandwidth is not None:
+            # The kernel on p(c, a) alone needs an exact-match conditional, which
+            # holds any number of samples.
+            memory.setdefault("action_bandwidth", 0.0)
+            if memory["action_bandwidth"] == 0.0 and config.memory.action_bandwidth > 0:
+                memory.setdefault("capacity", MemoryConfig().capacity)
         if memory:
             config = dataclasses.replace(
                 config, memory=dataclasses.replace(config.memory, **memory)

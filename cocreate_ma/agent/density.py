@@ -76,18 +76,23 @@ Gram matrix of all samples and the factorisation of
 :func:`~cocreate_ma.agent.estimator.dense_stats`: O(N² + 125² N) per decision,
 for memories of a few thousand samples (``capacity`` at most 4096).
 
+The agent uses an action kernel of 0.1 in both (its default). With exact
+matching everywhere an untried action has count 0, hence trust 0 and motiv 0,
+and the agent locks onto the first few actions it tried (3-10 distinct actions
+in 180 s in the real world and on a toy); a neighbour's sample gives untried
+actions a little trust and the prior a large I, and 70-96 distinct actions are
+tried with γ = 3 (about 50-60 with γ = 1, 20-30 without habituation).
+
 An action kernel on the density alone (``density_action_bandwidth``, with an
 exact-match conditional) smooths only the per-action counts behind ``p(c, a)``
 and trust, ``count(c, a) = Σ_b K[a, b] count_b(c)``, a (125, 125) product per
-decision, so the cost stays that of exact matching. The agent uses 0.1 this
-way. With exact matching everywhere an untried action has count 0, hence trust
-0 and motiv 0, and the agent locks onto the first few actions it tried (3-10
-distinct actions in 180 s in the real world and on a toy); a neighbour's
-sample gives an untried action a little trust while its conditional is the
-prior alone, whose I is large (the paper's over-estimation), so the agent
-explores. Keeping the conditional exact also keeps the better detection of
-contingent actions above (0.83 vs 0.59), and a decision costs 0.3-0.7 ms at
-N = 1000-5000 instead of 7-40 ms for the dense path (``benchmarks/decision.py``).
+decision, so a decision costs what exact matching costs: 0.3-0.7 ms at N =
+1000-5000 instead of 7-43 ms at N = 1000-4000 for the dense path (both
+memories, ``benchmarks/decision.py``). It explores as much (an untried
+action's conditional is the prior alone, whose I is large) and detects
+contingent actions better on the toy above, but in the real world it made the
+paper's games emerge less often (passing 7 vs 14 of 40 sessions, drop-take 11
+vs 15; seeds 20-59), so it is the fast variant, not the default.
 
 Truncation (``truncation = τ``, nats): a sample enters the sums of I and H for
 an action only if its log weight for that action is above the action's largest

@@ -53,13 +53,15 @@ def test_same_seed_same_session() -> None:
 
 def test_exploration_comes_from_the_model() -> None:
     # Measured on this toy (120 decisions, seeds 0-1): the default (action kernel
-    # 0.1 on p(c, a)) tries dozens of actions and finds the contingent ones; exact
-    # action matching gives untried actions zero trust and locks onto a handful.
+    # 0.1) and the fast variant (that kernel on p(c, a) only) try dozens of
+    # actions and find the contingent ones; exact action matching everywhere
+    # gives untried actions zero trust and locks onto a handful.
     for seed in (0, 1):
         smooth = _toy_session(CoCreationAgent(), seed)
         exact = _toy_session(CoCreationAgent(action_bandwidth=0.0), seed)
-        dense = _toy_session(CoCreationAgent(action_bandwidth=0.1), seed)
-        assert dense.distinct_actions() >= 40
+        split = _toy_session(CoCreationAgent(density_action_bandwidth=0.1), seed)
+        assert split.distinct_actions() >= 40
+        assert split._rules[0].memory.config.action_bandwidth == 0.0
         assert smooth.distinct_actions() >= 40
         assert exact.distinct_actions() <= 15
         assert set(CONTINGENT) & set(smooth.action_history)
