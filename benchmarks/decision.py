@@ -2,14 +2,15 @@
 
 For each memory size N: two kernel memories (partner and ball rule types), each
 with N random samples (context dim 6, response dim 3, actions uniform over the
-125), the agent's default memory settings (``AgentConfig().memory``: exact action
-match in the conditional, an action kernel of 0.1 on p(c, a), prior weight 1,
-leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats), and a habit
-trace of N increments. ``kept_fraction`` is the share of samples within τ of
+125), the agent's fast memory variant (``AgentConfig().memory`` with exact action
+match in the conditional and an action kernel of 0.1 on p(c, a) alone; prior
+weight 1, leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats),
+and a habit trace of N increments. ``kept_fraction`` is the share of samples within τ of
 their action's largest weight at the query context, ``max_abs_diff_exact`` the
 largest |ΔI| against the same memory with ``truncation = inf``.
 ``dense_decision_ms`` (N <= 4096, that path's capacity) times the same decision
-with an action kernel of 0.1 in the conditional as well (``action_bandwidth``).
+with the agent's default memory, whose action kernel of 0.1 is in the
+conditional as well (``action_bandwidth``).
 One *decision* is, for both memories, I, trust, ruled, habit and motiv of all
 125 actions, then the argmax. One *update* is adding one sample to one memory.
 
@@ -129,7 +130,9 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 
 def run(n: int, seed: int = 0) -> dict[str, object]:
     rng = np.random.default_rng(seed)
-    cfg = dataclasses.replace(AgentConfig().memory, capacity=2 * n)
+    cfg = dataclasses.replace(
+        AgentConfig().memory, capacity=2 * n, action_bandwidth=0.0, density_action_bandwidth=0.1
+    )
     mems, traces, data = [], [], []
     for _ in range(2):
         c, a, r = rng.random((n, D_C)), rng.integers(0, N_ACTIONS, n), rng.random((n, D_R))
