@@ -34,6 +34,7 @@ import time
 
 import numpy as np
 from scipy.stats import gaussian_kde
+from threadpoolctl import threadpool_limits
 
 from cocreate_ma.agent.actions import N_ACTIONS
 from cocreate_ma.agent.agent import AgentConfig
@@ -209,8 +210,11 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
 
 
 def main() -> None:
-    for n in SIZES:
-        print(json.dumps(run(n)), flush=True)
+    # One core, as the targets say and as run_session runs the agent: a
+    # multithreaded BLAS makes these small products slower, not faster.
+    with threadpool_limits(1):
+        for n in SIZES:
+            print(json.dumps(run(n)), flush=True)
 
 
 if __name__ == "__main__":
