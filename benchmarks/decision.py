@@ -10,7 +10,9 @@ their action's largest weight at the query context, ``max_abs_diff_exact`` the
 largest |ΔI| against the same memory with ``truncation = inf``.
 ``dense_decision_ms`` (N <= 4096, that path's capacity) times the same decision
 with the agent's default memory, whose action kernel of 0.1 is in the
-conditional as well (``action_bandwidth``).
+conditional as well (``action_bandwidth``); N = 4000 is in ``SIZES`` for it.
+``naive_ms``, ``speedup_vs_naive`` and ``max_abs_diff`` are of the fast variant,
+whose exact-match I is what the naive baseline computes.
 One *decision* is, for both memories, I, trust, ruled, habit and motiv of all
 125 actions, then the argmax. One *update* is adding one sample to one memory.
 
@@ -41,7 +43,7 @@ from cocreate_ma.agent.agent import AgentConfig
 from cocreate_ma.agent.density import KernelMemory
 from cocreate_ma.agent.indices import HabitTrace, act, motiv, ruled, trust
 
-SIZES = (1000, 5000, 10_000, 20_000)
+SIZES = (1000, 4000, 5000, 10_000, 20_000)
 BETA = 0.5
 D_C, D_R = 6, 3
 
@@ -163,13 +165,13 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     )
     update_ms, update_min = _times_ms(lambda: mems[0].add(*next(new)), 30)
 
-    dense_ms = None
+    dense_ms = dense_min = None
     if n <= 4096:  # the dense action-kernel path's capacity
         dense_cfg = dataclasses.replace(
             cfg, action_bandwidth=0.1, density_action_bandwidth=None, capacity=4096
         )
         dense = [KernelMemory.from_samples(*d, dense_cfg) for d in data]
-        dense_ms, _ = _times_ms(lambda: _decide(dense, traces, next(it), rng), 20)
+        dense_ms, dense_min = _times_ms(lambda: _decide(dense, traces, next(it), rng), 20)
 
     query = contexts[1]
     exact = KernelMemory.from_samples(*data[1], dataclasses.replace(cfg, truncation=math.inf))
@@ -202,7 +204,8 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "truncation": cfg.truncation,
         "kept_fraction": round(kept, 4),
         "max_abs_diff_exact": diff_exact,
-        "dense_decision_ms": None if dense_ms is None else round(dense_ms, 3),
+        "dense_decision_ms": None if dense_ms is None else round(dense_ms, 4),
+        "dense_decision_ms_min": None if dense_min is None else round(dense_min, 4),
         "naive_actions_evaluated": evaluated,
         "naive_extrapolated": not full,
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",

@@ -154,8 +154,8 @@ class AgentConfig:
     # The action kernel sits in the conditional as well as in p(c, a), as the
     # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
     # conditional (``action_bandwidth=0, density_action_bandwidth=0.1``) decides
-    # 20-60x faster but made passing emerge about half as often (7 vs 14 of 40
-    # sessions, seeds 20-59).
+    # 20-70x faster at N = 1000-4000 but made passing emerge about half as often
+    # (7 vs 14 of 40 sessions, seeds 20-59).
     memory: MemoryConfig = field(
         default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
     )
@@ -209,7 +209,9 @@ class CoCreationAgent:
     """The paper's robot model as a :class:`~cocreate_ma.interfaces.Player`.
 
     Args:
-        config: Full configuration; if given, ``preset`` and overrides must be unset.
+        config: Full configuration; if given, ``preset`` and the overrides from
+            ``gamma`` to ``motion`` (the :class:`AgentConfig` fields) must be
+            unset, while the memory overrides below still apply to it.
         preset: ``"fast"`` (γ = 3) or ``"slow"`` (γ = 1).
         gamma: Override of the habituation step.
         beta: Override of the trust exponent.
@@ -221,9 +223,12 @@ class CoCreationAgent:
             4000 samples; 0: exact match everywhere).
         density_action_bandwidth: An action kernel on the density p(c, a) alone,
             with an exact-match conditional (``action_bandwidth`` then defaults
-            to 0): the fast variant, 20-60x cheaper per decision.
+            to 0): the fast variant, 20-70x cheaper per decision at N = 1000-4000.
+            Without ``config``, an exact-match conditional (this, or
+            ``action_bandwidth=0``) also gets :class:`MemoryConfig`'s default
+            capacity (20 000 samples) instead of the dense path's 4000.
         estimator: Override of the memories' I estimator.
-        motion: Override of how an action is carried out (``"glide"``, ``"jump"``).
+        motion: Override of how an action is carried out (one of :data:`MOTIONS`).
     """
 
     def __init__(
@@ -244,6 +249,7 @@ class CoCreationAgent:
         overrides = _given(
             gamma=gamma, beta=beta, habit_fn=habit_fn, habituation=habituation, motion=motion
         )
+        given_config = config is not None
         if config is None:
             config = AgentConfig.preset(preset, **overrides)
         elif overrides:
@@ -255,11 +261,11 @@ class CoCreationAgent:
             estimator=estimator,
         )
         if density_action_bandwidth is not None:
-            # The kernel on p(c, a) alone needs an exact-match conditional, which
-            # holds any number of samples.
+            # The kernel on p(c, a) alone needs an exact-match conditional.
             memory.setdefault("action_bandwidth", 0.0)
-            if memory["action_bandwidth"] == 0.0 and config.memory.action_bandwidth > 0:
-                memory.setdefault("capacity", MemoryConfig().capacity)
+        if not given_config and memory.get("action_bandwidth", config.memory.action_bandwidth) == 0:
+            # The preset's 4000 is the dense path's limit; exact matching holds more.
+            memory["capacity"] = MemoryConfig().capacity
         if memory:
             config = dataclasses.replace(
                 config, memory=dataclasses.replace(config.memory, **memory)
@@ -294,7 +300,9 @@ class CoCreationAgent:
         With ``motion="glide"`` (the paper's "posture at one second after the
         robot begins to act") the commanded posture moves linearly from where
         the hand was at the decision to the chosen action over the interval;
-        with ``"jump"`` the action is commanded at once.
+        ``"min_jerk"`` follows the same path with a minimum-jerk time course,
+        ``"glide_grasp"`` moves the arm at once and glides the grasp, and
+        ``"jump"`` commands the action at once.
         """
         decided = self.t_s >= self._next_decision_s - 1e-9
         if decided:

@@ -122,6 +122,8 @@ Eviction: when ``capacity`` samples are held, adding one first drops the oldest.
 
 from __future__ import annotations
 
+import ast
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -210,9 +212,14 @@ class MemoryConfig:
                 f"action_bandwidth > 0 needs capacity <= {_DENSE_MAX_CAPACITY}"
                 f" (got {self.capacity})"
             )
+        if not (math.isfinite(self.action_bandwidth) and self.action_bandwidth >= 0):
+            raise ValueError(
+                f"action_bandwidth must be finite and >= 0, got {self.action_bandwidth}"
+            )
         if self.density_action_bandwidth is not None:
-            if self.density_action_bandwidth < 0:
-                raise ValueError("density_action_bandwidth must be >= 0")
+            dab = self.density_action_bandwidth
+            if not (math.isfinite(dab) and dab >= 0):
+                raise ValueError(f"density_action_bandwidth must be finite and >= 0, got {dab}")
             if self.action_bandwidth > 0:
                 raise ValueError(
                     "density_action_bandwidth needs an exact-match conditional"
@@ -251,6 +258,22 @@ class ActionStats:
     log_count: np.ndarray
     log_density: np.ndarray
     n_total: int
+
+
+def _saved_config(text: str) -> MemoryConfig | None:
+    """The :class:`MemoryConfig` whose ``repr`` is ``text`` (None if it is not one)."""
+    try:
+        call = ast.parse(text, mode="eval").body
+        if not (isinstance(call, ast.Call) and getattr(call.func, "id", "") == "MemoryConfig"):
+            return None
+        known = {f.name for f in dataclasses.fields(MemoryConfig)}
+        # repr writes infinity as a bare name, which literal_eval refuses.
+        clean = ast.parse(text.replace("inf", "1e999"), mode="eval").body
+        assert isinstance(clean, ast.Call)
+        values = {k.arg: ast.literal_eval(k.value) for k in clean.keywords if k.arg in known}
+        return MemoryConfig(**values)
+    except (SyntaxError, ValueError, TypeError, AssertionError):
+        return None
 
 
 def _as_vector(value: float | tuple[float, ...], dim: int) -> np.ndarray:
@@ -645,6 +668,12 @@ class KernelMemory:
         mass = self._count_ka @ np.exp(log_count - top)
         with np.errstate(divide="ignore"):
             out: np.ndarray = np.log(mass) + top
+            lost = ~np.isfinite(out)
+            if np.any(lost):
+                # Counts more than ~745 nats below the largest underflow in the
+                # product above; redo those rows in the log domain.
+                terms = np.log(self._count_ka[lost]) + log_count[None, :]
+                out[lost] = np.logaddexp.reduce(terms, axis=1)
         return out
 
     def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
@@ -777,8 +806,12 @@ class KernelMemory:
 
     @classmethod
     def from_state_dict(cls, state: dict[str, np.ndarray], config: MemoryConfig) -> KernelMemory:
-        """Rebuild a memory saved by :meth:`state_dict` (same config required)."""
-        if str(state["config"]) != repr(config):
+        """Rebuild a memory saved by :meth:`state_dict` (same config required).
+
+        A setting the saved config does not name (saved before it existed)
+        counts as its default.
+        """
+        if _saved_config(str(state["config"])) != config:
             raise ValueError("state was saved with a different MemoryConfig")
         mem = cls(config)
         n, next_seq, n_at_build, hi = (int(x) for x in state["counters"])

@@ -11,6 +11,7 @@ import pytest
 
 from cocreate_ma.agent import AgentConfig, CoCreationAgent
 from cocreate_ma.agent.actions import action_grid
+from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS, INDEX
 
@@ -62,10 +63,38 @@ def test_exploration_comes_from_the_model() -> None:
         split = _toy_session(CoCreationAgent(density_action_bandwidth=0.1), seed)
         assert split.distinct_actions() >= 40
         assert split._rules[0].memory.config.action_bandwidth == 0.0
+        assert set(CONTINGENT) & set(split.action_history)
         assert smooth.distinct_actions() >= 40
         assert exact.distinct_actions() <= 15
         assert set(CONTINGENT) & set(smooth.action_history)
         assert smooth.action_entropy() > exact.action_entropy()
+
+
+def test_memory_keywords_and_capacity() -> None:
+    def memory(agent: CoCreationAgent) -> MemoryConfig:
+        return agent.config.memory
+
+    assert (memory(CoCreationAgent()).action_bandwidth, memory(CoCreationAgent()).capacity) == (
+        0.1,
+        4000,
+    )
+    # Exact matching in the conditional, by either spelling, holds more samples.
+    for agent in (
+        CoCreationAgent(action_bandwidth=0.0),
+        CoCreationAgent(density_action_bandwidth=0.1),
+    ):
+        assert memory(agent).action_bandwidth == 0.0
+        assert memory(agent).capacity == MemoryConfig().capacity
+    # A given config keeps its capacity.
+    own = AgentConfig(memory=MemoryConfig(capacity=1000, action_bandwidth=0.1))
+    assert memory(CoCreationAgent(own, density_action_bandwidth=0.1)).capacity == 1000
+    with pytest.raises(ValueError, match="exact-match conditional"):
+        CoCreationAgent(action_bandwidth=0.1, density_action_bandwidth=0.1)
+    for bad in (float("nan"), -0.1, float("inf")):
+        with pytest.raises(ValueError, match="density_action_bandwidth must be finite"):
+            CoCreationAgent(density_action_bandwidth=bad)
+        with pytest.raises(ValueError, match="action_bandwidth must be finite"):
+            CoCreationAgent(action_bandwidth=bad)
 
 
 def test_learning_bookkeeping_and_info() -> None:

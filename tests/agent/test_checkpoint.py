@@ -12,6 +12,7 @@ import pytest
 from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.agent.indices import HabitTrace
 from cocreate_ma.interfaces import Step
+from cocreate_ma.observation import FIELDS
 
 
 def _same_decision(d1: Any, d2: Any) -> None:
@@ -82,6 +83,33 @@ def test_round_trip_keeps_non_default_config_and_rng(tmp_path: Path) -> None:
     resumed = CoCreationAgent.load(str(path))
     assert resumed.config == agent.config
     assert resumed.rng.random() == agent.rng.random()
+
+
+def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> None:
+    # A checkpoint written before MemoryConfig had density_action_bandwidth
+    # (format 1 all the same): the missing setting counts as its default.
+    agent = CoCreationAgent()
+    agent.reset(5)
+    obs = np.full(len(FIELDS), 0.5, np.float32)
+    for k in range(60):
+        agent.act(obs)
+        agent.observe(Step((k + 1) / 20, 0, obs, ()))
+    path = tmp_path / "new.npz"
+    agent.save(path)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {key: data[key] for key in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["config"]["memory"]["density_action_bandwidth"]
+    arrays["meta"] = np.asarray(json.dumps(meta))
+    for key in [k for k in arrays if k.endswith("memory/config")]:
+        text = str(arrays[key])
+        assert "density_action_bandwidth=None, " in text
+        arrays[key] = np.asarray(text.replace("density_action_bandwidth=None, ", ""))
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    resumed = CoCreationAgent.load(old)
+    assert resumed.config == agent.config
+    _same_decision(resumed.act(obs), agent.act(obs))
 
 
 def test_full_habit_trace_reloads_into_the_same_slots() -> None:

@@ -432,6 +432,19 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     # Untried actions next to tried ones get a finite count; far ones stay tiny.
     assert np.isfinite(h.log_count[45]) and not np.isfinite(e.log_count[45])
     assert h.log_count[45] > h.log_count[124]
+    # A narrow kernel spans more than exp's range: the log-domain fallback.
+    # Two far corners of the grid, one of them seen only in far-off contexts:
+    # its count is more than exp's range below the other's.
+    corner = np.where(a % 2 == 0, 0, 124)
+    far_c = c + 8.0 * (corner == 124)[:, None]
+    fixed = dict(base, context_bandwidth=0.3)
+    narrow = _fill(MemoryConfig(**fixed, density_action_bandwidth=0.02), far_c, corner, r)
+    narrow_dense = _fill(MemoryConfig(**fixed, action_bandwidth=0.02), far_c, corner, r)
+    got, want = narrow.evaluate(query).log_count, narrow_dense.evaluate(query).log_count
+    finite = np.isfinite(want)
+    assert want[0] - want[124] > 800
+    np.testing.assert_allclose(got[finite], want[finite], rtol=1e-9, atol=1e-9)
+    assert not np.any(np.isfinite(got[~finite]))
 
 
 def test_config_validation() -> None:
