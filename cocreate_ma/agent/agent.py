@@ -126,6 +126,9 @@ class AgentConfig:
         habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"``.
         habituation: False for the never-habituating baseline.
         trust_prior: Pseudo-count per action added to p(c, a) in trust (0: none).
+        habit_bandwidth_scale: The habit trace's context bandwidth as a multiple
+            of the memories' (1: the same kernel; smaller: habituation stays
+            closer to the context where a rule was confirmed).
         decision_interval_s: Seconds between decisions.
         motion: ``"glide"`` (default): the commanded posture moves linearly to
             the chosen action over the decision interval, as the paper's
@@ -150,11 +153,12 @@ class AgentConfig:
     observe_interval_s: float = 1.0
     motion: str = "glide"
     trust_prior: float = 0.0
+    habit_bandwidth_scale: float = 1.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     # The action kernel sits in the conditional as well as in p(c, a), as the
     # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
     # conditional (``action_bandwidth=0, density_action_bandwidth=0.1``) decides
-    # 20-70x faster at N = 1000-4000 but made passing emerge about half as often
+    # 20-75x faster at N = 1000-4000 but made passing emerge about half as often
     # (7 vs 14 of 40 sessions, seeds 20-59).
     memory: MemoryConfig = field(
         default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
@@ -167,6 +171,8 @@ class AgentConfig:
             raise ValueError("gamma and beta must be >= 0")
         if self.motion not in MOTIONS:
             raise ValueError(f"motion must be one of {', '.join(MOTIONS)}; got {self.motion!r}")
+        if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
+            raise ValueError("habit_bandwidth_scale must be finite and positive")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -199,7 +205,8 @@ class _Rule:
         self.ctx_idx = np.array([INDEX[f] for f in spec.context])
         self.resp_idx = np.array([INDEX[f] for f in spec.response])
         self.memory = KernelMemory(config.memory_config(spec))
-        self.habit = HabitTrace(len(spec.context), self.memory.bandwidths[0])
+        self.habit_scale = config.habit_bandwidth_scale
+        self.habit = HabitTrace(len(spec.context), self.habit_scale * self.memory.bandwidths[0])
         self.context = np.zeros(len(spec.context))
         self.last_obs_s = 0.0
         self.info: dict[str, float] = {}
@@ -223,12 +230,14 @@ class CoCreationAgent:
             4000 samples; 0: exact match everywhere).
         density_action_bandwidth: An action kernel on the density p(c, a) alone,
             with an exact-match conditional (``action_bandwidth`` then defaults
-            to 0): the fast variant, 20-70x cheaper per decision at N = 1000-4000.
+            to 0): the fast variant, 20-75x cheaper per decision at N = 1000-4000.
             Without ``config``, an exact-match conditional (this, or
             ``action_bandwidth=0``) also gets :class:`MemoryConfig`'s default
             capacity (20 000 samples) instead of the dense path's 4000.
         estimator: Override of the memories' I estimator.
         motion: Override of how an action is carried out (one of :data:`MOTIONS`).
+        habit_bandwidth_scale: Override of the habit trace's context bandwidth,
+            as a multiple of the memories'.
     """
 
     def __init__(
@@ -245,9 +254,15 @@ class CoCreationAgent:
         density_action_bandwidth: float | None = None,
         estimator: str | None = None,
         motion: str | None = None,
+        habit_bandwidth_scale: float | None = None,
     ) -> None:
         overrides = _given(
-            gamma=gamma, beta=beta, habit_fn=habit_fn, habituation=habituation, motion=motion
+            gamma=gamma,
+            beta=beta,
+            habit_fn=habit_fn,
+            habituation=habituation,
+            motion=motion,
+            habit_bandwidth_scale=habit_bandwidth_scale,
         )
         given_config = config is not None
         if config is None:
@@ -340,7 +355,7 @@ class CoCreationAgent:
             log_count = np.logaddexp(stats.log_count, math.log(k)) if k > 0 else stats.log_count
             tr = trust(log_count, stats.n_total + round(k * N_ACTIONS), self.config.beta)
             ru = ruled(stats.info, tr)
-            h_c = rule.memory.bandwidths[0]
+            h_c = rule.habit_scale * rule.memory.bandwidths[0]
             if not np.array_equal(h_c, rule.habit.bandwidth):
                 rule.habit.set_bandwidth(h_c)
             habit = rule.habit.habit(rule.context)

@@ -86,8 +86,8 @@ tried with γ = 3 (about 50-60 with γ = 1, 20-30 without habituation).
 An action kernel on the density alone (``density_action_bandwidth``, with an
 exact-match conditional) smooths only the per-action counts behind ``p(c, a)``
 and trust, ``count(c, a) = Σ_b K[a, b] count_b(c)``, a (125, 125) product per
-decision, so a decision costs what exact matching costs: 0.3-0.7 ms at N =
-1000-5000 instead of 7-43 ms at N = 1000-4000 for the dense path (both
+decision, so a decision costs what exact matching costs: 0.4-0.8 ms at N =
+1000-5000 instead of 7.6-51 ms at N = 1000-4000 for the dense path (both
 memories, ``benchmarks/decision.py``). It explores as much (an untried
 action's conditional is the prior alone, whose I is large) and detects
 contingent actions better on the toy above, but in the real world it made the
