@@ -88,8 +88,9 @@ exact-match conditional) smooths only the per-action counts behind ``p(c, a)``
 and trust, ``count(c, a) = Σ_b K[a, b] count_b(c)``, a (125, 125) product per
 decision, so a decision costs what exact matching costs: 0.4-0.8 ms at N =
 1000-5000 instead of 7.6-51 ms at N = 1000-4000 for the dense path (both
-memories, ``benchmarks/decision.py``). It explores as much (an untried
-action's conditional is the prior alone, whose I is large) and detects
+memories, ``benchmarks/decision.py``). It explores too, a little less (an
+untried action's conditional is the prior alone, whose I is large: 80 against
+109 distinct actions in 180 s with γ = 3 and a still partner) and detects
 contingent actions better on the toy above, but in the real world it made the
 paper's games emerge less often (passing 7 vs 14 of 40 sessions, drop-take 11
 vs 15; seeds 20-59), so it is the fast variant, not the default.
