@@ -97,6 +97,15 @@ def test_memory_keywords_and_capacity() -> None:
             CoCreationAgent(action_bandwidth=bad)
 
 
+def test_habit_bandwidth_follows_the_memory_scaled() -> None:
+    agent = _toy_session(CoCreationAgent(habit_bandwidth_scale=0.5), seed=0, seconds=40)
+    agent.act(np.zeros(len(FIELDS)))  # a decision syncs the trace with refitted bandwidths
+    for rule in agent._rules:
+        np.testing.assert_allclose(rule.habit.bandwidth, 0.5 * rule.memory.bandwidths[0])
+    with pytest.raises(ValueError, match="habit_bandwidth_scale"):
+        CoCreationAgent(habit_bandwidth_scale=0.0)
+
+
 def test_learning_bookkeeping_and_info() -> None:
     agent = _toy_session(CoCreationAgent(preset="slow"), seed=0, seconds=10)
     assert agent.config.gamma == 1.0
