@@ -128,7 +128,11 @@ class AgentConfig:
         trust_prior: Pseudo-count per action added to p(c, a) in trust (0: none).
         habit_bandwidth_scale: The habit trace's context bandwidth as a multiple
             of the memories' (1: the same kernel; smaller: habituation stays
-            closer to the context where a rule was confirmed).
+            closer to the context where a rule was confirmed). Measured (fast,
+            seeds 0-19, reciprocated passing / drop-take / feint /
+            complementary / rolling of 20): 1 gives 10 / 10 / 1 / 0 / 0; 0.5
+            gives 5 / 6 / 4 / 1 / 0; 0.25 gives 4 / 8 / 1 / 0 / 0; 2 gives 7 / 8
+            / 2 / 3 / 0.
         decision_interval_s: Seconds between decisions.
         motion: ``"glide"`` (default): the commanded posture moves linearly to
             the chosen action over the decision interval, as the paper's
