@@ -3,7 +3,8 @@
 For each memory size N: two kernel memories (partner and ball rule types), each
 with N random samples (context dim 6, response dim 3, actions uniform over the
 125), the agent's fast memory variant (``AgentConfig().memory`` with exact action
-match in the conditional and an action kernel of 0.1 on p(c, a) alone; prior
+match in the conditional, an action kernel of 0.1 on p(c, a) and I pooled with
+it over neighbouring actions; prior
 weight 1, leave-one-out I, twice Scott's bandwidths, truncation τ = 25 nats),
 and a habit trace of N increments. ``kept_fraction`` is the share of samples within τ of
 their action's largest weight at the query context, ``max_abs_diff_exact`` the
@@ -11,8 +12,9 @@ largest |ΔI| against the same memory with ``truncation = inf``.
 ``dense_decision_ms`` (N <= 4096, that path's capacity) times the same decision
 with the agent's default memory, whose action kernel of 0.1 is in the
 conditional as well (``action_bandwidth``); N = 4000 is in ``SIZES`` for it.
-``naive_ms``, ``speedup_vs_naive`` and ``max_abs_diff`` are of the fast variant,
-whose exact-match I is what the naive baseline computes.
+``naive_ms``, ``speedup_vs_naive`` and ``max_abs_diff`` are of the fast variant;
+``max_abs_diff`` compares its exact-match I before pooling, which is what the
+naive baseline computes.
 One *decision* is, for both memories, I, trust, ruled, habit and motiv of all
 125 actions, then the argmax. One *update* is adding one sample to one memory.
 
@@ -134,7 +136,11 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 def run(n: int, seed: int = 0) -> dict[str, object]:
     rng = np.random.default_rng(seed)
     cfg = dataclasses.replace(
-        AgentConfig().memory, capacity=2 * n, action_bandwidth=0.0, density_action_bandwidth=0.1
+        AgentConfig().memory,
+        capacity=2 * n,
+        action_bandwidth=0.0,
+        density_action_bandwidth=0.1,
+        pool_info=True,
     )
     mems, traces, data = [], [], []
     for _ in range(2):
@@ -183,7 +189,9 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     kept = float(np.mean(log_w > best[a1] - cfg.truncation))
     full = n <= 5000
     naive_actions = np.arange(N_ACTIONS) if full else np.arange(0, N_ACTIONS, 25)
-    fast = [m.evaluate(query).info for m in mems]
+    # The estimator itself, before pooling over actions: what naive_info computes.
+    unpooled = dataclasses.replace(cfg, pool_info=False)
+    fast = [KernelMemory.from_samples(*d, unpooled).evaluate(query).info for d in data]
     t0 = time.perf_counter()
     naive = [naive_info(m, query, naive_actions) for m in (mems if full else mems[:1])]
     elapsed_ms = 1e3 * (time.perf_counter() - t0)

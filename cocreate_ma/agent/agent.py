@@ -161,9 +161,10 @@ class AgentConfig:
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     # The action kernel sits in the conditional as well as in p(c, a), as the
     # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
-    # conditional (``action_bandwidth=0, density_action_bandwidth=0.1``) decides
-    # 20-75x faster at N = 1000-4000 but made passing emerge about half as often
-    # (7 vs 14 of 40 sessions, seeds 20-59).
+    # conditional (``density_action_bandwidth=0.1``) decides 20-75x faster at
+    # N = 1000-4000 but made passing emerge about half as often (7 vs 14 of 40
+    # sessions, seeds 20-59); pooling I over neighbouring actions as well
+    # (``pool_info=True``) brings it to 13 of 40.
     memory: MemoryConfig = field(
         default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
     )
@@ -238,6 +239,9 @@ class CoCreationAgent:
             Without ``config``, an exact-match conditional (this, or
             ``action_bandwidth=0``) also gets :class:`MemoryConfig`'s default
             capacity (20 000 samples) instead of the dense path's 4000.
+        pool_info: With ``density_action_bandwidth``, pool each action's I over
+            its neighbours under that kernel (the recommended fast variant:
+            ``CoCreationAgent(density_action_bandwidth=0.1, pool_info=True)``).
         estimator: Override of the memories' I estimator.
         motion: Override of how an action is carried out (one of :data:`MOTIONS`).
         habit_bandwidth_scale: Override of the habit trace's context bandwidth,
@@ -256,6 +260,7 @@ class CoCreationAgent:
         prior_weight: float | None = None,
         action_bandwidth: float | None = None,
         density_action_bandwidth: float | None = None,
+        pool_info: bool | None = None,
         estimator: str | None = None,
         motion: str | None = None,
         habit_bandwidth_scale: float | None = None,
@@ -277,6 +282,7 @@ class CoCreationAgent:
             prior_weight=prior_weight,
             action_bandwidth=action_bandwidth,
             density_action_bandwidth=density_action_bandwidth,
+            pool_info=pool_info,
             estimator=estimator,
         )
         if density_action_bandwidth is not None:

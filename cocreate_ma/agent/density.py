@@ -93,7 +93,16 @@ untried action's conditional is the prior alone, whose I is large: 80 against
 109 distinct actions in 180 s with γ = 3 and a still partner) and detects
 contingent actions better on the toy above, but in the real world it made the
 paper's games emerge less often (passing 7 vs 14 of 40 sessions, drop-take 11
-vs 15; seeds 20-59), so it is the fast variant, not the default.
+vs 15; seeds 20-59). With the dense path, an action near a contingent one
+inherits some of its I (its conditional contains the neighbour's responses);
+``pool_info`` gives exact matching that generalisation at no cost: each
+action's I is averaged over the actions under the density's kernel, weighted
+by ``K[a, b] (count_b + w0)``. Averaging KLs is not the KL of the averaged
+conditional: where neighbours answer differently it says "predictable" where
+the dense path says "mixed". With it, passing emerged in 13 of 40 and
+drop-take in 13 of 40 (same seeds; over seeds 0-59, 20 and 22 of 60 against
+the dense path's 24 and 25), so the default stays the dense path and the
+pooled variant is the fast one.
 
 Truncation (``truncation = τ``, nats): a sample enters the sums of I and H for
 an action only if its log weight for that action is above the action's largest
@@ -161,6 +170,9 @@ class MemoryConfig:
         density_action_bandwidth: Action kernel bandwidth of the density p(c, a)
             alone (``ActionStats.log_count``, behind trust), with an exact-match
             conditional; ``None``: the conditional's kernel (see the module doc).
+        pool_info: With ``density_action_bandwidth``, report each action's I
+            averaged over the actions under that kernel, each weighted by
+            ``K[a, b] (count_b + w0)`` (see the module doc).
         context_bandwidth: Fixed context bandwidths (scalar or per dimension);
             ``None`` estimates them from the data.
         response_bandwidth: Fixed response bandwidths; ``None`` estimates them.
@@ -187,6 +199,7 @@ class MemoryConfig:
     prior_points_per_dim: int = 3
     action_bandwidth: float = 0.0
     density_action_bandwidth: float | None = None
+    pool_info: bool = False
     context_bandwidth: float | tuple[float, ...] | None = None
     response_bandwidth: float | tuple[float, ...] | None = None
     bandwidth_scale: float = 2.0
@@ -226,6 +239,8 @@ class MemoryConfig:
                     "density_action_bandwidth needs an exact-match conditional"
                     " (action_bandwidth = 0); leave it None to share the action kernel"
                 )
+        if self.pool_info and not self.density_action_bandwidth:
+            raise ValueError("pool_info needs a density_action_bandwidth to pool with")
         if self.prior_weight < 0 or self.action_bandwidth < 0:
             raise ValueError("prior_weight and action_bandwidth must be >= 0")
         low = np.broadcast_to(np.asarray(self.response_low, float), (self.response_dim,))
@@ -648,6 +663,8 @@ class KernelMemory:
                 dst[rows] = src
         info, entropy, ess, log_count = out
         if self._count_ka is not None and self._n:
+            if self.config.pool_info:
+                info = self._pooled_info(info, log_count)
             log_count = self._smooth_log_count(log_count)
         with np.errstate(divide="ignore"):
             log_n = math.log(self._n) if self._n else np.inf
@@ -659,6 +676,15 @@ class KernelMemory:
             log_density=log_count - log_n - self._log_vc,
             n_total=self._n,
         )
+
+    def _pooled_info(self, info: np.ndarray, log_count: np.ndarray) -> np.ndarray:
+        """I averaged over neighbouring actions, each weighted by K[a, b] (count_b + w0)."""
+        assert self._count_ka is not None
+        with np.errstate(over="ignore"):
+            mass = np.exp(log_count) + self.config.prior_weight
+        weights = self._count_ka * mass[None, :]
+        pooled: np.ndarray = (weights @ info) / weights.sum(axis=1)
+        return pooled
 
     def _smooth_log_count(self, log_count: np.ndarray) -> np.ndarray:
         """``log Σ_b K[a, b] count_b``: the counts under the density's action kernel."""

@@ -60,7 +60,7 @@ def test_exploration_comes_from_the_model() -> None:
     for seed in (0, 1):
         smooth = _toy_session(CoCreationAgent(), seed)
         exact = _toy_session(CoCreationAgent(action_bandwidth=0.0), seed)
-        split = _toy_session(CoCreationAgent(density_action_bandwidth=0.1), seed)
+        split = _toy_session(CoCreationAgent(density_action_bandwidth=0.1, pool_info=True), seed)
         assert split.distinct_actions() >= 40
         assert split._rules[0].memory.config.action_bandwidth == 0.0
         assert set(CONTINGENT) & set(split.action_history)

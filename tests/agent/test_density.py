@@ -447,7 +447,26 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     assert not np.any(np.isfinite(got[~finite]))
 
 
+def test_pooled_information_averages_neighbours_by_mass() -> None:
+    rng = np.random.default_rng(13)
+    c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
+    base = dict(capacity=200, density_action_bandwidth=0.1)
+    plain = _fill(MemoryConfig(**base), c, a, r)
+    pooled = _fill(MemoryConfig(**base, pool_info=True), c, a, r)
+    query = rng.random(6)
+    p, q = plain.evaluate(query), pooled.evaluate(query)
+    exact = _fill(MemoryConfig(capacity=200), c, a, r).evaluate(query)
+    weights = action_kernel(0.1) * (np.exp(exact.log_count) + 1.0)[None, :]
+    want = (weights @ exact.info) / weights.sum(axis=1)
+    np.testing.assert_allclose(q.info, want, rtol=1e-12, atol=1e-12)
+    assert not np.allclose(q.info, p.info)
+    for f in ("entropy", "ess", "log_count"):  # only I is pooled
+        np.testing.assert_array_equal(getattr(q, f), getattr(p, f), err_msg=f)
+
+
 def test_config_validation() -> None:
+    with pytest.raises(ValueError, match="pool_info needs"):
+        MemoryConfig(pool_info=True)
     with pytest.raises(ValueError, match="exact-match conditional"):
         MemoryConfig(action_bandwidth=0.1, capacity=100, density_action_bandwidth=0.1)
     with pytest.raises(ValueError, match="density_action_bandwidth must be"):
