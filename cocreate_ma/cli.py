@@ -59,6 +59,15 @@ def _parser() -> argparse.ArgumentParser:
     explore = sub.add_parser("exploration", help="the agent's exploration over time")
     explore.add_argument("--seeds", type=int, default=4)
     explore.add_argument("--duration", type=float, default=180.0)
+    for cmd in (study, explore):
+        cmd.add_argument(
+            "--agent",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="a keyword of the co-creation agent (value as JSON, e.g. pool_info=true),"
+            " for every agent condition; repeatable",
+        )
     games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
     games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -155,6 +164,28 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
+    """``--agent KEY=VALUE`` pairs as keyword arguments, checked on a real agent."""
+    from cocreate_ma.agent import CoCreationAgent
+
+    params: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise UserError(f"--agent {pair!r}: expected KEY=VALUE")
+        try:
+            params[key] = json.loads(text)
+        except json.JSONDecodeError:
+            params[key] = text
+    if "preset" in params:
+        raise UserError("--agent preset=...: the conditions set the preset")
+    try:
+        CoCreationAgent(**params)
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"--agent {' '.join(pairs)}: {exc}") from exc
+    return params
+
+
 def _check_duration(duration: float) -> None:
     # 20 Hz is the default control rate; the env repeats the check with the scenario's.
     if not (math.isfinite(duration) and duration >= 0.05):
@@ -210,18 +241,28 @@ def _emergence(args: argparse.Namespace) -> int:
         done[0] += 1
         print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
 
+    extra = _agent_params(args.agent)
+    conditions = {}
+    for c in names:
+        override = study.CONDITIONS[c]
+        assert override is not None
+        player, params = override
+        if extra and player in ("cocreation_agent", "no_habituation_agent"):
+            params = {**params, **extra}
+        conditions[c] = (player, params)
     results, rows = study.run(
         list(seeds),
         args.duration,
         games,
-        {c: study.CONDITIONS[c] for c in names},
+        conditions,
         workers=args.workers,
         scheduler=args.scheduler,
         on_result=progress,
     )
     print(file=sys.stderr)
     print(study.markdown(rows))
-    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions")
+    agents = f"; agent keywords {extra}" if extra else ""
+    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions{agents}")
     if args.out:
         args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
     return 0
@@ -233,7 +274,9 @@ def _exploration(args: argparse.Namespace) -> int:
     if args.seeds <= 0:
         raise UserError(f"--seeds must be positive, got {args.seeds}")
     _check_duration(args.duration)
-    rows = study.exploration(range(args.seeds), args.duration)
+    rows = study.exploration(
+        range(args.seeds), args.duration, agent_params=_agent_params(args.agent)
+    )
     for row in rows:
         distinct = ", ".join(
             f"{k[9:]} {v[1]:.0f} ({v[0]}-{v[2]})"

@@ -161,13 +161,17 @@ def exploration_stats(actions: Sequence[int], window: int = 30) -> dict[str, Any
 
 
 def exploration(
-    seeds: Sequence[int], duration_s: float = 180.0, presets: Sequence[str] = ("fast", "slow")
+    seeds: Sequence[int],
+    duration_s: float = 180.0,
+    presets: Sequence[str] = ("fast", "slow"),
+    agent_params: Mapping[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Distinct actions and entropy over time: fast vs slow, unresponsive vs contingent partner.
 
     Runs the agent (seat 0) in ``ball_passing`` with seat 1 replaced by each of
     :data:`EXPLORATION_PARTNERS`; returns one row per (preset, partner) with
-    means over seeds.
+    means over seeds. ``agent_params`` are further keyword arguments of the
+    agent (e.g. ``{"density_action_bandwidth": 0.1, "pool_info": True}``).
     """
     from cocreate_ma import roster, scenario
     from cocreate_ma.session import run_session
@@ -179,7 +183,7 @@ def exploration(
             assert override is not None
             per_seed = []
             for seed in seeds:
-                agent = roster.build("cocreation_agent", {"preset": preset})
+                agent = roster.build("cocreation_agent", {**(agent_params or {}), "preset": preset})
                 other = roster.build(override[0], dict(override[1]))
                 env = spec.make_env(duration_s=duration_s)
                 try:

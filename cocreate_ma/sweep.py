@@ -3,7 +3,8 @@
 A :class:`Job` names a scenario, a seed, and optionally another player for
 either seat (how conditions and baselines are made). :func:`run_job` runs
 it and returns a small, JSON-ready summary: which games were reciprocated,
-how many cycles, new candidate games, and what the seats' players did.
+how many cycles, new candidate games, the seats' players with their
+parameters, and what they did.
 :func:`run_jobs` runs many, serially, on a process pool, or on a Dask
 cluster given a scheduler address; every job is a pure function of its
 fields, so the results are identical whichever way they ran.
@@ -82,6 +83,10 @@ def run_job(job: Job) -> dict[str, Any]:
         "scenario": spec.id,
         "seed": job.seed,
         "seats": _seat_names(spec, job),
+        "seat_params": [
+            dict(seat.params if override is None else override[1])
+            for seat, override in zip(spec.seats, job.seats, strict=True)
+        ],
         "sim_s": float(trajectory.column("t_s")[-1]),
         "games": per_game,
         "new_candidates": sum(c.matches is None for c in catalogue.candidates),

@@ -179,3 +179,27 @@ def test_emergence_command_prints_the_table(tmp_path, capsys):
     assert len(data["sessions"]) == 2 and data["rows"][0]["n"] == 2
     assert cli.main(["emergence", "--games", "tag"]) == 2
     assert "unknown game" in capsys.readouterr().err
+
+
+def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
+    out = tmp_path / "study.json"
+    argv = ["emergence", "--seeds", "1", "--duration", "3", "--games", "passing"]
+    argv += ["--conditions", "agent_fast", "no_habituation", "random", "--workers", "1"]
+    argv += ["--agent", "density_action_bandwidth=0.1", "--agent", "pool_info=true"]
+    assert cli.main([*argv, "--out", str(out)]) == 0
+    assert "agent keywords {'density_action_bandwidth': 0.1, 'pool_info': True}" in (
+        capsys.readouterr().out
+    )
+    params = {s["label"]: s["seat_params"][0] for s in json.loads(out.read_text())["sessions"]}
+    keywords = {"density_action_bandwidth": 0.1, "pool_info": True}
+    assert params["passing/agent_fast"] == {"preset": "fast", **keywords}
+    assert params["passing/no_habituation"] == keywords
+    assert params["passing/random"] == {}
+    for bad, message in (
+        ("pool_info", "expected KEY=VALUE"),
+        ("telepathy=1", "telepathy"),
+        ("density_action_bandwidth=-1", "density_action_bandwidth must be"),
+        ("preset=slow", "the conditions set the preset"),
+    ):
+        assert cli.main(["exploration", "--seeds", "1", "--agent", bad]) == 2
+        assert message in capsys.readouterr().err
