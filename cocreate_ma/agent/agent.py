@@ -164,7 +164,8 @@ class AgentConfig:
     # conditional (``density_action_bandwidth=0.1``) decides 20-75x faster at
     # N = 1000-4000 but made passing emerge about half as often (7 vs 14 of 40
     # sessions, seeds 20-59); pooling I over neighbouring actions as well
-    # (``pool_info=True``) brings it to 13 of 40.
+    # (``pool_info=True``) brings it to 13 of 40, and over seeds 0-59 and all
+    # five games it is level with the dense path (see the density module doc).
     memory: MemoryConfig = field(
         default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
     )

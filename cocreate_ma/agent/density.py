@@ -99,10 +99,12 @@ inherits some of its I (its conditional contains the neighbour's responses);
 action's I is averaged over the actions under the density's kernel, weighted
 by ``K[a, b] (count_b + w0)``. Averaging KLs is not the KL of the averaged
 conditional: where neighbours answer differently it says "predictable" where
-the dense path says "mixed". With it, passing emerged in 13 of 40 and
-drop-take in 13 of 40 (same seeds; over seeds 0-59, 20 and 22 of 60 against
-the dense path's 24 and 25), so the default stays the dense path and the
-pooled variant is the fast one.
+the dense path says "mixed". Over seeds 0-59 (γ = 3, 180 s, the five game
+scenarios) the pooled variant made passing / drop-take / feint /
+complementary / rolling emerge in 20 / 22 / 8 / 7 / 0 of 60 sessions, the
+dense path in 24 / 25 / 7 / 6 / 0: no difference n = 60 can show. The default
+stays the dense path, the paper's joint kernel; the pooled variant is the fast
+one (``CoCreationAgent(density_action_bandwidth=0.1, pool_info=True)``).
 
 Truncation (``truncation = τ``, nats): a sample enters the sums of I and H for
 an action only if its log weight for that action is above the action's largest
