@@ -174,7 +174,7 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     dense_ms = dense_min = None
     if n <= 4096:  # the dense action-kernel path's capacity
         dense_cfg = dataclasses.replace(
-            cfg, action_bandwidth=0.1, density_action_bandwidth=None, capacity=4096
+            cfg, action_bandwidth=0.1, density_action_bandwidth=None, pool_info=False, capacity=4096
         )
         dense = [KernelMemory.from_samples(*d, dense_cfg) for d in data]
         dense_ms, dense_min = _times_ms(lambda: _decide(dense, traces, next(it), rng), 20)
@@ -189,11 +189,13 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     kept = float(np.mean(log_w > best[a1] - cfg.truncation))
     full = n <= 5000
     naive_actions = np.arange(N_ACTIONS) if full else np.arange(0, N_ACTIONS, 25)
-    # The estimator itself, before pooling over actions: what naive_info computes.
+    # The estimator itself, before pooling over actions (what naive_info
+    # computes), on the same samples (the timed memories have had updates).
     unpooled = dataclasses.replace(cfg, pool_info=False)
-    fast = [KernelMemory.from_samples(*d, unpooled).evaluate(query).info for d in data]
+    plain = [KernelMemory.from_samples(*d, unpooled) for d in data]
+    fast = [m.evaluate(query).info for m in plain]
     t0 = time.perf_counter()
-    naive = [naive_info(m, query, naive_actions) for m in (mems if full else mems[:1])]
+    naive = [naive_info(m, query, naive_actions) for m in (plain if full else plain[:1])]
     elapsed_ms = 1e3 * (time.perf_counter() - t0)
     evaluated = len(naive) * len(naive_actions)
     naive_ms = elapsed_ms * (2 * N_ACTIONS) / evaluated

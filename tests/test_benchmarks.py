@@ -1,0 +1,26 @@
+"""The benchmark scripts run (small sizes; their timings are not checked here)."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+from types import ModuleType
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+def _load(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCHMARKS / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
+    row = _load("decision").run(300)
+    for key in ("N", "decision_ms", "update_ms", "naive_ms", "speedup_vs_naive", "max_abs_diff"):
+        assert key in row
+    assert row["N"] == 300 and row["max_abs_diff"] < 1e-9
+    assert row["dense_decision_ms"] is not None and math.isfinite(row["dense_decision_ms"])
