@@ -86,11 +86,12 @@ tried with γ = 3 (about 50-60 with γ = 1, 20-30 without habituation).
 An action kernel on the density alone (``density_action_bandwidth``, with an
 exact-match conditional) smooths only the per-action counts behind ``p(c, a)``
 and trust, ``count(c, a) = Σ_b K[a, b] count_b(c)``, a (125, 125) product per
-decision, so a decision costs what exact matching costs: 0.4-0.8 ms at N =
-1000-5000 instead of 7.6-51 ms at N = 1000-4000 for the dense path (both
-memories, ``benchmarks/decision.py``). It explores too, a little less (an
-untried action's conditional is the prior alone, whose I is large: 80 against
-109 distinct actions in 180 s with γ = 3 and a still partner) and detects
+decision, so a decision costs what exact matching costs: 0.4-1 ms at N =
+1000-5000 on a quiet machine (medians vary up to 2x with load) instead of
+8-50 ms at N = 1000-4000 for the dense path (both memories,
+``benchmarks/decision.py``). It explores too, a little less (an untried
+action's conditional is the prior alone, whose I is large: 75-80 against 109
+distinct actions in 180 s with γ = 3 and a still partner) and detects
 contingent actions better on the toy above, but in the real world it made the
 paper's games emerge less often (passing 7 vs 14 of 40 sessions, drop-take 11
 vs 15; seeds 20-59). With the dense path, an action near a contingent one
