@@ -211,8 +211,8 @@ class _Rule:
         self.ctx_idx = np.array([INDEX[f] for f in spec.context])
         self.resp_idx = np.array([INDEX[f] for f in spec.response])
         self.memory = KernelMemory(config.memory_config(spec))
-        self.habit_scale = config.habit_bandwidth_scale
-        self.habit = HabitTrace(len(spec.context), self.habit_scale * self.memory.bandwidths[0])
+        scale = config.habit_bandwidth_scale
+        self.habit = HabitTrace(len(spec.context), scale * self.memory.bandwidths[0])
         self.context = np.zeros(len(spec.context))
         self.last_obs_s = 0.0
         self.info: dict[str, float] = {}
@@ -366,7 +366,7 @@ class CoCreationAgent:
             log_count = np.logaddexp(stats.log_count, math.log(k)) if k > 0 else stats.log_count
             tr = trust(log_count, stats.n_total + round(k * N_ACTIONS), self.config.beta)
             ru = ruled(stats.info, tr)
-            h_c = rule.habit_scale * rule.memory.bandwidths[0]
+            h_c = self.config.habit_bandwidth_scale * rule.memory.bandwidths[0]
             if not np.array_equal(h_c, rule.habit.bandwidth):
                 rule.habit.set_bandwidth(h_c)
             habit = rule.habit.habit(rule.context)

@@ -282,16 +282,14 @@ class ActionStats:
 def _saved_config(text: str) -> MemoryConfig | None:
     """The :class:`MemoryConfig` whose ``repr`` is ``text`` (None if it is not one)."""
     try:
-        call = ast.parse(text, mode="eval").body
+        # repr writes infinity as a bare name, which literal_eval refuses.
+        call = ast.parse(text.replace("inf", "1e999"), mode="eval").body
         if not (isinstance(call, ast.Call) and getattr(call.func, "id", "") == "MemoryConfig"):
             return None
         known = {f.name for f in dataclasses.fields(MemoryConfig)}
-        # repr writes infinity as a bare name, which literal_eval refuses.
-        clean = ast.parse(text.replace("inf", "1e999"), mode="eval").body
-        assert isinstance(clean, ast.Call)
-        values = {k.arg: ast.literal_eval(k.value) for k in clean.keywords if k.arg in known}
+        values = {k.arg: ast.literal_eval(k.value) for k in call.keywords if k.arg in known}
         return MemoryConfig(**values)
-    except (SyntaxError, ValueError, TypeError, AssertionError):
+    except (SyntaxError, ValueError, TypeError):
         return None
 
 
