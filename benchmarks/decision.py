@@ -26,6 +26,10 @@ kernel written out) on the identical samples. At large N it is run on a
 subsample of actions of one memory and extrapolated to 2 × 125 actions; the
 JSON says so.
 
+``growth_exponent`` is the local exponent k of ``decision_ms ∝ N^k`` from the
+previous N of the same run (None for the first); the target "no faster than
+linear" is k <= 1.
+
 Run: ``python benchmarks/decision.py`` (one JSON line per N).
 """
 
@@ -226,8 +230,25 @@ def main() -> None:
     # One core, as the targets say and as run_session runs the agent: a
     # multithreaded BLAS makes these small products slower, not faster.
     with threadpool_limits(1):
+        previous: dict[str, object] | None = None
         for n in SIZES:
-            print(json.dumps(run(n)), flush=True)
+            row = run(n)
+            row["growth_exponent"] = growth_exponent(previous, row)
+            print(json.dumps(row), flush=True)
+            previous = row
+
+
+def growth_exponent(previous: dict[str, object] | None, row: dict[str, object]) -> float | None:
+    """Local exponent ``k`` of ``decision_ms ∝ N^k`` from the previous size to this one.
+
+    ``k <= 1`` is growth no faster than linear; the median timings of one run
+    are compared, so both sides share the machine's state.
+    """
+    if previous is None:
+        return None
+    t0, t1 = float(previous["decision_ms"]), float(row["decision_ms"])  # type: ignore[arg-type]
+    n0, n1 = float(previous["N"]), float(row["N"])  # type: ignore[arg-type]
+    return round(math.log(t1 / t0) / math.log(n1 / n0), 3)
 
 
 if __name__ == "__main__":

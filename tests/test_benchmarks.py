@@ -24,3 +24,13 @@ def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
         assert key in row
     assert row["N"] == 300 and row["max_abs_diff"] < 1e-9
     assert row["dense_decision_ms"] is not None and math.isfinite(row["dense_decision_ms"])
+
+
+def test_growth_exponent_is_the_local_log_log_slope() -> None:
+    bench = _load("decision")
+    assert bench.growth_exponent(None, {"N": 1000, "decision_ms": 1.0}) is None
+    linear = bench.growth_exponent({"N": 1000, "decision_ms": 1.0}, {"N": 4000, "decision_ms": 4.0})
+    quadratic = bench.growth_exponent(
+        {"N": 1000, "decision_ms": 1.0}, {"N": 2000, "decision_ms": 4.0}
+    )
+    assert linear == 1.0 and quadratic == 2.0
