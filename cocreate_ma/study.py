@@ -10,7 +10,11 @@ game's matching partner in seat 1), seat 0 is filled in turn by:
 
 Every cell runs the same seeds; a session counts when the game was
 reciprocated (its cycle repeated at least twice in a row). The table gives
-the count, the fraction and a 95 % Wilson interval.
+the count, the fraction and a 95 % Wilson interval, and, as the paper
+compared them, how often the agent's second cycle was more predictable than
+its first: of the reciprocated sessions with agent values, in how many the
+ruled of the second cycle (summed over the rule types) was higher, and in
+how many its prediction error (summed likewise) was lower.
 """
 
 from __future__ import annotations
@@ -90,9 +94,30 @@ def tabulate(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                     for r in group
                 ),
                 "distinct_actions": _mean(r["actions"][0]["distinct"] for r in group),
+                "second_more_ruled": _second_cycle(group, game, "ruled", +1),
+                "second_less_error": _second_cycle(group, game, "pred_error", -1),
             }
         )
     return rows
+
+
+def _second_cycle(
+    group: Sequence[Mapping[str, Any]], game: str, prefix: str, sign: int
+) -> list[int]:
+    """``[k, m]``: of ``m`` reciprocated sessions with values, ``k`` moved ``prefix`` by ``sign``.
+
+    A session's change is its cycle-2-minus-cycle-1 values (``second_vs_first``)
+    whose keys start with ``prefix``, summed over the rule types.
+    """
+    k = m = 0
+    for r in group:
+        cell = r["games"][game]
+        diffs = cell.get("second_vs_first") if cell["reciprocated"] else None
+        values = [v for key, v in (diffs or {}).items() if key.startswith(prefix) and v is not None]
+        if values:
+            m += 1
+            k += sign * sum(values) > 0
+    return [k, m]
 
 
 def _mean(values: Any) -> float:
@@ -104,14 +129,18 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     """The emergence table, one line per cell."""
     lines = [
         "| game | seat 0 | n | reciprocated | fraction | 95% CI | mean max cycles "
-        "| other games | distinct actions |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| other games | distinct actions | 2nd cycle ruled up | 2nd cycle error down |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
+        up, down = (
+            f"{k}/{m}" if m else "-" for k, m in (r["second_more_ruled"], r["second_less_error"])
+        )
         lines.append(
             f"| {r['game']} | {r['condition']} | {r['n']} | {r['reciprocated']} | "
             f"{r['fraction']:.2f} | {r['ci95'][0]:.2f}-{r['ci95'][1]:.2f} | "
-            f"{r['mean_max_cycles']:.2f} | {r['other_games']} | {r['distinct_actions']:.1f} |"
+            f"{r['mean_max_cycles']:.2f} | {r['other_games']} | {r['distinct_actions']:.1f} | "
+            f"{up} | {down} |"
         )
     return "\n".join(lines)
 

@@ -73,3 +73,24 @@ def test_study_table_counts_reciprocated_sessions():
     (row,) = study.tabulate(results)
     assert (row["n"], row["reciprocated"], row["fraction"]) == (4, 2, 0.5)
     assert "| passing | random | 4 | 2 | 0.50 |" in study.markdown([row])
+    assert row["second_more_ruled"] == [0, 0] and study.markdown([row]).endswith("| - | - |")
+
+
+def test_study_table_compares_the_second_cycle_with_the_first():
+    diffs = [
+        {"ruled_partner_diff": 0.2, "ruled_ball_diff": -0.1, "pred_error_partner_diff": -0.5},
+        {"ruled_partner_diff": -0.2, "ruled_ball_diff": None, "pred_error_partner_diff": 0.5},
+        None,  # reciprocated, but no agent values
+        {"ruled_partner_diff": 1.0, "pred_error_partner_diff": -1.0},  # not reciprocated
+    ]
+    results = [
+        {
+            "label": "passing/agent_fast",
+            "games": {"passing": {"reciprocated": k < 3, "max_cycles": 2, "second_vs_first": d}},
+            "actions": [{"distinct": 5.0}],
+        }
+        for k, d in enumerate(diffs)
+    ]
+    (row,) = study.tabulate(results)
+    assert row["second_more_ruled"] == [1, 2] and row["second_less_error"] == [1, 2]
+    assert study.markdown([row]).endswith("| 1/2 | 1/2 |")
