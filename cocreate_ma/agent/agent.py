@@ -60,7 +60,15 @@ from cocreate_ma.agent.indices import (
 from cocreate_ma.interfaces import Decision, Step
 from cocreate_ma.observation import FIELDS, INDEX, OWN_POSTURE
 
-__all__ = ["BALL_RULE", "MOTIONS", "PARTNER_RULE", "AgentConfig", "CoCreationAgent", "RuleSpec"]
+__all__ = [
+    "BALL_RULE",
+    "MOTIONS",
+    "PARTNER_RULE",
+    "AgentConfig",
+    "CoCreationAgent",
+    "RuleSpec",
+    "motion_path",
+]
 
 #: How an action is carried out (see :class:`AgentConfig`).
 MOTIONS = ("glide", "min_jerk", "glide_grasp", "jump")
@@ -95,6 +103,28 @@ class RuleSpec:
                 raise ValueError(f"rule {self.name!r}: unknown observation field {f!r}")
         if not len(self.response_low) == len(self.response_high) == len(self.response):
             raise ValueError(f"rule {self.name!r}: response box must match the response fields")
+
+
+def motion_path(motion: str, start: np.ndarray, action: np.ndarray, frac: float) -> np.ndarray:
+    """The posture commanded ``frac`` of a decision interval after deciding ``action``.
+
+    Args:
+        motion: One of :data:`MOTIONS` (see :class:`AgentConfig`).
+        start: (3,) posture at the decision.
+        action: (3,) the chosen action's posture.
+        frac: Elapsed share of the interval, in [0, 1].
+    """
+    start, action = np.asarray(start, dtype=float), np.asarray(action, dtype=float)
+    if motion == "jump":
+        return action.copy()
+    if motion == "min_jerk":
+        # Flash & Hogan's minimum-jerk profile: bell-shaped speed, peak
+        # 1.875 times the mean at mid-move, as in human reaching.
+        frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
+    out: np.ndarray = start + frac * (action - start)
+    if motion == "glide_grasp":  # the arm goes at once, the hand slowly
+        out[:2] = action[:2]
+    return out
 
 
 PARTNER_RULE = RuleSpec(
@@ -340,17 +370,8 @@ class CoCreationAgent:
         for rule in self._rules:
             info.update(rule.info)
         info["decided"] = float(decided)
-        target = self._target
-        if self.config.motion != "jump":
-            interval = self.config.decision_interval_s
-            frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / interval)
-            if self.config.motion == "min_jerk":
-                # Flash & Hogan's minimum-jerk profile: bell-shaped speed, peak
-                # 1.875 times the mean at mid-move, as in human reaching.
-                frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
-            target = self._start + frac * (self._target - self._start)
-            if self.config.motion == "glide_grasp":  # the arm goes at once, the hand slowly
-                target[:2] = self._target[:2]
+        frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
+        target = motion_path(self.config.motion, self._start, self._target, frac)
         return Decision(np.clip(target, 0.0, 1.0), info)
 
     def _decide(self, observation: np.ndarray) -> None:

@@ -1,11 +1,17 @@
-"""How the agent carries out an action: glide (default), glide_grasp, jump."""
+"""How the agent carries out an action: glide (default), min_jerk, glide_grasp, jump."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
+from helpers import kinds, run_script
 
 from cocreate_ma.agent import CoCreationAgent
+from cocreate_ma.agent.agent import motion_path
+from cocreate_ma.environment import CoCreationEnv
+from cocreate_ma.events import Event
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS
 
@@ -63,3 +69,53 @@ def test_min_jerk_follows_the_glide_path_with_a_bell_shaped_speed() -> None:
     assert steps.argmax() in (9, 10)  # fastest mid-move
     assert steps.max() == pytest.approx(1.875 / 20, rel=0.02)
     np.testing.assert_allclose(out[-1], goal, atol=1e-9)
+
+
+def roll(
+    env: CoCreationEnv, motion: str, start_reach: float, action: tuple[float, ...]
+) -> list[Event]:
+    """Hold the ball low at ``start_reach``, then carry out ``action`` with ``motion``.
+
+    The commands come from the agent's own :func:`motion_path`, one per control
+    step as :meth:`CoCreationAgent.act` sends them; seat 1 rests.
+    """
+    env.reset(seed=0, options={"ball_start": "seat_0"})
+    hold, rest = (start_reach, 0.1, 0.9), (0.1, 0.5, 0.1)
+    events = run_script(env, [(2.0, hold, rest)])
+    hz = env.world.config.control_hz
+    for k in range(6 * hz):
+        command = motion_path(motion, np.array(hold), np.array(action), min(1.0, (k + 1) / hz))
+        events += run_script(env, [(1 / hz, np.clip(command, 0, 1), rest)])
+    return events
+
+
+@pytest.mark.parametrize(
+    ("motion", "start_reach", "action"),
+    [
+        ("glide", 0.3, (0.9, 0.1, 0.3)),
+        ("min_jerk", 0.1, (0.9, 0.1, 0.3)),
+        ("jump", 0.3, (0.9, 0.1, 0.1)),
+    ],
+)
+def test_the_agent_can_roll_the_ball_across_the_middle(
+    make_env: Any, motion: str, start_reach: float, action: tuple[float, ...]
+) -> None:
+    """The rolling game's half is within the agent's actions (issue 5's rolling study).
+
+    Low release (at most the detector's 0.25 m), a roll, a crossing toward seat
+    1, and the ball comes to rest past the middle. With glide only 4 of the
+    action pairs from a low hold do this, and the ball stops at most 0.08 m
+    past the middle.
+    """
+    events = roll(make_env(), motion, start_reach, action)
+    (release,) = kinds(events, "release")
+    assert release.seat == 0 and release.z_m <= 0.25
+    assert kinds(events, "roll_start")
+    assert any(e.seat == 1 for e in kinds(events, "cross"))
+    assert [e for e in kinds(events, "stop") if e.subject == "ball"][-1].x_m > 0.0
+
+
+def test_a_glide_from_far_back_stops_short_of_the_middle(make_env: Any) -> None:
+    events = roll(make_env(), "glide", 0.1, (0.9, 0.1, 0.1))
+    assert kinds(events, "release") and kinds(events, "roll_start")
+    assert not any(e.seat == 1 for e in kinds(events, "cross"))
