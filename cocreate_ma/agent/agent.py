@@ -173,6 +173,9 @@ class AgentConfig:
             (Flash & Hogan 1985), slow at both ends and 1.875 times the mean
             speed mid-move; ``"glide_grasp"``: reach and height at once, grasp
             gliding (a fast arm with a hand that opens and closes over the second).
+            Measured (fast, seeds 0-99, reciprocated passing / drop-take / feint
+            / complementary / rolling of 100): glide 37 / 41 / 12 / 8 / 0,
+            min_jerk 38 / 41 / 8 / 9 / 1, jump 11 / 11 / 8 / 9 / 1.
         observe_interval_s: Longest time between a rule type's observations.
         rules: The rule types.
         memory: Memory settings shared by the rule types (dimensions and the
