@@ -4,7 +4,8 @@ A :class:`Job` names a scenario, a seed, and optionally another player for
 either seat (how conditions and baselines are made). :func:`run_job` runs
 it and returns a small, JSON-ready summary: which games were reciprocated,
 how many cycles, new candidate games, the seats' players with their
-parameters, and what they did.
+parameters, what they did, and the session's co-creation funnel
+(``diagnose``, :func:`cocreate_ma.diagnose.diagnose`).
 :func:`run_jobs` runs many, serially, on a process pool, or on a Dask
 cluster given a scheduler address; every job is a pure function of its
 fields, so the results are identical whichever way they ran.
@@ -50,6 +51,7 @@ class Job:
 def run_job(job: Job) -> dict[str, Any]:
     """Run one job; return its summary (see the module docstring)."""
     from cocreate_ma import games, roster, scenario
+    from cocreate_ma.diagnose import diagnose
     from cocreate_ma.session import run_session
 
     spec = scenario.load(job.scenario)
@@ -91,6 +93,7 @@ def run_job(job: Job) -> dict[str, Any]:
         "games": per_game,
         "new_candidates": sum(c.matches is None for c in catalogue.candidates),
         "actions": [action_stats(trajectory, s) for s in (0, 1)],
+        "diagnose": diagnose(trajectory, catalogue),
     }
 
 
