@@ -3,7 +3,9 @@
 ``cocreate run SCENARIO [--seed N] [--duration S] [--out DIR] [--video]``
 runs one session and writes its trajectory; ``cocreate scenarios`` and
 ``cocreate players`` list what is available; ``cocreate validate FILE``
-checks a scenario file. A user mistake prints one line and exits with 2.
+checks a scenario file; ``cocreate diagnose`` prints where co-creation
+stops (:mod:`cocreate_ma.diagnose`) in recorded runs or in fresh sessions
+of a scenario. A user mistake prints one line and exits with 2.
 """
 
 from __future__ import annotations
@@ -71,6 +73,27 @@ def _parser() -> argparse.ArgumentParser:
     games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
     games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
+    diag.add_argument(
+        "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
+    )
+    diag.add_argument("--seeds", type=int, help="run this many sessions of the scenario")
+    diag.add_argument("--first-seed", type=int, default=0)
+    diag.add_argument(
+        "--duration", type=float, help="simulated s per session (default: scenario's)"
+    )
+    diag.add_argument("--workers", type=int, help="local processes (default: CPU count)")
+    diag.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
+    for seat in (0, 1):
+        diag.add_argument(f"--seat{seat}", metavar="ALIAS", help=f"another player for seat {seat}")
+        diag.add_argument(
+            f"--seat{seat}-param",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
+        )
+    diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
     return parser
 
 
@@ -90,6 +113,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _emergence(args)
         if args.command == "exploration":
             return _exploration(args)
+        if args.command == "diagnose":
+            return _diagnose(args)
         return _validate(args.file)
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
@@ -289,6 +314,92 @@ def _exploration(args: argparse.Namespace) -> int:
             f"{distinct}  entropy per 30 decisions (bits): {entropy}"
         )
     return 0
+
+
+def _pairs(option: str, pairs: Sequence[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as keyword arguments (values parsed as JSON where they parse)."""
+    params: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise UserError(f"{option} {pair!r}: expected KEY=VALUE")
+        try:
+            params[key] = json.loads(text)
+        except json.JSONDecodeError:
+            params[key] = text
+    return params
+
+
+def _diagnose(args: argparse.Namespace) -> int:
+    from cocreate_ma import diagnose
+    from cocreate_ma.trajectory import Trajectory
+
+    seats: list[Any] = []
+    for seat in (0, 1):
+        alias, params = (
+            getattr(args, f"seat{seat}"),
+            _pairs(f"--seat{seat}-param", getattr(args, f"seat{seat}_param")),
+        )
+        if params and alias is None:
+            raise UserError(f"--seat{seat}-param needs --seat{seat}")
+        if alias is not None:
+            roster.build(alias, params)  # a bad name or keyword fails here, in one line
+        seats.append(None if alias is None else (alias, params))
+    if args.seeds is None:
+        if any(s is not None for s in seats) or args.duration is not None:
+            raise UserError("--seat0, --seat1 and --duration need --seeds (to run sessions)")
+        funnels = []
+        for target in args.targets:
+            if not Path(target).exists():
+                raise UserError(
+                    f"{target}: no run directory or trajectory file "
+                    "(to run sessions of a scenario, give --seeds)"
+                )
+            funnels.append(diagnose.diagnose(Trajectory.load(target)))
+        title = f"{len(funnels)} trajectories" if len(funnels) > 1 else args.targets[0]
+    else:
+        funnels, title = _diagnose_sessions(args, tuple(seats))
+    agg = diagnose.aggregate(funnels)
+    if args.json:
+        print(json.dumps({"aggregate": agg, "sessions": funnels}, indent=1))
+    else:
+        print(title)
+        print(diagnose.format_funnel(agg))
+    return 0
+
+
+def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str]:
+    from cocreate_ma.sweep import Job, run_jobs
+
+    if len(args.targets) != 1:
+        raise UserError("--seeds runs one scenario: give exactly one")
+    if args.seeds <= 0:
+        raise UserError(f"--seeds must be positive, got {args.seeds}")
+    if args.first_seed < 0:
+        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    if args.duration is not None:
+        _check_duration(args.duration)
+    spec = scenario.load(args.targets[0])
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    jobs = [
+        Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
+    ]
+
+    done = [0]
+
+    def progress(_: int, result: dict[str, Any]) -> None:
+        done[0] += 1
+        print(f"\r{done[0]}/{len(jobs)} sessions", end="", file=sys.stderr, flush=True)
+
+    results = run_jobs(jobs, workers=args.workers, scheduler=args.scheduler, on_result=progress)
+    print(file=sys.stderr)
+    names = " vs ".join(results[0]["seats"]) if results else ""
+    title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
+    if args.duration is not None:
+        title += f", {args.duration:g} s sessions"
+    return [r["diagnose"] for r in results], title
 
 
 def _games(path: str, as_json: bool) -> int:
