@@ -318,7 +318,7 @@ def _phases23(
         for x in filter(_responded, own):
             k = int(np.searchsorted(times, x.t_s + 1e-9)) - 1  # the decision in force
             later = (times > x.t_s) & (times <= x.t_s + c.repeat_window_s)
-            agent += k >= 0 and bool(np.any(idx[later] == idx[k]))
+            agent += int(k >= 0 and bool(np.any(idx[later] == idx[k])))
     return {
         "actions": {k: sum(x.kind == k for x in own) for k in KINDS},
         "interpretable": len(own),
@@ -343,7 +343,7 @@ def _phase4(trajectory: Trajectory, seat: int, rows: np.ndarray, idx: np.ndarray
     for j, a in enumerate(idx.tolist()):
         if a in last and habit[j] > last[a] + 1e-12:
             rises += 1
-            changes += j + 1 < idx.size and idx[j + 1] != a
+            changes += int(j + 1 < idx.size and idx[j + 1] != a)
         last[a] = float(habit[j])
     return {"habit_rises": rises, "changes_after_habituation": changes}
 
