@@ -35,6 +35,8 @@ def test_a_job_summarises_its_session(jobs):
     assert set(result["games"]) == {"passing", "rolling", "drop_take", "feint", "complementary"}
     assert result["actions"][0]["decisions"] == 6  # the random player acts once a second
     assert result["seats"] == ["random", "picker"]
+    funnel = result["diagnose"]  # the co-creation funnel (tests/test_diagnose.py)
+    assert funnel["seats"][0]["decisions"] == 6 and funnel["ball"]["session_s"] == 6.0
     assert run_job(jobs[4])["seats"] == ["waiter", "picker"]
 
 
