@@ -71,7 +71,9 @@ def test_phase_1_and_4_from_the_agents_decisions():
     # Action 1's habit rose at decision 3 (0 -> 0.5) and 4 (0.5 -> 0.7); only 4 is left after.
     four = diagnose._phase4(trajectory, 0, rows, idx)
     assert four == {"habit_rises": 2, "changes_after_habituation": 1}
-    assert diagnose._phase4(trajectory, 1, *diagnose.decisions(trajectory, 1))["habit_rises"] is None
+    assert (
+        diagnose._phase4(trajectory, 1, *diagnose.decisions(trajectory, 1))["habit_rises"] is None
+    )
 
 
 def test_a_drop_left_lying_is_out_of_play_after_5_s():
