@@ -1,12 +1,25 @@
 """Feint passing.
 
-One cycle: A, holding the ball, extends its arm (reach above ``out_reach``);
-B then extends too; A pulls back (reach below ``in_reach``) without ever
-letting go; then B pulls back. A holds the ball from its extension to its
-pull-back, and the whole cycle takes at most ``max_cycle_s``. The next cycle
-(A extends again with the ball) must begin within ``max_gap_s`` of B pulling
-back; roles stay the same. An extension with the ball that does not go this
-way (B never reaches, or takes the ball) ends the run. The initiator is A.
+One cycle, A the feinter (the seat holding the ball) and B the reacher:
+
+1. **A extends with the ball**: A's reach goes above ``out_reach`` while A
+   holds the ball;
+2. **B reaches while A is still out**: B's reach goes above ``out_reach``
+   after A's extension and at least ``min_lead_s`` before A's pull-back
+   *begins* (A's last ``retract_start`` event before A's reach falls below
+   ``in_reach``). The lead is what makes A's pull-back an answer to B's
+   reach: B must be out early enough for A to have seen it. An arm that
+   goes out at the very moment A pulls back (as in complementary arms
+   played while holding the ball) is no reach for the ball;
+3. **A pulls back without letting go**: A's reach falls below ``in_reach``,
+   with A holding the ball at every row from its extension until then;
+4. **B pulls back**: B's reach falls below ``in_reach``, no earlier than A's.
+
+The whole cycle (A's extension to B's pull-back) takes at most
+``max_cycle_s``. The next cycle (A extends with the ball again) must begin
+within ``max_gap_s`` of B pulling back; roles stay the same. An extension
+with the ball that does not go this way (B never reaches, reaches too late,
+or takes the ball) ends the run. The initiator is A.
 """
 
 from __future__ import annotations
@@ -17,11 +30,26 @@ from cocreate_ma.trajectory import Trajectory
 NAME = "feint"
 
 
+def pull_back_start(series: Series, seat: int, out_s: float, in_s: float) -> float:
+    """When ``seat``'s pull-back began: its last ``retract_start`` in (out_s, in_s].
+
+    Falls back to ``in_s`` (the moment its reach fell below ``in_reach``)
+    when no such event was recorded.
+    """
+    starts = [
+        e.t_s
+        for e in series.events
+        if e.kind == "retract_start" and e.seat == seat and out_s < e.t_s <= in_s
+    ]
+    return max(starts, default=in_s)
+
+
 def detect(
     trajectory: Trajectory,
     *,
     out_reach: float = 0.6,
     in_reach: float = 0.45,
+    min_lead_s: float = 0.2,
     max_cycle_s: float = 10.0,
     max_gap_s: float = 8.0,
 ) -> list[Detection]:
@@ -45,7 +73,7 @@ def detect(
             and not a_in.out
             and b_out is not None
             and b_out.out
-            and b_out.t_s <= a_in.t_s
+            and b_out.t_s <= pull_back_start(series, a, m.t_s, a_in.t_s) - min_lead_s
             and b_in is not None
             and not b_in.out
             and b_in.t_s >= a_in.t_s
