@@ -1,27 +1,144 @@
 """Complementary arms.
 
-One cycle: A extends while B pulls back, then A pulls back while B extends.
-Each half is a *complementary move*: two consecutive arm moves of the two
-seats in opposite directions (one arm going out, reach above ``out_reach``;
-the other going in, below ``in_reach``), at most ``max_lag_s`` apart, after
-which the arms rest in that opposite configuration for ``dwell`` seconds
-(until the next arm move) with ``dwell >= min_dwell_s`` and ``lag <=
-max_lag_fraction * dwell``. The last rule is what tells "while" from "after":
-in a feint (A out, B out, A in, B in, evenly spaced) every opposite pair is
-followed by an equally long same-direction phase, so it is not
-complementary. Halves must alternate (who extends), each beginning within
-``max_gap_s`` of the end of the one before; an arm move with no opposite
-partner ends the run. The initiator is the seat that extends in the first
-half. The ball plays no part: a grasp or release ends the run (so the
-counter-moves of a hand-over or a pick-up are not mistaken for this game).
+One cycle, A the initiator and B the partner: **A extends while B pulls back,
+then A pulls back while B extends** (the paper's participant H: "the robot
+extending its arms, the partner pulling back her arms, the robot pulling
+back its arms, and the partner extending her arms").
+
+Each half of a cycle is a *complementary pair*: one arm going out (reach
+above ``out_reach``) and the other seat's arm going in (below ``in_reach``),
+either *together* (at most ``sync_s`` apart) or as a *lead and its
+response*: the responder's next arm move, at most ``max_lag_s`` after the
+lead and before the leader moves again. After the pair the arms rest in the
+opposite configuration for at least ``min_dwell_s`` (until the next arm
+move). A half's *extender* is the seat whose arm went out; in the first half
+that is A, the initiator.
+
+How pairs are read. Arm moves are paired in time order from the *onset* of
+an exchange: a move is the lead of a pair when it does not answer an earlier
+one, and a lead's response is the other seat's next move. Pairs whose moves
+go the same way (both out, or both in) are no half; they are *mirroring*, as
+in a feint or in one player copying the other (A out, B out, A in, B in).
+Reading from the onset is what tells the two apart: as a cyclic sequence,
+"A out, B in, A in, B out" (complementary, A leading) is the same as "B
+out, A out, B in, A in" (mirroring, B leading), so only where the exchange
+began decides. An exchange begins with a move that nobody answered for more
+than ``max_lag_s`` before, or with the first move after a grasp or release.
+
+A game repeats the *same* cycle: each half has a *form*, who led it (A, B,
+or both together), and every cycle of a run has the form of its first
+cycle. Each half must begin within ``max_gap_s`` of the end of the one
+before, and halves alternate who extends. A move with no complementary
+partner ends the run, and so does a grasp or release: the ball plays no part
+(the counter-moves of a hand-over or a pick-up are not this game), but
+holding it throughout is allowed.
 """
 
 from __future__ import annotations
 
-from cocreate_ma.games.base import ArmMove, Detection, Series, Unit, runs
+import itertools
+from dataclasses import dataclass
+
+from cocreate_ma.games.base import ArmMove, Detection, Series
 from cocreate_ma.trajectory import Trajectory
 
 NAME = "complementary"
+
+
+@dataclass(frozen=True)
+class Half:
+    """One complementary pair.
+
+    Attributes:
+        extender: The seat whose arm went out.
+        leader: The seat that moved first, or -1 when both moved together.
+        start_s: The first move of the pair.
+        end_s: The second move of the pair.
+    """
+
+    extender: int
+    leader: int
+    start_s: float
+    end_s: float
+
+
+def slots(moves: list[ArmMove], sync_s: float) -> list[list[ArmMove]]:
+    """Arm moves grouped into moments: one move, or one of each seat together.
+
+    Moves at the same time are one moment (so the seats are treated alike);
+    a single move joins the single move of the other seat before it when it
+    came at most ``sync_s`` later.
+    """
+    by_time: list[list[ArmMove]] = []
+    for m in moves:
+        if by_time and by_time[-1][0].t_s == m.t_s:
+            by_time[-1].append(m)
+        else:
+            by_time.append([m])
+    out: list[list[ArmMove]] = []
+    for group in by_time:
+        prev = out[-1] if out else None
+        if (
+            len(group) == 1
+            and prev is not None
+            and len(prev) == 1
+            and prev[0].seat != group[0].seat
+            and group[0].t_s - prev[0].t_s <= sync_s
+        ):
+            prev.append(group[0])
+        else:
+            out.append(list(group))
+    return out
+
+
+def halves(
+    series: Series,
+    *,
+    out_reach: float,
+    in_reach: float,
+    sync_s: float,
+    max_lag_s: float,
+    min_dwell_s: float,
+) -> list[Half | None]:
+    """The exchange read as complementary pairs, ``None`` for anything else, in time order."""
+    moves = series.arm_moves(out_reach, in_reach)
+    end_s = float(series.t_s[-1]) if len(series.t_s) else 0.0
+    ball = sorted(e.t_s for e in series.events if e.kind in ("grasp", "release"))
+    moments = slots(moves, sync_s)
+    timed: list[tuple[float, Half | None]] = [(t, None) for t in ball]
+
+    def ball_between(a_s: float, b_s: float) -> bool:
+        return any(a_s <= t <= b_s for t in ball)
+
+    k = 0
+    while k < len(moments):
+        moment = moments[k]
+        if len(moment) == 2:
+            first, second = moment
+            leader, nxt = -1, k + 1
+        else:
+            first = moment[0]
+            following = moments[k + 1] if k + 1 < len(moments) else []
+            if (
+                len(following) == 1
+                and following[0].seat != first.seat
+                and following[0].t_s - first.t_s <= max_lag_s
+                and not ball_between(first.t_s, following[0].t_s)
+            ):
+                second, leader, nxt = following[0], first.seat, k + 2
+            else:  # nobody answered this move
+                timed.append((first.t_s, None))
+                k += 1
+                continue
+        dwell = (moments[nxt][0].t_s if nxt < len(moments) else end_s) - second.t_s
+        if first.out != second.out and dwell >= min_dwell_s:
+            extender = first.seat if first.out else second.seat
+            timed.append((first.t_s, Half(extender, leader, first.t_s, second.t_s)))
+        else:  # mirroring, or the opposite configuration not held
+            timed.append((first.t_s, None))
+        k = nxt
+    timed.sort(key=lambda item: (item[0], item[1] is not None))
+    return [h for _, h in timed]
 
 
 def detect(
@@ -29,51 +146,65 @@ def detect(
     *,
     out_reach: float = 0.6,
     in_reach: float = 0.45,
-    max_lag_s: float = 1.5,
+    sync_s: float = 0.25,
+    max_lag_s: float = 2.5,
     min_dwell_s: float = 0.3,
-    max_lag_fraction: float = 0.5,
     max_gap_s: float = 6.0,
+    max_tempo_ratio: float = 2.0,
 ) -> list[Detection]:
     """Runs of complementary arm moves (see the module docstring)."""
     series = Series(trajectory)
-    moves = series.arm_moves(out_reach, in_reach)
-    end_s = float(series.t_s[-1]) if len(series.t_s) else 0.0
-    timed: list[tuple[float, Unit]] = [
-        (e.t_s, None) for e in series.events if e.kind in ("grasp", "release")
-    ]
-    # Moves grouped by time, so that simultaneous moves have no order (the
-    # seats must be treated alike).
-    slots: list[list[ArmMove]] = []
-    for m in moves:
-        if slots and slots[-1][0].t_s == m.t_s:
-            slots[-1].append(m)
-        else:
-            slots.append([m])
-    k = 0
-    while k < len(slots):
-        slot = slots[k]
-        other: ArmMove | None
-        if len(slot) == 2:
-            first, other = slot
-            nxt = k + 1
-        else:
-            first = slot[0]
-            following = slots[k + 1] if k + 1 < len(slots) else []
-            other = next((m for m in following if m.seat != first.seat), None)
-            nxt = k + 2
-        if other is None or other.out == first.out:
-            timed.append((first.t_s, None))
-            k += 1
+    found = halves(
+        series,
+        out_reach=out_reach,
+        in_reach=in_reach,
+        sync_s=sync_s,
+        max_lag_s=max_lag_s,
+        min_dwell_s=min_dwell_s,
+    )
+    detections: list[Detection] = []
+    run: list[Half] = []
+
+    def close() -> None:
+        cycles = [(run[i], run[i + 1]) for i in range(0, len(run) - 1, 2)]
+        if cycles:
+            spans = tuple(series.cycle(a.start_s, b.end_s) for a, b in cycles)
+            detections.append(Detection(NAME, (0, 1), run[0].extender, spans))
+
+    for half in found:
+        if half is None:
+            close()
+            run = []
             continue
-        lag = other.t_s - first.t_s
-        dwell = (slots[nxt][0].t_s if nxt < len(slots) else end_s) - other.t_s
-        if lag <= max_lag_s and dwell >= min_dwell_s and lag <= max_lag_fraction * dwell:
-            extender = first.seat if first.out else other.seat
-            timed.append((first.t_s, (extender, first.t_s, other.t_s)))
-            k = nxt
-        else:
-            timed.append((first.t_s, None))
-            k += 1
-    timed.sort(key=lambda item: (item[0], item[1] is not None))
-    units = [unit for _, unit in timed]
-    return runs(NAME, series, units, per_cycle=2, max_gap_s=max_gap_s)
+        if run and (half.extender == run[-1].extender or half.start_s - run[-1].end_s > max_gap_s):
+            close()
+            run = []
+        elif run and not _steady([*run, half], max_tempo_ratio):
+            dangling = run[-1] if len(run) % 2 else None
+            close()
+            run = [dangling] if dangling is not None else []
+        elif len(run) % 2 and len(run) > 1 and _form(run[-1], half) != _form(run[0], run[1]):
+            dangling = run[-1]
+            close()
+            run = [dangling]
+        run.append(half)
+    close()
+    return detections
+
+
+def _steady(run: list[Half], max_ratio: float) -> bool:
+    """Whether the intervals between the halves' onsets differ at most by ``max_ratio``."""
+    intervals = [b.start_s - a.start_s for a, b in itertools.pairwise(run)]
+    if len(intervals) < 2:
+        return True
+    return max(intervals) <= max_ratio * min(intervals)
+
+
+def _form(first: Half, second: Half) -> tuple[int, int]:
+    """Who led each half of a cycle: 0 its initiator, 1 the partner, -1 both together."""
+    initiator = first.extender
+
+    def role(h: Half) -> int:
+        return -1 if h.leader < 0 else int(h.leader != initiator)
+
+    return role(first), role(second)
