@@ -105,6 +105,25 @@ def rolling(k: int) -> list[Segment]:
     return [seg for _ in range(k) for seg in roll() + flip(roll())]
 
 
+def low_roll() -> list[Segment]:
+    """A roll let go a little above the floor: it lands on the roller's side, then rolls across."""
+    return [
+        (0.8, (0.1, 0.05, C), (0.5, 0.0, C)),
+        (0.1, (0.9, 0.05, C), (0.5, 0.0, C)),
+        (0.3, (0.9, 0.05, O), (0.5, 0.0, C)),
+        (2.0, (0.3, 0.5, O), (0.5, 0.0, C)),
+    ]
+
+
+def rolling_landing(k: int) -> list[Segment]:
+    """A rolling game whose outgoing roll first lands on the roller's side.
+
+    Seen transfer by transfer, the outgoing half is a drop on the roller's
+    side picked up low by the other, and the roll back returns the ball.
+    """
+    return [seg for _ in range(k) for seg in low_roll() + flip(roll())]
+
+
 # -------------------------------------------------------------- dropping and taking
 def drop_take_cycle() -> list[Segment]:
     """Seat 0 drops on its side; seat 1 picks it up and hands it back."""
@@ -115,6 +134,21 @@ def drop_take_cycle() -> list[Segment]:
         (0.5, (0.3, 0.5, O), (0.87, 0.0, C)),  # and takes it
         (1.0, (0.9, 0.5, C), (0.9, 0.5, C)),  # hands it over
         (0.4, (0.9, 0.5, C), (0.9, 0.5, O)),
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+    ]
+
+
+def drop_rolled_back() -> list[Segment]:
+    """Seat 0 drops on its side; seat 1 picks it up and rolls it back along the floor."""
+    return [
+        (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
+        (1.2, (0.7, 0.3, O), (0.3, 0.5, O)),  # drop
+        (1.2, (0.3, 0.5, O), (0.87, 0.0, O)),  # the picker goes down to it
+        (0.5, (0.3, 0.5, O), (0.87, 0.0, C)),  # and takes it
+        (1.0, (0.5, 0.0, O), (0.1, 0.0, C)),  # draws it back low
+        (0.1, (0.5, 0.0, C), (0.9, 0.0, C)),  # and rolls it
+        (0.3, (0.5, 0.0, C), (0.9, 0.0, O)),
+        (1.5, (0.5, 0.0, C), (0.3, 0.5, O)),  # the dropper catches it low
         (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
     ]
 
@@ -154,6 +188,48 @@ def complementary(k: int) -> list[Segment]:
     prelude = [(1.5, (0.2, 0.5, O), (0.9, 0.5, O))]
     cycle = [(1.5, (0.9, 0.5, O), (0.2, 0.5, O)), (1.5, (0.2, 0.5, O), (0.9, 0.5, O))]
     return prelude + cycle * k + [(1.0, (0.2, 0.5, O), (0.9, 0.5, O))]
+
+
+def complementary_holding(k: int) -> list[Segment]:
+    """:func:`complementary` with seat 0 holding the ball all along (start it at seat_0).
+
+    Seat 1 goes out at the very moment seat 0 pulls back: no reach for the ball.
+    """
+    return [(s, (a[0], a[1], C), b) for s, a, b in complementary(k)]
+
+
+def paper_complementary(k: int, spacing_s: float, rest_s: float = 3.0) -> list[Segment]:
+    """The paper's complementary example, its four moves ``spacing_s`` apart.
+
+    "The robot extending its arms, the partner pulling back her arms, the
+    robot pulling back its arms, and the partner extending her arms", done
+    ``k`` consecutive times, the robot in seat 0. The partner has held her
+    arm out for ``rest_s`` before the robot's first move.
+    """
+    robot_in, robot_out = (0.2, 0.5, O), (0.9, 0.5, O)
+    partner_in, partner_out = (0.2, 0.5, O), (0.9, 0.5, O)
+    cycle = [
+        (spacing_s, robot_out, partner_out),  # the robot extends
+        (spacing_s, robot_out, partner_in),  # the partner pulls back
+        (spacing_s, robot_in, partner_in),  # the robot pulls back
+        (spacing_s, robot_in, partner_out),  # the partner extends
+    ]
+    return [(rest_s, robot_in, partner_out), *cycle * k, (1.0, robot_in, partner_out)]
+
+
+def feint_lead(lead_s: float) -> list[Segment]:
+    """A feint cycle whose reacher's arm is commanded out ``lead_s`` before the pull-back."""
+    return [
+        (1.0, (0.9, 0.5, C), (0.3, 0.5, O)),
+        (lead_s, (0.9, 0.5, C), (0.7, 0.5, O)),
+        (1.0, (0.2, 0.5, C), (0.7, 0.5, O)),
+        (1.0, (0.2, 0.5, C), (0.2, 0.5, O)),
+    ]
+
+
+def rest(seconds: float) -> list[Segment]:
+    """Both hands back and still, seat 0 keeping whatever it holds."""
+    return [(seconds, (0.2, 0.5, C), (0.2, 0.5, O))]
 
 
 def one_sided_arms() -> list[Segment]:
