@@ -1,0 +1,155 @@
+"""The naive participant: responds, proposes, learns, gets bored; seeds are people."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cocreate_ma
+from cocreate_ma import roster
+from cocreate_ma.interfaces import Decision
+from cocreate_ma.session import run_session
+from cocreate_ma.testing import check_player
+from partners.baselines import Still
+from partners.naive import POPULATION, NaiveParticipant
+from partners.roller import Roller
+
+#: Timing fixed where a test needs a prompt, attentive person.
+ATTENTIVE = {"reaction_median_s": 0.3, "lapse_rate_per_s": 0.0, "hold_s": 0.6}
+
+
+class Script:
+    """A scripted other seat: (until_s, target) segments."""
+
+    info_fields = ()
+
+    def __init__(self, *segments):
+        self.segments = segments
+
+    def reset(self, seed=None):
+        self.t = 0.0
+
+    def act(self, observation):
+        target = next((g for t, g in self.segments if self.t < t), self.segments[-1][1])
+        return Decision(np.array(target, float))
+
+    def observe(self, step):
+        self.t = step.t_s
+
+
+def run(other, participant, ball_start="seat_0", seconds=12.0, seed=1):
+    env = cocreate_ma.parallel_env(duration_s=seconds, ball_start=ball_start)
+    try:
+        return run_session(env, [other, participant], seed)
+    finally:
+        env.close()
+
+
+def grasps(trajectory, seat):
+    return [e for e in trajectory.events if e.kind == "grasp" and e.seat == seat]
+
+
+def test_meets_the_player_contract():
+    check_player(NaiveParticipant, steps=200)
+
+
+def test_is_the_naive_participant_alias():
+    assert roster.resolve("naive_participant") is NaiveParticipant
+    assert roster.build("naive_participant", {"hold_s": 0.5}).hold_s == 0.5
+
+
+def test_takes_an_offered_ball():
+    other = Script((1.0, (0.3, 0.5, 0.8)), (2.5, (0.9, 0.5, 0.8)), (4.0, (0.9, 0.5, 0.0)))
+    t = run(other, NaiveParticipant(**ATTENTIVE), seconds=6)
+    assert grasps(t, 1) and grasps(t, 1)[0].t_s < 4.5
+    taken = grasps(t, 1)[0].t_s
+    assert not [e for e in t.events if e.kind == "land" and e.t_s < taken]  # not dropped first
+
+
+def test_picks_up_a_resting_ball():
+    """A ball dropped in the middle, which the other leaves lying, is fetched from the floor."""
+    t = run(Still(), NaiveParticipant(**ATTENTIVE, fetch_after_s=0.5), "middle", seconds=8)
+    assert t.column("holder")[0] == -1  # lying free at the start
+    assert grasps(t, 1) and grasps(t, 1)[0].t_s > 0.5
+    assert grasps(t, 1)[0].z_m < 0.15  # from the floor
+
+
+def test_seeds_are_different_participants_and_given_parameters_are_kept():
+    p = NaiveParticipant(hold_s=0.5)
+    drawn = []
+    for seed in (0, 1, 2, 0):
+        p.reset(seed)
+        drawn.append(dict(p.participant))
+    assert drawn[0] == drawn[3]  # the same seed, the same person
+    for name in POPULATION:
+        values = {d[name] for d in drawn[:3]}
+        assert len(values) == (1 if name == "hold_s" else 3), name
+    assert {d["hold_s"] for d in drawn} == {0.5} and p.hold_s == 0.5
+    assert p.reaction_median_s == drawn[0]["reaction_median_s"]  # drawn timing is used
+    assert "hold_s" not in p.drawn_parameters and "boredom_rate" in p.drawn_parameters
+
+
+def test_the_record_shows_the_participant():
+    t = run(Still(), NaiveParticipant(), seconds=1, seed=5)
+    infos = t.infos(1)
+    p = NaiveParticipant()
+    p.reset(np.random.SeedSequence(5).spawn(3)[2])  # the seat's seed in a session
+    assert infos[1]["participant"] == pytest.approx(p.participant)
+    assert "seat1_value_roll" in t.table.column_names
+
+
+def test_proposes_with_no_input_from_the_other():
+    """Facing someone who never moves, it holds out, rolls, drops or extends now and then."""
+    p = NaiveParticipant(**ATTENTIVE, proposal_rate_per_s=0.3)
+    t = run(Still(), p, ball_start="seat_1", seconds=40, seed=3)
+    proposals = [o for _, o, proposal in p.uses if proposal]
+    assert len(proposals) >= 4 and len(set(proposals)) >= 2
+    assert t.column("seat1_reach").max() > 0.6  # it reached out
+    assert np.nansum(t.column("seat1_proposal")) == len(proposals)
+    assert not grasps(t, 0)  # and nothing was answered, so no game
+
+
+def test_never_proposes_when_it_never_does():
+    p = NaiveParticipant(**ATTENTIVE, proposal_rate_per_s=0.0, responsiveness=0.0)
+    run(Still(), p, ball_start="middle", seconds=20, seed=3)
+    assert not [o for _, o, proposal in p.uses if proposal]
+
+
+def roll_share(participant, seconds=60.0, seed=4):
+    """Play against a roller (answers rolls, ignores a ball held out); the options used."""
+    run(Roller(lapse_rate_per_s=0.0), participant, ball_start="seat_1", seconds=seconds, seed=seed)
+    return [o for _, o, _ in participant.uses if o in ("hand", "roll", "drop", "show")]
+
+
+def test_preference_moves_toward_what_the_other_answers_predictably():
+    p = NaiveParticipant(**ATTENTIVE, roll_preference=0.5, boredom_rate=0.0, learning_rate=0.4)
+    used = roll_share(p)
+    start = 0.25  # every option's value before any answer
+    assert p.values["roll"] > 0.5 and p.values["hand"] < start
+    later = used[2:]
+    assert later.count("roll") >= 0.8 * len(later)
+
+
+def test_boredom_makes_it_change():
+    def longest_roll_run(used):
+        best = run = 0
+        for o in used:
+            run = run + 1 if o == "roll" else 0
+            best = max(best, run)
+        return best
+
+    keen = roll_share(NaiveParticipant(**ATTENTIVE, roll_preference=0.8, boredom_rate=0.0))
+    bored = roll_share(
+        NaiveParticipant(**ATTENTIVE, roll_preference=0.8, boredom_rate=1.0, recovery_s=60.0)
+    )
+    assert longest_roll_run(bored) <= 3 < longest_roll_run(keen)
+    assert bored.count("roll") / len(bored) < keen.count("roll") / len(keen)
+
+
+def test_parameters_are_validated():
+    with pytest.raises(ValueError, match="roll_preference"):
+        NaiveParticipant(roll_preference=1.5)
+    with pytest.raises(ValueError, match="boredom_rate"):
+        NaiveParticipant(boredom_rate=-1.0)
+    with pytest.raises(ValueError, match="recovery_s"):
+        NaiveParticipant(recovery_s=0.0)
