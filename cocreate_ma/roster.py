@@ -37,6 +37,7 @@ ALIASES: dict[str, str] = {
     "reacher": "partners.reacher:Reacher",
     "counterpoint": "partners.counterpoint:Counterpoint",
     "waiter": "partners.waiter:Waiter",
+    "naive_participant": "partners.naive:NaiveParticipant",
     "replay": "partners.replay:ReplayPlayer",
 }
 

@@ -1,1 +1,5 @@
-"""Human-modelled partner models: players that respond to what the other seat does."""
+"""Human-modelled partner models: players that respond to what the other seat does.
+
+``naive.NaiveParticipant`` stands for one of the paper's naive participants: it
+also proposes, learns and gets bored, and its parameters vary with the seed.
+"""

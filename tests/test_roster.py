@@ -11,6 +11,7 @@ import pytest
 from cocreate_ma import roster
 from cocreate_ma.interfaces import Decision
 from cocreate_ma.testing import check_player
+from partners.naive import NaiveParticipant
 from partners.passer import ResponsivePasser
 
 OUTSIDE_PARTNER = '''
@@ -49,6 +50,7 @@ def outside_module(tmp_path, monkeypatch):
 
 def test_aliases_resolve():
     assert roster.resolve("responsive_passer") is ResponsivePasser
+    assert roster.resolve("naive_participant") is NaiveParticipant
     assert set(roster.ALIASES) <= set(roster.available())
 
 
