@@ -30,6 +30,10 @@ def test_the_paper_conditions_are_there():
     assert durations == {1: 60.0, 2: 180.0, 3: 180.0, 4: 840.0}
     presets = {i: scenario.load(f"paper_condition_{i}").seats[0].params["preset"] for i in (1, 3)}
     assert presets == {1: "fast", 3: "slow"}
+    partners = {scenario.load(f"paper_condition_{i}").seats[1].player for i in range(1, 5)}
+    assert partners == {"naive_participant"}  # the paper's participants
+    robots = [seat.player for seat in scenario.load("robot_robot").seats]
+    assert robots == ["cocreation_agent", "cocreation_agent"]
 
 
 def test_a_regular_install_ships_the_bundled_scenarios(tmp_path):
