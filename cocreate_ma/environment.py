@@ -177,7 +177,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         if ball_start == "random":
             ball_start = AGENTS[int(rng.integers(2))]
         holder = AGENTS.index(ball_start) if ball_start in AGENTS else -1
-        self._world.reset(postures, holder, np.array([0.0, self._world.config.ball_radius_m]))
+        cfg = self._world.config
+        self._world.reset(postures, holder, np.array([0.0, cfg.rest_z(0.0)]))
         self._targets = postures.copy()
         if holder >= 0:
             self._targets[holder, 2] = 0.8
@@ -247,7 +248,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
         cfg = self._world.config
         d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
-        hr, z0 = cfg.height_range_m, cfg.ball_radius_m
+        hr = cfg.height_range_m
         bx, bz = state.ball_pos_m
         bvx, bvz = state.ball_vel_m_s
         rows = []
@@ -261,7 +262,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
                     *state.posture[other],
                     *state.posture_vel[other],
                     (sign * bx + d - r0) / rr,
-                    (bz - z0) / hr,
+                    (bz - cfg.rest_z(float(bx))) / hr,
                     sign * bvx / rr,
                     bvz / hr,
                     float(state.holder == seat),

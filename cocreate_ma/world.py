@@ -8,6 +8,19 @@ Geometry (world frame, metres): x runs from seat 0 (left, body at
 ``-seat_distance_m``) to seat 1 (right, body at ``+seat_distance_m``); z is
 up; nothing moves in y. Each seat's body is a wall the ball bounces off.
 
+The floor is a shallow valley: two planes sloping down from each wall to
+the middle at ``floor_slope_deg`` (5 degrees), as two people sitting on the
+floor facing each other make a hollow between them. A ball let go anywhere
+rolls down and comes to rest in the middle, the one place that both hands
+reach (their ranges overlap only there). On a flat floor a dropped ball lies
+where it fell, mostly within reach of one hand only, and in sessions it lay
+dead there for most of the time (``docs/experiments.md``). The rolling
+friction is lowered with the slope so that a ball at rest on it does roll
+(at 0.014 it stays put below about 10 degrees). Heights are measured from
+the floor under the point: a hand at height 0 is one ball radius above the
+floor beneath it, and a ball at rest anywhere has height 0, so "height 0 =
+floor" holds on the slope too. ``floor_slope_deg = 0`` is the flat floor.
+
 Planar motion without a planar joint: every moving body is a multibody whose
 fixed, massless base sits at the origin, with a prismatic x joint and a
 prismatic z joint chained from it (the ball adds a revolute joint about y, so
@@ -89,9 +102,10 @@ class WorldConfig:
         touch_margin_m: Slack added to the contact distance for grasping.
         restitution: Restitution of ball, floor and walls.
         lateral_friction: Friction of ball and floor.
-        rolling_friction: Rolling friction of the ball: a ball rolled hard from one
-            side crosses the middle and stops within the other's reach (a carpet,
-            not ice), so a dropped or rolled ball stays in play.
+        rolling_friction: Rolling friction of the ball: low enough that a ball at
+            rest on the valley's slope rolls to the middle, high enough that a
+            rolled ball settles within a few seconds rather than rocking for long.
+        floor_slope_deg: Slope of each half of the valley floor (0: flat).
         gravity_m_s2: Gravity along -z.
         solver_iterations: Constraint solver iterations per physics step
             (pybullet's default is 50; 20 holds the grasp just as well here
@@ -113,7 +127,8 @@ class WorldConfig:
     touch_margin_m: float = 0.04
     restitution: float = 0.6
     lateral_friction: float = 0.6
-    rolling_friction: float = 0.014
+    rolling_friction: float = 0.007
+    floor_slope_deg: float = 5.0
     gravity_m_s2: float = 9.81
     solver_iterations: int = 20
 
@@ -146,6 +161,8 @@ class WorldConfig:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
         if self.hand_speed_limit_per_s <= 0 or self.grasp_rate_per_s <= 0:
             raise ValueError("hand_speed_limit_per_s and grasp_rate_per_s must be positive")
+        if not 0.0 <= self.floor_slope_deg <= 20.0:
+            raise ValueError(f"floor_slope_deg must be in [0, 20], got {self.floor_slope_deg}")
 
     @property
     def substeps(self) -> int:
@@ -166,6 +183,27 @@ class WorldConfig:
     def height_range_m(self) -> float:
         """Length of one hand's height range."""
         return self.height_max_m - self.ball_radius_m
+
+    @property
+    def floor_gradient(self) -> float:
+        """Rise of the floor per metre away from the middle."""
+        return math.tan(math.radians(self.floor_slope_deg))
+
+    def floor_z(self, x_m: float) -> float:
+        """Height of the floor's surface at ``x_m``."""
+        return abs(x_m) * self.floor_gradient
+
+    def floor_dz_dx(self, x_m: float) -> float:
+        """Slope of the floor's surface at ``x_m`` (rise per metre in +x)."""
+        return math.copysign(self.floor_gradient, x_m) if x_m else 0.0
+
+    def rest_z(self, x_m: float) -> float:
+        """Height of a ball's centre resting on the floor at ``x_m`` (height 0).
+
+        On the slope the centre of a touching ball is ``r / cos(slope)`` above
+        the surface beneath it.
+        """
+        return self.floor_z(x_m) + self.ball_radius_m * math.sqrt(1.0 + self.floor_gradient**2)
 
 
 class World:
@@ -193,6 +231,7 @@ class World:
         self._colour_state = ["", ""]
         self._t_s = 0.0
         self._steps = 0
+        self._step_start_x: np.ndarray | None = None
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -258,6 +297,7 @@ class World:
         self._t_s = 0.0
         self._steps = 0
         self._last = None
+        self._step_start_x = None
         if ball_holder in (0, 1):
             start = self._grip_point(ball_holder, self.hand_xz(ball_holder, postures[ball_holder]))
         else:
@@ -274,11 +314,15 @@ class World:
     def _build_static(self) -> None:
         cfg, p = self.config, self.client
         half_len = cfg.seat_distance_m + 0.5
-        floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
-        floor_vis = p.createVisualShape(
-            pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=[0.85, 0.85, 0.8, 1]
-        )
-        self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
+        floor_rgba = [0.85, 0.85, 0.8, 1]
+        if cfg.floor_slope_deg == 0:
+            floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
+            floor_vis = p.createVisualShape(
+                pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=floor_rgba
+            )
+            self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
+        else:
+            self.bodies["floor"] = self._build_valley(half_len / 2, floor_rgba)
         wall_half = [0.05, 0.5, 0.75]
         wall_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=wall_half)
         wall_vis = p.createVisualShape(
@@ -294,6 +338,39 @@ class World:
                 restitution=cfg.restitution,
                 lateralFriction=cfg.lateral_friction,
             )
+
+    def _build_valley(self, half_len: float, rgba: list[float]) -> int:
+        """One static body: two slabs whose top faces meet in the middle (x = 0).
+
+        A single base with a compound shape, so the floor is one body (link
+        -1) to collision filters and dynamics alike.
+        """
+        cfg, p = self.config, self.client
+        theta = math.radians(cfg.floor_slope_deg)
+        extents = [half_len, 0.5, 0.05]
+        positions, orientations = [], []
+        for side in (-1.0, 1.0):
+            # The slab's top face runs from the middle up to the wall: its centre
+            # is half a length along the face and half a thickness below it.
+            along = np.array([side * math.cos(theta), math.sin(theta)]) * half_len
+            normal = np.array([-side * math.sin(theta), math.cos(theta)])
+            centre = along - extents[2] * normal
+            positions.append([float(centre[0]), 0.0, float(centre[1])])
+            orientations.append(pybullet.getQuaternionFromEuler([0.0, -side * theta, 0.0]))
+        col = p.createCollisionShapeArray(
+            shapeTypes=[pybullet.GEOM_BOX] * 2,
+            halfExtents=[extents] * 2,
+            collisionFramePositions=positions,
+            collisionFrameOrientations=orientations,
+        )
+        vis = p.createVisualShapeArray(
+            shapeTypes=[pybullet.GEOM_BOX] * 2,
+            halfExtents=[extents] * 2,
+            rgbaColors=[rgba] * 2,
+            visualFramePositions=positions,
+            visualFrameOrientations=orientations,
+        )
+        return int(p.createMultiBody(0, col, vis, [0, 0, 0]))
 
     def _planar_chain(self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool) -> int:
         """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
@@ -363,7 +440,7 @@ class World:
         cfg = self.config
         sign = 1.0 if seat == 0 else -1.0
         x = sign * (-cfg.seat_distance_m + cfg.reach_min_m + reach_height[0] * cfg.reach_range_m)
-        z = cfg.ball_radius_m + reach_height[1] * cfg.height_range_m
+        z = cfg.rest_z(x) + reach_height[1] * cfg.height_range_m
         return np.array([x, z])
 
     def ego_reach_height(self, seat: int, xz: np.ndarray) -> np.ndarray:
@@ -371,7 +448,7 @@ class World:
         cfg = self.config
         sign = 1.0 if seat == 0 else -1.0
         reach = (sign * xz[0] + cfg.seat_distance_m - cfg.reach_min_m) / cfg.reach_range_m
-        height = (xz[1] - cfg.ball_radius_m) / cfg.height_range_m
+        height = (xz[1] - cfg.rest_z(float(xz[0]))) / cfg.height_range_m
         return np.array([reach, height])
 
     def _grip_point(self, seat: int, hand_xz: np.ndarray) -> np.ndarray:
@@ -393,6 +470,7 @@ class World:
         cfg, p = self.config, self.client
         dt = cfg.control_dt_s
         last = self.state() if self._last is None else self._last
+        self._step_start_x = last.hand_pos_m[:, 0].copy()
         step_g = cfg.grasp_rate_per_s * dt
         for seat in (0, 1):
             change = float(self._grasp_target[seat] - self._grasp[seat])
@@ -410,6 +488,10 @@ class World:
                 world_vel[dim] = vel * scale
             if seat == 1:
                 world_vel[0] = -world_vel[0]
+            # Heights are above the floor beneath the hand: follow its rise over
+            # this step (exact across the valley's crease, unlike the local slope).
+            x_now = float(last.hand_pos_m[seat, 0])
+            world_vel[1] += (cfg.floor_z(x_now + world_vel[0] * dt) - cfg.floor_z(x_now)) / dt
             p.setJointMotorControlArray(
                 self.bodies[f"hand_{seat}"],
                 [0, 1],
@@ -502,14 +584,15 @@ class World:
         ball_v = np.array([b[0][1], b[1][1]])
         spin = float(b[2][1])
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
-        z0 = cfg.ball_radius_m
+        z0 = [cfg.rest_z(float(hands[s, 0])) for s in (0, 1)]
         posture = np.array(
             [
-                [(hands[0, 0] + d - r0) / rr, (hands[0, 1] - z0) / hr, self._grasp[0]],
-                [(-hands[1, 0] + d - r0) / rr, (hands[1, 1] - z0) / hr, self._grasp[1]],
+                [(hands[0, 0] + d - r0) / rr, (hands[0, 1] - z0[0]) / hr, self._grasp[0]],
+                [(-hands[1, 0] + d - r0) / rr, (hands[1, 1] - z0[1]) / hr, self._grasp[1]],
             ]
         )
-        posture_vel = hand_vel / (rr, hr)
+        rise = [self._floor_rise(s, hands, hand_vel) for s in (0, 1)]
+        posture_vel = (hand_vel - np.array([[0.0, rise[0]], [0.0, rise[1]]])) / (rr, hr)
         posture_vel[1, 0] = -posture_vel[1, 0]
         self._last = WorldState(
             t_s=self._t_s,
@@ -521,9 +604,23 @@ class World:
             ball_vel_m_s=ball_v,
             ball_spin_rad_s=spin,
             holder=self._holder,
-            ball_on_floor=bool(ball_xz[1] <= cfg.ball_radius_m + 0.002),
+            ball_on_floor=bool(ball_xz[1] <= self._floor_contact_z(float(ball_xz[0]))),
         )
         return self._last
+
+    def _floor_rise(self, seat: int, hands: np.ndarray, hand_vel: np.ndarray) -> float:
+        """Rate at which the floor beneath a hand rises as the hand moves."""
+        cfg = self.config
+        x = float(hands[seat, 0])
+        if self._step_start_x is not None:
+            # Over the step just taken: exact across the crease in the middle.
+            x_prev = float(self._step_start_x[seat])
+            return (cfg.floor_z(x) - cfg.floor_z(x_prev)) * cfg.control_hz
+        return cfg.floor_dz_dx(x) * float(hand_vel[seat, 0])
+
+    def _floor_contact_z(self, x_m: float) -> float:
+        """Highest ball centre that still touches the floor at ``x_m`` (within 2 mm)."""
+        return self.config.rest_z(x_m) + 0.002
 
     # ----------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:

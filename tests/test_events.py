@@ -37,10 +37,14 @@ def test_drop_releases_then_lands_then_bounces(make_env):
     assert order[:3] == ["release", "land", "bounce"]
     assert kinds(events, "release")[0].seat == 0
     assert all(e.x_m < 0 for e in kinds(events, "land"))
-    assert not kinds(events, "cross")
-    # The falling ball turns at the floor (velocity reversal) and finally stops.
+    first_land = kinds(events, "land")[0].t_s
+    assert not [e for e in kinds(events, "cross") if e.t_s <= first_land]
+    # The falling ball turns at the floor (velocity reversal); it then rolls
+    # down the valley floor and finally stops in the middle.
+    events += run_script(env, [(8.0, (0.3, 0.9, OPEN), (0.3, 0.5, OPEN))])
     ball = [e.kind for e in events if e.subject == "ball"]
     assert "turn" in ball and ball[-1] == "stop"
+    assert abs(env.state_now.ball_pos_m[0]) < 0.05
 
 
 def test_low_release_rolls_and_crosses(make_env):

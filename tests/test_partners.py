@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import cocreate_ma
+from cocreate_ma import games
 from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
@@ -128,13 +129,20 @@ def test_counterpoint_moves_against_the_other():
 @pytest.mark.parametrize("cls", PARTNERS, ids=lambda c: c.__name__)
 @pytest.mark.parametrize("start", ["seat_1", "middle"])
 def test_no_partner_plays_a_game_alone(cls, start):
-    """Against a player that never moves, the ball changes hands at most once."""
+    """Against a player that never moves, no game is found and the ball stays with the partner.
+
+    The roller rolls the ball toward the other; the valley floor brings an
+    unanswered roll back to the middle, where the roller fetches it again: a
+    person trying again, not a game, since the other never takes part.
+    """
     still = Script((1e9, (0.3, 0.5, 0.2)))
     t = run(cls(), still, ball_start=start, seconds=40, seed=2)
     assert not grasps(t, 0)
-    assert len([e for e in t.events if e.kind == "grasp"]) <= 1
-    # Fetching the ball from the middle, holding it out and taking it back: at most 3.
-    assert len([e for e in t.events if e.kind == "cross"]) <= 3
+    assert not games.detect(t).detections
+    if cls is not Roller:
+        assert len([e for e in t.events if e.kind == "grasp"]) <= 1
+        # Fetching the ball from the middle, holding it out and taking it back: at most 3.
+        assert len([e for e in t.events if e.kind == "cross"]) <= 3
 
 
 def test_timing_parameters_are_validated():

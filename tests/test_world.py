@@ -75,13 +75,14 @@ def test_low_release_with_forward_velocity_rolls_across_the_middle(make_env):
             _, _, _, _, _info = env.step({"seat_0": np.array(a0), "seat_1": np.array(a1)})
             state = env.state_now
             if state.holder < 0:
-                highest = max(highest, state.ball_pos_m[1])
+                cfg = env.world.config
+                above = state.ball_pos_m[1] - cfg.rest_z(state.ball_pos_m[0])
+                highest = max(highest, above)
             if crossed_at is None and state.ball_pos_m[0] > 0.05:
                 crossed_at = state
-    r = env.world.config.ball_radius_m
     assert crossed_at is not None, "the ball never crossed the middle"
     assert crossed_at.holder == -1  # it rolled across, nobody carried it
-    assert highest < r + 0.01  # it stayed on the floor
+    assert highest < 0.01  # it stayed on the floor
     assert crossed_at.ball_vel_m_s[0] > 0.3
     assert crossed_at.ball_spin_rad_s > 1.0  # rolling, not sliding: spin about +y for +x
 
@@ -118,12 +119,12 @@ def test_released_ball_held_overhead_falls_and_bounces(make_env):
         _, _, _, _, info = env.step(
             {"seat_0": np.array((0.3, 0.5, OPEN)), "seat_1": np.array((0.4, 1.0, OPEN))}
         )
-        heights.append(env.state_now.ball_pos_m[1])
+        x, z = env.state_now.ball_pos_m
+        heights.append(z - env.world.config.rest_z(x))  # above the floor beneath it
         events.extend(info["seat_0"]["events"])
-    r = env.world.config.ball_radius_m
-    first_low = int(np.argmax(np.array(heights) < r + 0.02))
+    first_low = int(np.argmax(np.array(heights) < 0.02))
     assert top > 0.8
-    assert max(heights[first_low:]) > r + 0.1  # it came back up after hitting the floor
+    assert max(heights[first_low:]) > 0.1  # it came back up after hitting the floor
     assert kinds(events, "land") and kinds(events, "bounce")
     assert kinds(events, "release")[0].seat == 1
 
