@@ -8,10 +8,11 @@ Ball in play: a *free stretch* is a maximal run of control steps in which
 nobody holds the ball (step ``i`` covers ``(t[i-1], t[i]]`` and is free when
 ``holder[i] == -1``). Its first ``dead_after_s`` are in play; the rest is
 *out of play*, whether the ball rests or rolls. A *dead stretch* is a free
-stretch longer than ``dead_after_s``. Where the ball lay while out of play is
-given as time-weighted quantiles and a histogram of its x, the share of that
-time it was within reach of each hand (its centre within grasping distance of
-the rectangle a hand's centre can reach), and the share it was at rest.
+stretch longer than ``dead_after_s`` (its length counts whole). Where the
+ball lay while out of play is given as time-weighted quantiles and a
+histogram of its x, the share of that time it was within reach of each hand
+(its centre within grasping distance of the rectangle a hand's centre can
+reach), and the share it was at rest.
 
 1. **Various actions** (seats that report ``action_index``; decisions are the
    rows with ``decided`` == 1, or each change of index): decisions, distinct
@@ -20,8 +21,9 @@ the rectangle a hand's centre can reach), and the share it was at rest.
 2. **Interpretable actions** of A, each with A's context (A's reach and
    height, B's reach):
 
-   - ``offer``: A holds the ball where B's hand could take it (gaps shorter
-     than ``offer_merge_s`` join two offers into one);
+   - ``offer``: A carries the ball to where B's hand could take it (a ball A
+     took there is no offer until it has left; offers less than
+     ``gesture_s`` apart are one);
    - ``extend``: A's arm goes out (reach above ``out_reach``, back in below
      ``in_reach``, as the detectors see it) while A holds the ball (an offer
      is usually an extension too);
@@ -31,7 +33,8 @@ the rectangle a hand's centre can reach), and the share it was at rest.
 
    B's *response* within ``response_window_s``, the strongest of: ``take``
    (B grasps the ball above ``low_m``), ``pick_up`` (B grasps it from lower),
-   ``reach`` (B's hand comes ``approach_m`` closer to the ball), ``move``
+   ``reach`` (B's hand moves ``approach_m`` and ends that much closer to the
+   ball), ``move``
    (B's arm starts extending or retracting). ``responded`` counts the first
    three; an arm that moves anyway is no answer.
 3. **Repeats**: an interpretable action of the kind of A's previous one of
@@ -43,7 +46,9 @@ the rectangle a hand's centre can reach), and the share it was at rest.
    out again within ``repeat_window_s``. Reciprocations are the detectors'
    reciprocated runs (:mod:`cocreate_ma.games`).
 4. **Change after habituation**: ``changes_after_confirmed``: A's next
-   interpretable action after a confirmed repeat is of another kind. For an
+   interpretable action after a confirmed repeat (and ``gesture_s`` after it,
+   so an extension that goes with an offer is not a change) is of another
+   kind. For an
    agent seat (``habit_*`` columns), ``habit_rises``: decisions whose action
    the agent had chosen before and whose habit there (summed over the rule
    types) is higher now; ``changes_after_habituation``: such decisions
@@ -73,7 +78,19 @@ QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
 
 @dataclass(frozen=True)
 class DiagnoseConfig:
-    """Thresholds of the diagnostic (see the module docstring)."""
+    """Thresholds of the diagnostic (their use: the module docstring).
+
+    Attributes:
+        dead_after_s: Seconds of a free stretch that are still in play.
+        response_window_s: How long after an action a response may come.
+        repeat_window_s: How long after an action its repeat may come.
+        context_tol: Largest difference of each context number in a repeat.
+        low_m: Ball height (world z) at or below which a release or grasp is low.
+        out_reach: Reach above which an arm is out.
+        in_reach: Reach below which it is in again.
+        approach_m: How far a reaching hand moves and comes closer to the ball.
+        gesture_s: Actions of one seat less than this apart are one gesture.
+    """
 
     dead_after_s: float = 5.0
     response_window_s: float = 3.0
@@ -83,7 +100,7 @@ class DiagnoseConfig:
     out_reach: float = 0.6
     in_reach: float = 0.45
     approach_m: float = 0.1
-    offer_merge_s: float = 0.5
+    gesture_s: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -180,6 +197,7 @@ def ball_play(trajectory: Trajectory, config: DiagnoseConfig | None = None) -> d
         "free_stretches": len(stretches),
         "dead_stretches": sum(n > c.dead_after_s for n in lengths),
         "longest_free_s": max(lengths, default=0.0),
+        "longest_dead_s": max((n for n in lengths if n > c.dead_after_s), default=0.0),
         "dead_x_m": _weighted_quantiles(x, w),
         "dead_x_hist_s": [float(v) for v in hist],
         "dead_reachable": {
@@ -242,8 +260,9 @@ def interpretable_actions(
     for a in (0, 1):
         offering = (holder == a) & reachable(bx, bz, 1 - a, world)
         last_end = -math.inf
-        for i in np.flatnonzero(offering & ~np.r_[False, offering[:-1]]):
-            if t[i] - last_end >= c.offer_merge_s:
+        carried = np.r_[False, (holder[:-1] == a) & ~offering[:-1]]  # not just taken there
+        for i in np.flatnonzero(offering & carried):
+            if t[i] - last_end >= c.gesture_s:
                 found.append((a, "offer", int(i)))
             rest = np.flatnonzero(~offering[i:])
             last_end = t[i + rest[0]] if rest.size else math.inf
@@ -293,9 +312,9 @@ def _phases23(
 ) -> dict[str, Any]:
     repeats = after = confirmed = changes = 0
     previous: dict[str, Action] = {}
-    pending, own_kind = False, ""  # a confirmed repeat waiting for A's next action
+    pending, own_kind, pending_s = False, "", 0.0  # a confirmed repeat awaiting A's next
     for x in own:
-        if pending:
+        if pending and x.t_s - pending_s >= c.gesture_s:  # after the confirmed gesture
             changes += x.kind != own_kind
             pending = False
         p = previous.get(x.kind)
@@ -309,7 +328,7 @@ def _phases23(
                 after += 1
                 if x.response == p.response:
                     confirmed += 1
-                    pending, own_kind = True, x.kind
+                    pending, own_kind, pending_s = True, x.kind, x.t_s
         previous[x.kind] = x
     agent = None
     if idx.size:
@@ -484,7 +503,7 @@ def format_funnel(agg: Mapping[str, Any]) -> str:
         f"n = {n}; ball out of play {_pct(p['out_of_play_fraction'])} of "
         f"{_num(s.get('ball.session_s'))} s{per}; dead stretches "
         f"{_num(s.get('ball.dead_stretches'))} of {_num(s.get('ball.free_stretches'))} free; "
-        f"longest free {_num(m.get('ball.longest_free_s'))} s" + ("" if n == 1 else " (median)"),
+        f"longest dead {_num(m.get('ball.longest_dead_s'))} s" + ("" if n == 1 else " (median)"),
         "dead ball x (m): "
         + " ".join(f"{k} {_num(v)}" for k, v in p["dead_x_m"].items())
         + f"; within reach of seat 0 {_pct(p['dead_reachable.seat_0'])}, seat 1 "
