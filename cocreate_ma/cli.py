@@ -193,15 +193,7 @@ def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
     """``--agent KEY=VALUE`` pairs as keyword arguments, checked on a real agent."""
     from cocreate_ma.agent import CoCreationAgent
 
-    params: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key:
-            raise UserError(f"--agent {pair!r}: expected KEY=VALUE")
-        try:
-            params[key] = json.loads(text)
-        except json.JSONDecodeError:
-            params[key] = text
+    params = _pairs("--agent", pairs)
     if "preset" in params:
         raise UserError("--agent preset=...: the conditions set the preset")
     try:
