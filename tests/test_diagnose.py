@@ -88,7 +88,7 @@ def test_a_drop_left_lying_is_out_of_play_after_5_s():
     free = end - releases[1].t_s + DT  # free from the step that ends with the release
     assert ball["out_of_play_s"] == pytest.approx(free - 5.0, abs=1e-9)
     assert ball["out_of_play_fraction"] == pytest.approx((free - 5.0) / end)
-    assert ball["dead_stretches"] == 1 and ball["longest_free_s"] == pytest.approx(free)
+    assert ball["dead_stretches"] == 1 and ball["longest_dead_s"] == pytest.approx(free)
     assert sum(ball["dead_x_hist_s"]) == pytest.approx(free - 5.0)
     assert ball["dead_reachable"]["either"] is not None
     s0, s1 = funnel["seats"]
@@ -97,14 +97,18 @@ def test_a_drop_left_lying_is_out_of_play_after_5_s():
     assert funnel["reciprocated"]["any"] == 0
 
 
-def test_passing_back_and_forth_is_offered_taken_repeated_and_reciprocated():
-    funnel = diagnose.diagnose(ch.perform(ch.passing(2), "seat_0"))
+def test_passing_back_and_forth_is_offered_taken_repeated_reciprocated_then_changed():
+    """Two passing cycles (seat 0 offers first), then seat 0 rolls the ball instead."""
+    funnel = diagnose.diagnose(ch.perform(ch.passing(2) + ch.roll(), "seat_0"))
     assert funnel["ball"]["out_of_play_s"] == 0.0 and funnel["ball"]["dead_stretches"] == 0
     for seat in funnel["seats"]:
-        assert seat["actions"]["offer"] >= 2 and seat["responses"]["take"] >= 2
+        assert seat["actions"]["offer"] == 2 and seat["responses"]["take"] >= 2
         assert seat["repeats_after_response"] >= 1 and seat["confirmed"] >= 1
-        assert seat["actions"]["drop"] == seat["actions"]["roll"] == 0
+        assert seat["actions"]["drop"] == 0
         assert seat["decisions"] == 0 and seat["habit_rises"] is None  # scripted: no grid
+    s0, s1 = funnel["seats"]
+    assert s0["actions"]["roll"] == 1 and s0["responses"]["pick_up"] == 1
+    assert s0["changes_after_confirmed"] == 1 and s1["changes_after_confirmed"] == 0
     assert funnel["reciprocated"]["passing"] == 1 and funnel["reciprocated"]["any"] == 1
 
 
