@@ -31,14 +31,21 @@ cycle. Each half must begin within ``max_gap_s`` of the end of the one
 before, and halves alternate who extends. A move with no complementary
 partner ends the run, and so does a grasp or release: the ball plays no part
 (the counter-moves of a hand-over or a pick-up are not this game), but
-holding it throughout is allowed.
+holding it throughout is allowed. Moves that make a feint are the feint's
+(:mod:`~cocreate_ma.games.feint`): a pair with a move inside a feint cycle
+is no half. With one seat holding the ball, "A extends, B pulls back, A
+pulls back, B extends" is, from the holder B's extension on, the very
+moves of a feint by B (B offers, A reaches, B pulls back, A pulls back), and
+the ball is what gives them that meaning.
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from cocreate_ma.games import feint
 from cocreate_ma.games.base import ArmMove, Detection, Series
 from cocreate_ma.trajectory import Trajectory
 
@@ -99,8 +106,13 @@ def halves(
     sync_s: float,
     max_lag_s: float,
     min_dwell_s: float,
+    taken: Sequence[tuple[float, float]] = (),
 ) -> list[Half | None]:
-    """The exchange read as complementary pairs, ``None`` for anything else, in time order."""
+    """The exchange read as complementary pairs, ``None`` for anything else, in time order.
+
+    ``taken`` are spans (start_s, end_s) whose moves another game claims: a
+    pair with a move inside one is no half.
+    """
     moves = series.arm_moves(out_reach, in_reach)
     end_s = float(series.t_s[-1]) if len(series.t_s) else 0.0
     ball = sorted(e.t_s for e in series.events if e.kind in ("grasp", "release"))
@@ -131,10 +143,11 @@ def halves(
                 k += 1
                 continue
         dwell = (moments[nxt][0].t_s if nxt < len(moments) else end_s) - second.t_s
-        if first.out != second.out and dwell >= min_dwell_s:
+        claimed = any(a <= m.t_s <= b for a, b in taken for m in (first, second))
+        if first.out != second.out and dwell >= min_dwell_s and not claimed:
             extender = first.seat if first.out else second.seat
             timed.append((first.t_s, Half(extender, leader, first.t_s, second.t_s)))
-        else:  # mirroring, or the opposite configuration not held
+        else:  # mirroring, the opposite configuration not held, or a feint's
             timed.append((first.t_s, None))
         k = nxt
     timed.sort(key=lambda item: (item[0], item[1] is not None))
@@ -161,6 +174,11 @@ def detect(
         sync_s=sync_s,
         max_lag_s=max_lag_s,
         min_dwell_s=min_dwell_s,
+        taken=[
+            (c.start_s, c.end_s)
+            for d in feint.detect(trajectory, out_reach=out_reach, in_reach=in_reach)
+            for c in d.cycles
+        ],
     )
     detections: list[Detection] = []
     run: list[Half] = []
