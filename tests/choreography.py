@@ -198,16 +198,20 @@ def complementary_holding(k: int) -> list[Segment]:
     return [(s, (a[0], a[1], C), b) for s, a, b in complementary(k)]
 
 
-def paper_complementary(k: int, spacing_s: float, rest_s: float = 3.0) -> list[Segment]:
+def paper_complementary(
+    k: int, spacing_s: float, rest_s: float = 3.0, holder: int | None = None
+) -> list[Segment]:
     """The paper's complementary example, its four moves ``spacing_s`` apart.
 
     "The robot extending its arms, the partner pulling back her arms, the
     robot pulling back its arms, and the partner extending her arms", done
     ``k`` consecutive times, the robot in seat 0. The partner has held her
-    arm out for ``rest_s`` before the robot's first move.
+    arm out for ``rest_s`` before the robot's first move. ``holder`` keeps
+    its hand closed throughout (start the ball in its hand).
     """
-    robot_in, robot_out = (0.2, 0.5, O), (0.9, 0.5, O)
-    partner_in, partner_out = (0.2, 0.5, O), (0.9, 0.5, O)
+    g = [C if holder == seat else O for seat in (0, 1)]
+    robot_in, robot_out = (0.2, 0.5, g[0]), (0.9, 0.5, g[0])
+    partner_in, partner_out = (0.2, 0.5, g[1]), (0.9, 0.5, g[1])
     cycle = [
         (spacing_s, robot_out, partner_out),  # the robot extends
         (spacing_s, robot_out, partner_in),  # the partner pulls back

@@ -97,6 +97,17 @@ def test_the_papers_example_with_seats_swapped():
     assert summary(trajectory) == [("complementary", 2, 1)]
 
 
+@pytest.mark.parametrize(
+    ("holder", "expected"), [(0, ("complementary", 3, 0)), (1, ("feint", 3, 1))]
+)
+def test_the_papers_example_with_the_ball_in_one_hand(holder, expected):
+    """Held by the robot, it stays complementary; held by the partner, it is her feint."""
+    script = ch.paper_complementary(3, 1.5, holder=holder)
+    trajectory = ch.perform(script, f"seat_{holder}")
+    assert Series(trajectory).held_throughout(holder, 0.5, float(trajectory.column("t_s")[-1]))
+    assert summary(trajectory) == [expected]
+
+
 def test_a_partner_who_copies_is_not_complementary_however_it_is_spaced():
     """A out, B out, A in, B in (mirroring) is the same cycle read from B: not complementary."""
     for spacing_s in (1.0, 2.0):
