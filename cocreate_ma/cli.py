@@ -349,18 +349,19 @@ def _diagnose(args: argparse.Namespace) -> int:
                 )
             funnels.append(diagnose.diagnose(Trajectory.load(target)))
         title = f"{len(funnels)} trajectories" if len(funnels) > 1 else args.targets[0]
+        sources: list[Any] = list(args.targets)
     else:
-        funnels, title = _diagnose_sessions(args, tuple(seats))
+        funnels, title, sources = _diagnose_sessions(args, tuple(seats))
     agg = diagnose.aggregate(funnels)
     if args.json:
-        print(json.dumps({"aggregate": agg, "sessions": funnels}, indent=1))
+        print(json.dumps({"aggregate": agg, "sources": sources, "sessions": funnels}, indent=1))
     else:
         print(title)
         print(diagnose.format_funnel(agg))
     return 0
 
 
-def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str]:
+def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str, list[str]]:
     from cocreate_ma.sweep import Job, run_jobs
 
     if len(args.targets) != 1:
@@ -391,7 +392,7 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
     title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
     if args.duration is not None:
         title += f", {args.duration:g} s sessions"
-    return [r["diagnose"] for r in results], title
+    return [r["diagnose"] for r in results], title, [f"seed {r['seed']}" for r in results]
 
 
 def _games(path: str, as_json: bool) -> int:

@@ -154,10 +154,13 @@ def test_diagnose_command_on_a_run_and_on_fresh_sessions(tmp_path, capsys):
     assert cli.main(["diagnose", str(run / "trajectory.parquet"), str(run), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["aggregate"]["n"] == 2 and data["sessions"][0] == data["sessions"][1]
+    assert data["sources"] == [str(run / "trajectory.parquet"), str(run)]
     argv = ["diagnose", "rolling", "--seeds", "2", "--duration", "3", "--workers", "1"]
     assert cli.main([*argv, "--seat0", "random", "--first-seed", "7"]) == 0
     text = capsys.readouterr().out
     assert "rolling (random vs " in text and "seeds 7-8" in text and "n = 2" in text
+    assert cli.main([*argv[:3], "1", *argv[4:], "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["sources"] == ["seed 0"]
     for bad, words in (
         (["diagnose", "rolling"], "give --seeds"),
         (["diagnose", "rolling", "--seeds", "1", "--seat0", "nobody"], "unknown player"),
