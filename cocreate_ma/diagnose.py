@@ -12,7 +12,8 @@ stretch longer than ``dead_after_s`` (its length counts whole). Where the
 ball lay while out of play is given as time-weighted quantiles and a
 histogram of its x, the share of that time it was within reach of each hand
 (its centre within grasping distance of the rectangle a hand's centre can
-reach), and the share it was at rest.
+reach), and the share it was at rest (slower than 0.05 m/s, the event
+detector's ``ball_off_m_s``).
 
 1. **Various actions** (seats that report ``action_index``; decisions are the
    rows with ``decided`` == 1, or each change of index): decisions, distinct
