@@ -18,16 +18,17 @@ Options are the participant's own discrete choices, in three groups:
 - ``gesture`` (a proposal without the ball): ``extend`` (reach out for
   ``show_s``, then back to rest).
 
-Learning. Each use of an option opens a *watch* of the other for
-``answer_window_s`` (for ``hand`` plus ``patience_s``). The other's answer
-is the first of: it took hold of the ball (``take``), its reach rose by
-more than :data:`ANSWER_STEP` (``out``), fell by more (``in``), or nothing
-(``none``). Per option, decayed answer frequencies ``f`` are updated with
-the learning rate ``lr`` (``f <- (1 - lr) f + lr onehot(answer)``, starting
-uniform), and the option's *value* is the frequency of its most frequent
-real answer, ``max(f_take, f_out, f_in) / sum(f)``: the running probability
-that the other answers it the same way. An option the other answers
-consistently gets a value near 1; one it ignores, near 0.
+Learning. Each use of an option opens a *watch* of the other (for ``roll``
+and ``drop`` from the release) lasting ``answer_window_s`` (plus
+``patience_s`` for ``hand``, ``show_s`` for ``show``). The other's answer
+is ``take`` if it took hold of the ball in the window, else ``out`` / ``in``
+for the first change of its reach by more than :data:`ANSWER_STEP`, else
+``none``; an option started before the window ends closes it early. Per
+option, answer frequencies ``f`` (uniform at first) decay with the learning
+rate ``lr``, ``f <- (1 - lr) f + lr onehot(answer)``, and the option's
+*value* is ``max(f_take, f_out, f_in) / sum(f)``: the running probability
+that the other answers it in its usual way (near 1: answered consistently;
+near 0: ignored).
 
 Choice and boredom. Within a group, option ``o`` is chosen with probability
 proportional to ``exp(score_o / choice_temperature)``, ``score_o = (prior_o
@@ -55,11 +56,11 @@ last option ended without it leaving my hand), a proposal starts at rate
 with it. A proposal is one move; the participant never plays a game alone.
 
 The population. Parameters left ``None`` are drawn in :meth:`reset` from the
-seed (see :meth:`NaiveParticipant.draw`), so seeds are different
-participants; given ones are kept. The drawn values are in
-:attr:`NaiveParticipant.participant` and in the ``participant`` entry of the
-first decision's info; :attr:`NaiveParticipant.drawn_parameters` names them.
-Before the first seeded reset the attributes hold the population medians.
+seed (:data:`POPULATION`), so seeds are different participants; given ones
+are kept. The values in use are :attr:`NaiveParticipant.participant` and the
+``participant`` entry of the first decision's info;
+:attr:`NaiveParticipant.drawn_parameters` names the drawn ones. Before the
+first seeded reset the attributes hold the population medians.
 """
 
 from __future__ import annotations
@@ -178,52 +179,29 @@ class NaiveParticipant(HumanLikePartner):
         lapse_mean_s: float = 1.5,
         rest: tuple[float, float] = (0.3, 0.5),
     ) -> None:
-        given = {
-            "reaction_median_s": reaction_median_s,
-            "motor_noise": motor_noise,
-            "lapse_rate_per_s": lapse_rate_per_s,
-            "proposal_rate_per_s": proposal_rate_per_s,
-            "learning_rate": learning_rate,
-            "boredom_rate": boredom_rate,
-            "roll_preference": roll_preference,
-            "mirror_preference": mirror_preference,
-            "responsiveness": responsiveness,
-            "hold_s": hold_s,
-            "patience_s": patience_s,
-            "fetch_after_s": fetch_after_s,
-        }
-        self._given = {k: float(v) for k, v in given.items() if v is not None}
+        given = {k: v for k, v in locals().items() if k in POPULATION and v is not None}
+        self._given = {k: float(v) for k, v in given.items()}
         for name, value in self._given.items():
-            ok = 0.0 <= value <= 1.0 if name in _UNIT else value >= 0.0
-            if name == "reaction_median_s":
-                ok = value > 0.0
-            if not ok or not math.isfinite(value):
+            low_ok = value > 0.0 if name == "reaction_median_s" else value >= 0.0
+            if not (low_ok and math.isfinite(value) and (name not in _UNIT or value <= 1.0)):
                 raise ValueError(f"NaiveParticipant: {name} out of range: {value}")
-        for name, value in {
-            "recovery_s": recovery_s,
-            "answer_window_s": answer_window_s,
-            "show_s": show_s,
-            "choice_temperature": choice_temperature,
-        }.items():
+        positive = {"recovery_s": recovery_s, "answer_window_s": answer_window_s}
+        positive |= {"show_s": show_s, "choice_temperature": choice_temperature}
+        for name, value in positive.items():
             if not value > 0:
                 raise ValueError(f"NaiveParticipant: {name} must be positive: {value}")
+            setattr(self, name, float(value))
         self.drawn_parameters = tuple(k for k in POPULATION if k not in self._given)
-        self.recovery_s = float(recovery_s)
-        self.answer_window_s = float(answer_window_s)
-        self.show_s = float(show_s)
-        self.choice_temperature = float(choice_temperature)
-        medians = {k: m for k, (m, _) in POPULATION.items()}
-        self._medians = {**medians, **self._given}
+        medians = {**{k: m for k, (m, _) in POPULATION.items()}, **self._given}
+        timing = {k: medians[k] for k in ("reaction_median_s", "motor_noise", "lapse_rate_per_s")}
         super().__init__(
-            reaction_median_s=self._medians["reaction_median_s"],
-            motor_noise=self._medians["motor_noise"],
-            lapse_rate_per_s=self._medians["lapse_rate_per_s"],
             reaction_sigma=reaction_sigma,
             perception_lag_s=perception_lag_s,
             lapse_mean_s=lapse_mean_s,
             rest=rest,
+            **timing,
         )
-        self._apply(self._medians)  # before a seeded reset: the population medians
+        self._apply(medians)  # before a seeded reset: the population medians
 
     # ------------------------------------------------------------ population
     @staticmethod

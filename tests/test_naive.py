@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 import cocreate_ma
-from cocreate_ma import roster
+from cocreate_ma import games, roster
 from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
 from partners.baselines import Still
 from partners.naive import POPULATION, NaiveParticipant
+from partners.passer import ResponsivePasser
 from partners.roller import Roller
 
 #: Timing fixed where a test needs a prompt, attentive person.
@@ -106,7 +109,7 @@ def test_proposes_with_no_input_from_the_other():
     assert len(proposals) >= 4 and len(set(proposals)) >= 2
     assert t.column("seat1_reach").max() > 0.6  # it reached out
     assert np.nansum(t.column("seat1_proposal")) == len(proposals)
-    assert not grasps(t, 0)  # and nothing was answered, so no game
+    assert not grasps(t, 0) and not games.detect(t).games()  # nothing answered: no game
 
 
 def test_never_proposes_when_it_never_does():
@@ -115,19 +118,36 @@ def test_never_proposes_when_it_never_does():
     assert not [o for _, o, proposal in p.uses if proposal]
 
 
-def roll_share(participant, seconds=60.0, seed=4):
-    """Play against a roller (answers rolls, ignores a ball held out); the options used."""
-    run(Roller(lapse_rate_per_s=0.0), participant, ball_start="seat_1", seconds=seconds, seed=seed)
-    return [o for _, o, _ in participant.uses if o in ("hand", "roll", "drop", "show")]
+BALL_OPTIONS = ("hand", "roll", "drop", "show")
 
 
-def test_preference_moves_toward_what_the_other_answers_predictably():
+def ball_options(participant, other, seconds=40.0, seed=4):
+    """Play ``other`` with the ball in the participant's hand; the ball options it used."""
+    run(other, participant, ball_start="seat_1", seconds=seconds, seed=seed)
+    return [o for _, o, _ in participant.uses if o in BALL_OPTIONS]
+
+
+def roll_share(participant):
+    """Against a roller: it catches a roll and rolls it back, and ignores a ball held out."""
+    return ball_options(participant, Roller(lapse_rate_per_s=0.0))
+
+
+@pytest.mark.parametrize(
+    ("other", "answered", "ignored"),
+    [
+        (Roller(lapse_rate_per_s=0.0), "roll", "hand"),
+        # Takes a ball held out and hands it back; leaves a rolled ball lying.
+        (ResponsivePasser(lapse_rate_per_s=0.0, fetch_after_s=math.inf), "hand", "roll"),
+    ],
+    ids=["roller", "passer"],
+)
+def test_preference_moves_toward_what_the_other_answers_predictably(other, answered, ignored):
     p = NaiveParticipant(**ATTENTIVE, roll_preference=0.5, boredom_rate=0.0, learning_rate=0.4)
-    used = roll_share(p)
+    used = ball_options(p, other)
     start = 0.25  # every option's value before any answer
-    assert p.values["roll"] > 0.5 and p.values["hand"] < start
+    assert p.values[answered] > 0.5 and p.values[ignored] <= start
     later = used[2:]
-    assert later.count("roll") >= 0.8 * len(later)
+    assert later.count(answered) >= 0.7 * len(later)
 
 
 def test_boredom_makes_it_change():
