@@ -58,6 +58,16 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--workers", type=int, help="local processes (default: CPU count)")
     study.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
     study.add_argument("--out", type=Path, help="write per-session results and the table (JSON)")
+    cocreation = sub.add_parser(
+        "cocreation", help="any game co-created: paper conditions, two agents, baselines"
+    )
+    cocreation.add_argument("--seeds", type=int, default=20, help="seeds per cell")
+    cocreation.add_argument("--first-seed", type=int, default=0)
+    cocreation.add_argument("--duration", type=float, default=180.0, help="simulated s per session")
+    cocreation.add_argument("--cells", nargs="+", help="cells to run (default: all six)")
+    cocreation.add_argument("--workers", type=int, help="local processes (default: CPU count)")
+    cocreation.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
+    cocreation.add_argument("--out", type=Path, help="write per-session results and the table")
     explore = sub.add_parser("exploration", help="the agent's exploration over time")
     explore.add_argument("--seeds", type=int, default=4)
     explore.add_argument("--duration", type=float, default=180.0)
@@ -111,6 +121,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _games(args.trajectory, args.json)
         if args.command == "emergence":
             return _emergence(args)
+        if args.command == "cocreation":
+            return _cocreation(args)
         if args.command == "exploration":
             return _exploration(args)
         if args.command == "diagnose":
@@ -280,6 +292,43 @@ def _emergence(args: argparse.Namespace) -> int:
     print(study.markdown(rows))
     agents = f"; agent keywords {extra}" if extra else ""
     print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions{agents}")
+    if args.out:
+        args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
+    return 0
+
+
+def _cocreation(args: argparse.Namespace) -> int:
+    from cocreate_ma import cocreation
+
+    cells = args.cells or list(cocreation.CELLS)
+    bad = [c for c in cells if c not in cocreation.CELLS]
+    if bad:
+        raise UserError(f"unknown cell(s) {bad}; known: {', '.join(cocreation.CELLS)}")
+    if args.seeds <= 0 or args.first_seed < 0:
+        raise UserError("--seeds must be positive and --first-seed >= 0")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    _check_duration(args.duration)
+    if args.out is not None and not args.out.parent.is_dir():
+        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    total, done = len(cells) * args.seeds, [0]
+
+    def progress(_: int, result: dict[str, Any]) -> None:
+        done[0] += 1
+        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
+
+    results, rows = cocreation.run(
+        list(seeds),
+        args.duration,
+        cells,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        on_result=progress,
+    )
+    print(file=sys.stderr)
+    print(cocreation.markdown(rows))
+    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions")
     if args.out:
         args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
     return 0

@@ -2,7 +2,8 @@
 
 A :class:`Job` names a scenario, a seed, and optionally another player for
 either seat (how conditions and baselines are made). :func:`run_job` runs
-it and returns a small, JSON-ready summary: which games were reciprocated,
+it and returns a small, JSON-ready summary: which games were reciprocated (and in the
+time-shift surrogate, the chance baseline: ``games_shifted``),
 how many cycles, new candidate games, the seats' players with their
 parameters, what they did, and the session's co-creation funnel
 (``diagnose``, :func:`cocreate_ma.diagnose.diagnose`).
@@ -91,10 +92,26 @@ def run_job(job: Job) -> dict[str, Any]:
         ],
         "sim_s": float(trajectory.column("t_s")[-1]),
         "games": per_game,
+        "games_shifted": _shifted(trajectory),
         "new_candidates": sum(c.matches is None for c in catalogue.candidates),
         "actions": [action_stats(trajectory, s) for s in (0, 1)],
         "diagnose": diagnose(trajectory, catalogue),
     }
+
+
+def _shifted(trajectory: Any) -> dict[str, bool] | None:
+    """Per game: reciprocated in the session's time-shift surrogate (chance baseline).
+
+    None for a session too short to shift (see :mod:`cocreate_ma.games.chance`).
+    """
+    from cocreate_ma.games import DETECTORS
+    from cocreate_ma.games.chance import MIN_SHIFT_S, detect_shifted
+
+    t = trajectory.column("t_s")
+    if len(t) < 2 or (t[-1] - t[0]) / 2 <= MIN_SHIFT_S + 1.0:
+        return None
+    found = detect_shifted(trajectory).detections
+    return {name: any(d.reciprocated for d in found if d.game == name) for name in DETECTORS}
 
 
 def _seat_names(spec: Any, job: Job) -> list[str]:

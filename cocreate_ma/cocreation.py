@@ -1,0 +1,179 @@
+"""Co-creation, measured: the paper's conditions against their baselines.
+
+Each *cell* is a scenario with who sits in its seats. The cells:
+
+- ``fast``: ``paper_condition_2``, the paper's model with γ = 3 and a naive
+  participant (a different participant per seed);
+- ``slow``: ``paper_condition_3``, the same with γ = 1;
+- ``no_habituation``: ``paper_condition_2`` with the agent that never habituates;
+- ``random``: ``paper_condition_2`` with the random player in the agent's seat
+  (the same participants with a player that only acts by chance);
+- ``robot_robot``: two fast agents;
+- ``random_random``: two random players in the robot_robot world.
+
+Every cell runs the same seeds. A session counts for a game when the game
+was reciprocated (two cycles in a row); "any" when some game was. Beside
+each count stands its chance baseline from the same sessions: the detectors
+run on the time-shift surrogate (:mod:`cocreate_ma.games.chance`), which
+keeps what each seat did and destroys only their coupling in time. Rates are
+compared with one-sided Fisher exact tests.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+from cocreate_ma.study import wilson
+from cocreate_ma.sweep import Job, SeatOverride, run_jobs
+
+#: Cell -> (scenario, seat overrides).
+CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
+    "fast": ("paper_condition_2", (None, None)),
+    "slow": ("paper_condition_3", (None, None)),
+    "no_habituation": ("paper_condition_2", (("no_habituation_agent", {}), None)),
+    "random": ("paper_condition_2", (("random", {}), None)),
+    "robot_robot": ("robot_robot", (None, None)),
+    "random_random": ("robot_robot", (("random", {}), ("random", {}))),
+}
+GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
+
+
+def jobs(
+    seeds: Sequence[int], duration_s: float = 180.0, cells: Sequence[str] = tuple(CELLS)
+) -> list[Job]:
+    """One job per (cell, seed)."""
+    unknown = sorted(set(cells) - set(CELLS))
+    if unknown:
+        raise ValueError(f"unknown cells {unknown}; choose from {sorted(CELLS)}")
+    return [
+        Job(CELLS[c][0], seed, label=c, duration_s=duration_s, seats=CELLS[c][1])
+        for c in cells
+        for seed in seeds
+    ]
+
+
+def fisher_greater(k1: int, n1: int, k2: int, n2: int) -> float:
+    """One-sided Fisher exact p that rate 1 (k1 of n1) exceeds rate 2 (k2 of n2)."""
+    from scipy.stats import fisher_exact
+
+    if n1 == 0 or n2 == 0:
+        return math.nan
+    _, p = fisher_exact([[k1, n1 - k1], [k2, n2 - k2]], alternative="greater")
+    return float(p)
+
+
+def _any(per_game: Mapping[str, Any]) -> bool:
+    return any(bool(v["reciprocated"] if isinstance(v, Mapping) else v) for v in per_game.values())
+
+
+def tabulate(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One row per cell: counts with intervals, chance baselines, the funnel's ball time."""
+    cells: dict[str, list[Mapping[str, Any]]] = {}
+    for r in results:
+        cells.setdefault(r["label"], []).append(r)
+    rows = []
+    for cell, group in cells.items():
+        n = len(group)
+        k_any = sum(_any(r["games"]) for r in group)
+        k_any_shift = sum(_any(r["games_shifted"] or {}) for r in group)
+        row: dict[str, Any] = {
+            "cell": cell,
+            "n": n,
+            "any": k_any,
+            "any_ci95": list(wilson(k_any, n)),
+            "any_shifted": k_any_shift,
+            "p_any_vs_shifted": fisher_greater(k_any, n, k_any_shift, n),
+        }
+        for g in GAMES:
+            k = sum(bool(r["games"][g]["reciprocated"]) for r in group)
+            ks = sum(bool((r["games_shifted"] or {}).get(g)) for r in group)
+            row[g] = k
+            row[f"{g}_shifted"] = ks
+            row[f"p_{g}_vs_shifted"] = fisher_greater(k, n, ks, n)
+        oop = [r["diagnose"]["ball"]["out_of_play_fraction"] for r in group]
+        row["out_of_play_mean"] = sum(oop) / n
+        row["out_of_play_max"] = max(oop)
+        up = [_second_more_ruled(r) for r in group]
+        row["second_more_ruled"] = [
+            sum(u for u in up if u is not None),
+            sum(u is not None for u in up),
+        ]
+        rows.append(row)
+    return rows
+
+
+def _second_more_ruled(result: Mapping[str, Any]) -> bool | None:
+    """In the session's first reciprocated game with agent values: was cycle 2 more ruled?"""
+    for g in GAMES:
+        cell = result["games"][g]
+        diffs = cell.get("second_vs_first") if cell["reciprocated"] else None
+        values = [v for k, v in (diffs or {}).items() if k.startswith("ruled") and v is not None]
+        if values:
+            return bool(sum(values) > 0)
+    return None
+
+
+def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The paper's contrasts as one-sided Fisher tests on "any reciprocated game"."""
+    by = {r["cell"]: r for r in rows}
+    pairs = [
+        ("fast", "slow"),
+        ("fast", "no_habituation"),
+        ("fast", "random"),
+        ("robot_robot", "random_random"),
+    ]
+    out = []
+    for a, b in pairs:
+        if a in by and b in by:
+            ra, rb = by[a], by[b]
+            out.append(
+                {
+                    "higher": a,
+                    "lower": b,
+                    "rates": [ra["any"] / ra["n"], rb["any"] / rb["n"]],
+                    "p": fisher_greater(ra["any"], ra["n"], rb["any"], rb["n"]),
+                }
+            )
+    return out
+
+
+def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The table: per cell, any game and each game, each with its time-shift baseline."""
+    head = "| cell | n | any game (95% CI) | shifted | " + " | ".join(GAMES)
+    head += " | ball out of play (mean, max) | 2nd cycle more ruled |"
+    lines = [head, "|" + "---|" * (6 + len(GAMES))]
+    for r in rows:
+        lo, hi = r["any_ci95"]
+        games = " | ".join(f"{r[g]} ({r[f'{g}_shifted']})" for g in GAMES)
+        k, m = r["second_more_ruled"]
+        lines.append(
+            f"| {r['cell']} | {r['n']} | {r['any']} ({lo:.2f}-{hi:.2f}) | {r['any_shifted']} | "
+            f"{games} | {r['out_of_play_mean']:.1%}, {r['out_of_play_max']:.1%} | "
+            f"{f'{k}/{m}' if m else '-'} |"
+        )
+    lines.append("")
+    lines.append("Game cells: reciprocated sessions (time-shift baseline in brackets).")
+    for c in comparisons(rows):
+        lines.append(
+            f"- {c['higher']} > {c['lower']}: {c['rates'][0]:.2f} vs {c['rates'][1]:.2f}, "
+            f"one-sided Fisher p = {c['p']:.3g}"
+        )
+    return "\n".join(lines)
+
+
+def run(
+    seeds: Sequence[int],
+    duration_s: float = 180.0,
+    cells: Sequence[str] = tuple(CELLS),
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_result: Callable[[int, dict[str, Any]], None] | None = None,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Run the cells over the seeds; return (per-session results, table rows)."""
+    results = run_jobs(
+        jobs(seeds, duration_s, cells), workers=workers, scheduler=scheduler, on_result=on_result
+    )
+    return results, tabulate(results)
