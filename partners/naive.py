@@ -155,6 +155,20 @@ class NaiveParticipant(HumanLikePartner):
         *(f"value_{o}" for o in ALL_OPTIONS),
         *(f"habit_{o}" for o in ALL_OPTIONS),
     )
+    # The participant's parameters (set in __init__ and, per seed, in reset).
+    proposal_rate_per_s: float
+    learning_rate: float
+    boredom_rate: float
+    roll_preference: float
+    mirror_preference: float
+    responsiveness: float
+    hold_s: float
+    patience_s: float
+    fetch_after_s: float
+    recovery_s: float
+    answer_window_s: float
+    show_s: float
+    choice_temperature: float
 
     def __init__(
         self,
