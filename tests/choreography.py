@@ -129,9 +129,8 @@ def drop_take_cycle() -> list[Segment]:
     """Seat 0 drops on its side; seat 1 picks it up and hands it back."""
     return [
         (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
-        (1.2, (0.7, 0.3, O), (0.3, 0.5, O)),  # drop
-        (1.2, (0.3, 0.5, O), (0.87, 0.0, O)),  # the picker goes down to it
-        (0.5, (0.3, 0.5, O), (0.87, 0.0, C)),  # and takes it
+        (1.6, (0.7, 0.3, O), (0.88, 0.3, O)),  # drop; the picker comes over it
+        (1.2, (0.3, 0.5, O), (0.88, 0.0, C)),  # and goes down to it, closing its hand
         (1.0, (0.9, 0.5, C), (0.9, 0.5, C)),  # hands it over
         (0.4, (0.9, 0.5, C), (0.9, 0.5, O)),
         (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
@@ -142,9 +141,8 @@ def drop_rolled_back() -> list[Segment]:
     """Seat 0 drops on its side; seat 1 picks it up and rolls it back along the floor."""
     return [
         (1.0, (0.7, 0.3, C), (0.3, 0.5, O)),
-        (1.2, (0.7, 0.3, O), (0.3, 0.5, O)),  # drop
-        (1.2, (0.3, 0.5, O), (0.87, 0.0, O)),  # the picker goes down to it
-        (0.5, (0.3, 0.5, O), (0.87, 0.0, C)),  # and takes it
+        (1.6, (0.7, 0.3, O), (0.88, 0.3, O)),  # drop; the picker comes over it
+        (1.2, (0.3, 0.5, O), (0.88, 0.0, C)),  # and goes down to it, closing its hand
         (1.0, (0.5, 0.0, O), (0.1, 0.0, C)),  # draws it back low
         (0.1, (0.5, 0.0, C), (0.9, 0.0, C)),  # and rolls it
         (0.3, (0.5, 0.0, C), (0.9, 0.0, O)),
@@ -245,13 +243,15 @@ def one_sided_arms() -> list[Segment]:
 def drop_across() -> list[Segment]:
     """Seat 0 drops the ball on seat 1's side; seat 1 picks it up (a half of 'drop across')."""
     return [
-        (1.2, (0.9, 0.3, C), (0.3, 0.5, O)),
-        (1.0, (0.9, 0.3, O), (0.3, 0.5, O)),  # drop: it lands past the middle
-        (1.0, (0.2, 0.5, O), (0.68, 0.0, O)),
-        (0.6, (0.2, 0.5, O), (0.68, 0.0, C)),  # seat 1 picks it up
+        (1.2, (0.9, 0.3, C), (0.8, 0.3, O)),  # seat 0 carries it over; seat 1 comes over it
+        (0.5, (0.9, 0.3, O), (0.8, 0.3, O)),  # drop: it lands past the middle
+        (1.0, (0.2, 0.5, O), (0.8, 0.0, C)),  # seat 1 goes down to it, closing its hand
+        (0.6, (0.2, 0.5, O), (0.8, 0.0, C)),  # and picks it up
         (0.6, (0.2, 0.5, O), (0.5, 0.3, C)),
     ]
 
 
 def drop_across_game(k: int) -> list[Segment]:
-    return [seg for _ in range(k) for seg in drop_across() + flip(drop_across())]
+    """``k`` cycles, then the last picker carries the ball over again (so every half is whole)."""
+    halves = [seg for _ in range(k) for seg in drop_across() + flip(drop_across())]
+    return halves + drop_across()[:1]

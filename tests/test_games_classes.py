@@ -34,7 +34,10 @@ def test_a_rolling_game_whose_rolls_land_is_rolling_and_not_drop_take():
 
 def test_a_drop_rolled_back_along_the_floor_is_not_drop_take():
     trajectory = ch.perform(ch.drop_rolled_back() * 2, "seat_0")
-    assert any(e.kind == "roll_start" for e in trajectory.events)
+    # dropped, picked up by seat 1, rolled back and caught by seat 0, twice
+    grasps = [e.seat for e in trajectory.events if e.kind == "grasp"]
+    assert grasps == [1, 0, 1, 0]
+    assert sum(e.kind == "roll_start" for e in trajectory.events) == 2
     assert not found(trajectory, "drop_take")
 
 
