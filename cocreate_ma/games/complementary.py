@@ -3,40 +3,49 @@
 One cycle, A the initiator and B the partner: **A extends while B pulls back,
 then A pulls back while B extends** (the paper's participant H: "the robot
 extending its arms, the partner pulling back her arms, the robot pulling
-back its arms, and the partner extending her arms").
+back its arms, and the partner extending her arms"). The initiator A is the
+seat that extends in the first half of the first cycle.
 
 Each half of a cycle is a *complementary pair*: one arm going out (reach
 above ``out_reach``) and the other seat's arm going in (below ``in_reach``),
 either *together* (at most ``sync_s`` apart) or as a *lead and its
-response*: the responder's next arm move, at most ``max_lag_s`` after the
-lead and before the leader moves again. After the pair the arms rest in the
-opposite configuration for at least ``min_dwell_s`` (until the next arm
-move). A half's *extender* is the seat whose arm went out; in the first half
-that is A, the initiator.
+response* (the response at most ``max_lag_s`` after the lead). After the
+pair the arms stay in that opposite configuration for at least
+``min_dwell_s`` (until the next arm move). A half's *extender* is the seat
+whose arm went out.
 
-How pairs are read. Arm moves are paired in time order from the *onset* of
-an exchange: a move is the lead of a pair when it does not answer an earlier
-one, and a lead's response is the other seat's next move. Pairs whose moves
-go the same way (both out, or both in) are no half; they are *mirroring*, as
-in a feint or in one player copying the other (A out, B out, A in, B in).
-Reading from the onset is what tells the two apart: as a cyclic sequence,
-"A out, B in, A in, B out" (complementary, A leading) is the same as "B
-out, A out, B in, A in" (mirroring, B leading), so only where the exchange
-began decides. An exchange begins with a move that nobody answered for more
-than ``max_lag_s`` before, or with the first move after a grasp or release.
+How pairs are read. The arm moves are grouped into *moments* (one move, or
+one move of each seat at most ``sync_s`` apart) and read in time order. A
+moment of two moves is a pair. A single move is a lead; its response is the
+next moment if that is a single move of the other seat, at most
+``max_lag_s`` later, with no grasp or release in between; a lead without one
+is unpaired. A move belongs to at most one pair and the reading goes on
+after it, so pairs are locked to where the exchange began (its first move,
+or the first move after an unpaired one). Pairs whose moves go the same way
+(both out, or both in) are no half: they are *mirroring*, as in a feint or
+in one player copying the other (A out, B out, A in, B in). The onset is
+what tells the two apart: as a cyclic sequence, "A out, B in, A in, B out"
+(complementary, A leading) is the same as "B out, A out, B in, A in"
+(mirroring, B leading).
 
-A game repeats the *same* cycle: each half has a *form*, who led it (A, B,
-or both together), and every cycle of a run has the form of its first
-cycle. Each half must begin within ``max_gap_s`` of the end of the one
-before, and halves alternate who extends. A move with no complementary
-partner ends the run, and so does a grasp or release: the ball plays no part
-(the counter-moves of a hand-over or a pick-up are not this game), but
-holding it throughout is allowed. Moves that make a feint are the feint's
-(:mod:`~cocreate_ma.games.feint`): a pair with a move inside a feint cycle
-is no half. With one seat holding the ball, "A extends, B pulls back, A
-pulls back, B extends" is, from the holder B's extension on, the very
-moves of a feint by B (B offers, A reaches, B pulls back, A pulls back), and
-the ball is what gives them that meaning.
+A run. Halves alternate who extends, and each begins within ``max_gap_s``
+of the end of the one before. A game repeats the *same* cycle at about the
+same pace: each half has a *form*, who led it (A, B, or both together), and
+every cycle of a run has the form of the first; the intervals between the
+onsets of consecutive halves differ at most by a factor
+``max_tempo_ratio``. A half that breaks the form or the pace ends the run,
+and a new run begins with it (and with the half before it, if that one was
+not yet part of a complete cycle). An unpaired move or a mirroring pair ends
+the run, and so does a grasp or release: the ball plays no part (the
+counter-moves of a hand-over or a pick-up are not this game), though one
+seat may hold it throughout.
+
+Moves that make a feint are the feint's (:mod:`~cocreate_ma.games.feint`):
+a pair with a move inside a feint cycle is no half. With one seat holding
+the ball, "A extends, B pulls back, A pulls back, B extends" is, from the
+holder B's extension on, the very moves of a feint by B (B offers, A
+reaches, B pulls back, A pulls back), and the ball is what gives them that
+meaning.
 """
 
 from __future__ import annotations
