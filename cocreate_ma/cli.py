@@ -64,7 +64,9 @@ def _parser() -> argparse.ArgumentParser:
     cocreation.add_argument("--seeds", type=int, default=20, help="seeds per cell")
     cocreation.add_argument("--first-seed", type=int, default=0)
     cocreation.add_argument("--duration", type=float, default=180.0, help="simulated s per session")
-    cocreation.add_argument("--cells", nargs="+", help="cells to run (default: all six)")
+    cocreation.add_argument(
+        "--cells", nargs="+", help="cells to run (default: all but the extension cells)"
+    )
     cocreation.add_argument("--workers", type=int, help="local processes (default: CPU count)")
     cocreation.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
     cocreation.add_argument("--out", type=Path, help="write per-session results and the table")
@@ -300,7 +302,7 @@ def _emergence(args: argparse.Namespace) -> int:
 def _cocreation(args: argparse.Namespace) -> int:
     from cocreate_ma import cocreation
 
-    cells = args.cells or list(cocreation.CELLS)
+    cells = args.cells or list(cocreation.DEFAULT_CELLS)
     bad = [c for c in cells if c not in cocreation.CELLS]
     if bad:
         raise UserError(f"unknown cell(s) {bad}; known: {', '.join(cocreation.CELLS)}")

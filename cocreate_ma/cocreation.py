@@ -9,7 +9,16 @@ Each *cell* is a scenario with who sits in its seats. The cells:
 - ``random``: ``paper_condition_2`` with the random player in the agent's seat
   (the same participants with a player that only acts by chance);
 - ``robot_robot``: two fast agents;
+- ``robot_robot_excitement`` and ``fast_excitement``: the same with the named
+  extension, excitement-regulated habituation (``excitement_samples = 8``),
+  in every agent seat;
+- ``robot_robot_trust_prior``: two fast agents whose trust counts one prior
+  pseudo-observation per action (``trust_prior = 1``), so an action never
+  tried has a small trust instead of none;
 - ``random_random``: two random players in the robot_robot world.
+
+By default the cells of the paper's model and its baselines run
+(:data:`DEFAULT_CELLS`); the extension and ablation cells are named.
 
 Every cell runs the same seeds. A session counts for a game when the game
 was reciprocated (two cycles in a row); "any" when some game was. Beside
@@ -28,6 +37,10 @@ from typing import Any
 from cocreate_ma.study import wilson
 from cocreate_ma.sweep import Job, SeatOverride, run_jobs
 
+#: The named extension: excitement-regulated habituation (see AgentConfig).
+EXCITED: SeatOverride = ("cocreation_agent", {"preset": "fast", "excitement_samples": 8.0})
+#: The ablation of exploration: one prior pseudo-count per action in trust.
+TRUST_PRIOR: SeatOverride = ("cocreation_agent", {"preset": "fast", "trust_prior": 1.0})
 #: Cell -> (scenario, seat overrides).
 CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast": ("paper_condition_2", (None, None)),
@@ -35,13 +48,18 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "no_habituation": ("paper_condition_2", (("no_habituation_agent", {}), None)),
     "random": ("paper_condition_2", (("random", {}), None)),
     "robot_robot": ("robot_robot", (None, None)),
+    "robot_robot_excitement": ("robot_robot", (EXCITED, EXCITED)),
+    "fast_excitement": ("paper_condition_2", (EXCITED, None)),
+    "robot_robot_trust_prior": ("robot_robot", (TRUST_PRIOR, TRUST_PRIOR)),
     "random_random": ("robot_robot", (("random", {}), ("random", {}))),
 }
+#: The cells of the paper's model and its baselines (the others are ablations).
+DEFAULT_CELLS = tuple(c for c in CELLS if not c.endswith(("_excitement", "_trust_prior")))
 GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
 
 
 def jobs(
-    seeds: Sequence[int], duration_s: float = 180.0, cells: Sequence[str] = tuple(CELLS)
+    seeds: Sequence[int], duration_s: float = 180.0, cells: Sequence[str] = DEFAULT_CELLS
 ) -> list[Job]:
     """One job per (cell, seed)."""
     unknown = sorted(set(cells) - set(CELLS))
@@ -123,6 +141,9 @@ def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         ("fast", "no_habituation"),
         ("fast", "random"),
         ("robot_robot", "random_random"),
+        ("robot_robot_excitement", "robot_robot"),
+        ("fast_excitement", "fast"),
+        ("robot_robot_trust_prior", "robot_robot"),
     ]
     out = []
     for a, b in pairs:
@@ -166,7 +187,7 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
 def run(
     seeds: Sequence[int],
     duration_s: float = 180.0,
-    cells: Sequence[str] = tuple(CELLS),
+    cells: Sequence[str] = DEFAULT_CELLS,
     *,
     workers: int | None = None,
     scheduler: str | None = None,

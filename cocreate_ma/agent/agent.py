@@ -163,6 +163,17 @@ class AgentConfig:
             complementary / rolling of 20): 1 gives 10 / 10 / 1 / 0 / 0; 0.5
             gives 5 / 6 / 4 / 1 / 0; 0.25 gives 4 / 8 / 1 / 0 / 0; 2 gives 7 / 8
             / 2 / 3 / 0.
+        excitement_samples: 0 (default, the paper's model): habituation at
+            the rate ``h`` gives. Positive: the named extension *excitement-
+            regulated habituation* from the paper's future work ("if a partner
+            is excited enough, the robot decelerates habituation and stays with
+            current rules"): the partner's excitement ``e`` is a running mean,
+            over about this many partner-rule observations, of whether the
+            partner's response was predicted (surprise below the conditional
+            entropy), and every habit increment is scaled by ``1 - e``. A
+            partner who keeps answering as predicted holds the agent on the
+            rule; one who stops answering (bored, or never engaged) lets it
+            habituate and move on.
         decision_interval_s: Seconds between decisions.
         motion: ``"glide"`` (default): the commanded posture moves linearly to
             the chosen action over the decision interval, as the paper's
@@ -191,6 +202,7 @@ class AgentConfig:
     motion: str = "glide"
     trust_prior: float = 0.0
     habit_bandwidth_scale: float = 1.0
+    excitement_samples: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     # The action kernel sits in the conditional as well as in p(c, a), as the
     # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
@@ -212,6 +224,8 @@ class AgentConfig:
             raise ValueError(f"motion must be one of {', '.join(MOTIONS)}; got {self.motion!r}")
         if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
             raise ValueError("habit_bandwidth_scale must be finite and positive")
+        if not (math.isfinite(self.excitement_samples) and self.excitement_samples >= 0):
+            raise ValueError("excitement_samples must be finite and >= 0")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -280,6 +294,9 @@ class CoCreationAgent:
         motion: Override of how an action is carried out (one of :data:`MOTIONS`).
         habit_bandwidth_scale: Override of the habit trace's context bandwidth,
             as a multiple of the memories'.
+        excitement_samples: Override: excitement-regulated habituation (see
+            :class:`AgentConfig`; 0 is the paper's model).
+        trust_prior: Override of the prior pseudo-count per action in trust.
     """
 
     def __init__(
@@ -298,6 +315,8 @@ class CoCreationAgent:
         estimator: str | None = None,
         motion: str | None = None,
         habit_bandwidth_scale: float | None = None,
+        excitement_samples: float | None = None,
+        trust_prior: float | None = None,
     ) -> None:
         overrides = _given(
             gamma=gamma,
@@ -306,6 +325,8 @@ class CoCreationAgent:
             habituation=habituation,
             motion=motion,
             habit_bandwidth_scale=habit_bandwidth_scale,
+            excitement_samples=excitement_samples,
+            trust_prior=trust_prior,
         )
         given_config = config is not None
         if config is None:
@@ -332,7 +353,14 @@ class CoCreationAgent:
         self.config = config
         keys = ("info", "trust", "ruled", "habit", "ess", "surprise", "pred_error")
         per_rule = [f"{key}_{r.name}" for r in config.rules for key in keys]
-        self.info_fields: tuple[str, ...] = ("decided", "action_index", "motiv", *per_rule)
+        extra = ("excitement",) if config.excitement_samples > 0 else ()
+        self.info_fields: tuple[str, ...] = (
+            "decided",
+            "action_index",
+            "motiv",
+            *per_rule,
+            *extra,
+        )
         self._h = HABIT_FUNCTIONS[config.habit_fn](config.gamma)
         self._grid = action_grid()
         self.reset(None)
@@ -350,6 +378,7 @@ class CoCreationAgent:
         self._dt_s = 0.05
         self._decision_info: dict[str, float] = {}
         self.action_history: list[int] = []
+        self.excitement = 0.0
 
     # ------------------------------------------------------------------ acting
 
@@ -373,6 +402,8 @@ class CoCreationAgent:
         for rule in self._rules:
             info.update(rule.info)
         info["decided"] = float(decided)
+        if self.config.excitement_samples > 0:
+            info["excitement"] = self.excitement
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
         target = motion_path(self.config.motion, self._start, self._target, frac)
         return Decision(np.clip(target, 0.0, 1.0), info)
@@ -434,9 +465,15 @@ class CoCreationAgent:
         c, a, mem = rule.context, self._action, rule.memory
         surprise = mem.surprise(c, a, response)
         _, entropy, _ = mem.evaluate_action(c, a)
+        n_excite = self.config.excitement_samples
         if self.config.habituation:
             delta = float(delta_habit(np.array([entropy]), np.array([surprise]), self._h)[0])
+            if n_excite > 0:
+                delta *= 1.0 - self.excitement
             rule.habit.add(c, a, delta)
+        if n_excite > 0 and rule.spec.target == "other":
+            predicted = float(surprise < entropy)
+            self.excitement += (predicted - self.excitement) / n_excite
         mem.add(c, a, response)
         name = rule.spec.name
         rule.info = {

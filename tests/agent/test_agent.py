@@ -153,3 +153,36 @@ def test_player_conformance_in_the_real_world() -> None:
     from cocreate_ma.testing import check_player
 
     check_player(CoCreationAgent, {"preset": "fast"}, steps=200)
+
+
+def _still_partner_session(agent: CoCreationAgent, seconds: int = 60) -> CoCreationAgent:
+    """The partner holds one posture throughout: its response is always the predicted one."""
+    agent.reset(0)
+    obs = np.zeros(len(FIELDS))
+    obs[5:8] = (0.4, 0.4, 0.2)
+    for step in range(seconds * 20):
+        obs[0:3] = agent.act(obs).action
+        agent.observe(Step((step + 1) / 20, 0, obs.copy(), ()))
+    return agent
+
+
+def test_excitement_is_off_by_default_and_rises_with_a_predictable_partner() -> None:
+    plain = CoCreationAgent()
+    assert "excitement" not in plain.info_fields
+    assert "excitement" not in plain.act(np.zeros(len(FIELDS))).info
+    excited = _still_partner_session(CoCreationAgent(excitement_samples=8.0))
+    assert "excitement" in excited.info_fields
+    # Nearly every partner response is the predicted one, so excitement climbs
+    # toward 1 and each habit increment shrinks by (1 - excitement).
+    assert excited.excitement > 0.6
+    habit = {
+        name: sum(r.habit.state_dict()["increments"].sum() for r in agent._rules)
+        for name, agent in (("plain", _still_partner_session(CoCreationAgent())), ("ex", excited))
+    }
+    assert habit["ex"] < 0.7 * habit["plain"]
+
+
+def test_excitement_and_trust_prior_are_validated_and_reach_the_config() -> None:
+    with pytest.raises(ValueError, match="excitement_samples"):
+        AgentConfig(excitement_samples=-1.0)
+    assert CoCreationAgent(trust_prior=1.0).config.trust_prior == 1.0
