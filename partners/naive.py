@@ -105,6 +105,8 @@ MINOR_PRIOR = 0.15
 ARM_OUT, ARM_IN = (0.8, 0.5), (0.1, 0.5)
 SHOW_AT, DROP_AT = (0.75, 0.55), (0.5, 0.35)
 ROLL_RELEASE_REACH = 0.45
+#: The rolling swing starts at the latest this long after lowering began.
+LOWER_MAX_S = 1.5
 #: Parameters drawn per participant: name -> (population median, how it is drawn).
 POPULATION: dict[str, tuple[float, str]] = {
     "reaction_median_s": (0.42, "log-normal, sd 0.25 of log, in [0.22, 0.9]"),
@@ -316,7 +318,9 @@ class NaiveParticipant(HumanLikePartner):
         if plan == "show" and elapsed <= self.show_s:
             return "show"
         if plan == "roll":
+            lowering = self.since("lowering", self.mode == "lower")
             at_floor = view.own_height < 0.05 and view.own_reach < 0.2
+            at_floor = at_floor or lowering > LOWER_MAX_S  # a floor that rises near my body
             return "roll" if self.mode == "roll" or (self.mode == "lower" and at_floor) else "lower"
         if plan == "drop":
             return "drop"
