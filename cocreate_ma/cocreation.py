@@ -82,6 +82,21 @@ def fisher_greater(k1: int, n1: int, k2: int, n2: int) -> float:
     return float(p)
 
 
+def mcnemar_greater(observed: Sequence[bool], baseline: Sequence[bool]) -> float:
+    """Exact one-sided McNemar p that ``observed`` is true more often than ``baseline``.
+
+    For paired outcomes (a session and its own surrogate): a binomial test on
+    the discordant pairs, under the null that either kind is equally likely.
+    """
+    from scipy.stats import binomtest
+
+    b = sum(o and not s for o, s in zip(observed, baseline, strict=True))
+    c = sum(s and not o for o, s in zip(observed, baseline, strict=True))
+    if b + c == 0:
+        return 1.0
+    return float(binomtest(b, b + c, 0.5, alternative="greater").pvalue)
+
+
 def _any(per_game: Mapping[str, Any]) -> bool:
     return any(bool(v["reciprocated"] if isinstance(v, Mapping) else v) for v in per_game.values())
 
@@ -95,21 +110,25 @@ def tabulate(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     for cell, group in cells.items():
         n = len(group)
         k_any = sum(_any(r["games"]) for r in group)
-        k_any_shift = sum(_any(r["games_shifted"] or {}) for r in group)
+        # The baseline counts only sessions long enough to shift (paired with them).
+        paired = [r for r in group if r["games_shifted"] is not None]
+        obs_any = [_any(r["games"]) for r in paired]
+        shift_any = [_any(r["games_shifted"]) for r in paired]
         row: dict[str, Any] = {
             "cell": cell,
             "n": n,
             "any": k_any,
             "any_ci95": list(wilson(k_any, n)),
-            "any_shifted": k_any_shift,
-            "p_any_vs_shifted": fisher_greater(k_any, n, k_any_shift, n),
+            "n_shifted": len(paired),
+            "any_shifted": sum(shift_any),
+            "p_any_vs_shifted": mcnemar_greater(obs_any, shift_any) if paired else math.nan,
         }
         for g in GAMES:
-            k = sum(bool(r["games"][g]["reciprocated"]) for r in group)
-            ks = sum(bool((r["games_shifted"] or {}).get(g)) for r in group)
-            row[g] = k
-            row[f"{g}_shifted"] = ks
-            row[f"p_{g}_vs_shifted"] = fisher_greater(k, n, ks, n)
+            obs = [bool(r["games"][g]["reciprocated"]) for r in paired]
+            shifted = [bool(r["games_shifted"][g]) for r in paired]
+            row[g] = sum(bool(r["games"][g]["reciprocated"]) for r in group)
+            row[f"{g}_shifted"] = sum(shifted)
+            row[f"p_{g}_vs_shifted"] = mcnemar_greater(obs, shifted) if paired else math.nan
         oop = [r["diagnose"]["ball"]["out_of_play_fraction"] for r in group]
         row["out_of_play_mean"] = sum(oop) / n
         row["out_of_play_max"] = max(oop)
@@ -129,7 +148,8 @@ def _second_more_ruled(result: Mapping[str, Any]) -> bool | None:
         diffs = cell.get("second_vs_first") if cell["reciprocated"] else None
         values = [v for k, v in (diffs or {}).items() if k.startswith("ruled") and v is not None]
         if values:
-            return bool(sum(values) > 0)
+            total = sum(values)
+            return None if total == 0 else bool(total > 0)  # a tie says neither
     return None
 
 
@@ -162,7 +182,7 @@ def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
 def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     """The table: per cell, any game and each game, each with its time-shift baseline."""
-    head = "| cell | n | any game (95% CI) | shifted | " + " | ".join(GAMES)
+    head = "| cell | n | any game (95% CI) | shifted (p) | " + " | ".join(GAMES)
     head += " | ball out of play (mean, max) | 2nd cycle more ruled |"
     lines = [head, "|" + "---|" * (6 + len(GAMES))]
     for r in rows:
@@ -170,18 +190,30 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
         games = " | ".join(f"{r[g]} ({r[f'{g}_shifted']})" for g in GAMES)
         k, m = r["second_more_ruled"]
         lines.append(
-            f"| {r['cell']} | {r['n']} | {r['any']} ({lo:.2f}-{hi:.2f}) | {r['any_shifted']} | "
+            f"| {r['cell']} | {r['n']} | {r['any']} ({lo:.2f}-{hi:.2f}) | "
+            f"{_shift_cell(r)} | "
             f"{games} | {r['out_of_play_mean']:.1%}, {r['out_of_play_max']:.1%} | "
             f"{f'{k}/{m}' if m else '-'} |"
         )
     lines.append("")
-    lines.append("Game cells: reciprocated sessions (time-shift baseline in brackets).")
+    lines.append(
+        "Game cells: reciprocated sessions (time-shift baseline in brackets; p: exact "
+        "one-sided McNemar, session against its own surrogate). The surrogate keeps the "
+        "ball on seat 0's clock, so for ball games it is near 0 by construction: judge "
+        "those against the random cells. Contrasts: one-sided Fisher, uncorrected."
+    )
     for c in comparisons(rows):
         lines.append(
             f"- {c['higher']} > {c['lower']}: {c['rates'][0]:.2f} vs {c['rates'][1]:.2f}, "
             f"one-sided Fisher p = {c['p']:.3g}"
         )
     return "\n".join(lines)
+
+
+def _shift_cell(row: Mapping[str, Any]) -> str:
+    if not row["n_shifted"]:
+        return "-"
+    return f"{row['any_shifted']}/{row['n_shifted']} (p={row['p_any_vs_shifted']:.2g})"
 
 
 def run(
@@ -194,6 +226,7 @@ def run(
     on_result: Callable[[int, dict[str, Any]], None] | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Run the cells over the seeds; return (per-session results, table rows)."""
+    cells = list(dict.fromkeys(cells))  # a cell named twice runs once
     results = run_jobs(
         jobs(seeds, duration_s, cells), workers=workers, scheduler=scheduler, on_result=on_result
     )

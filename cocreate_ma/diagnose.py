@@ -140,8 +140,11 @@ def _world(trajectory: Trajectory) -> dict[str, float]:
     """The recorded world config (defaults where the sidecar has none)."""
     from cocreate_ma.world import WorldConfig
 
-    world = {"floor_slope_deg": 0.0, **dataclasses.asdict(WorldConfig())}
-    return {**world, **((trajectory.meta.get("env") or {}).get("world") or {})}
+    recorded = (trajectory.meta.get("env") or {}).get("world")
+    if not recorded:
+        return dataclasses.asdict(WorldConfig())
+    # Records from before the valley floor have no slope: theirs was flat.
+    return {**dataclasses.asdict(WorldConfig()), "floor_slope_deg": 0.0, **recorded}
 
 
 def reachable(x: np.ndarray, z: np.ndarray, seat: int, world: Mapping[str, float]) -> np.ndarray:

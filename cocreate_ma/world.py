@@ -9,17 +9,19 @@ Geometry (world frame, metres): x runs from seat 0 (left, body at
 up; nothing moves in y. Each seat's body is a wall the ball bounces off.
 
 The floor is a shallow valley: two planes sloping down from each wall to
-the middle at ``floor_slope_deg`` (5 degrees), as two people sitting on the
-floor facing each other make a hollow between them. A ball let go anywhere
-rolls down and comes to rest in the middle, the one place that both hands
-reach (their ranges overlap only there). On a flat floor a dropped ball lies
-where it fell, mostly within reach of one hand only, and in sessions it lay
-dead there for most of the time (``docs/experiments.md``). The rolling
-friction is lowered with the slope so that a ball at rest on it does roll
-(at 0.014 it stays put below about 10 degrees). Heights are measured from
-the floor under the point: a hand at height 0 is one ball radius above the
-floor beneath it, and a ball at rest anywhere has height 0, so "height 0 =
-floor" holds on the slope too. ``floor_slope_deg = 0`` is the flat floor.
+the middle at ``floor_slope_deg``, as two people sitting on the floor facing
+each other make a hollow between them. A ball let go anywhere rolls down and
+comes to rest in the middle, the one place both hands reach (their ranges
+overlap only there); on a flat floor a dropped ball lies where it fell,
+mostly within one hand's reach only (measurements: ``docs/experiments.md``).
+The rolling friction is low enough for a resting ball to roll down that
+slope. Heights are measured from the floor beneath the point: a hand at
+height 0 is where the centre of a ball resting there would be (one radius
+from the slope, ``rest_z``), and a ball at rest anywhere has height 0, so
+"height 0 = floor" holds on the slope too. A ball held low in front of a
+hand lies nearer the middle than the hand, where the floor is lower, so it
+is a few millimetres above the floor. The old flat world is
+``WorldConfig(floor_slope_deg=0, rolling_friction=0.014)``, bit for bit.
 
 Planar motion without a planar joint: every moving body is a multibody whose
 fixed, massless base sits at the origin, with a prismatic x joint and a

@@ -58,3 +58,11 @@ def test_cli_runs_cells_and_writes_baselines(tmp_path, capsys):
 def test_cli_names_a_bad_cell(capsys):
     assert main(["cocreation", "--cells", "nope"]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+def test_mcnemar_on_paired_sessions():
+    observed = [True] * 8 + [False] * 4
+    baseline = [False] * 8 + [False] * 4
+    assert cocreation.mcnemar_greater(observed, baseline) == pytest.approx(0.5**8)
+    assert cocreation.mcnemar_greater(baseline, observed) == pytest.approx(1.0)
+    assert cocreation.mcnemar_greater([True, False], [True, False]) == 1.0  # nothing discordant

@@ -169,11 +169,13 @@ class AgentConfig:
             is excited enough, the robot decelerates habituation and stays with
             current rules"): the partner's excitement ``e`` is a running mean,
             over about this many partner-rule observations, of whether the
-            partner's response was predicted (surprise below the conditional
-            entropy), and every habit increment is scaled by ``1 - e``. A
-            partner who keeps answering as predicted holds the agent on the
-            rule; one who stops answering (bored, or never engaged) lets it
-            habituate and move on.
+            partner *answered*: the observation was triggered by the partner's
+            own move (its hand turned or stopped, not the one-second timeout)
+            and that response was the predicted one (surprise below the
+            conditional entropy). Every habit increment is scaled by
+            ``1 - e``. A partner who keeps answering as predicted holds the
+            agent on the rule; one who stops moving (bored, or never engaged)
+            or moves unpredictably lets it habituate and move on. At least 1.
         decision_interval_s: Seconds between decisions.
         motion: ``"glide"`` (default): the commanded posture moves linearly to
             the chosen action over the decision interval, as the paper's
@@ -224,8 +226,9 @@ class AgentConfig:
             raise ValueError(f"motion must be one of {', '.join(MOTIONS)}; got {self.motion!r}")
         if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
             raise ValueError("habit_bandwidth_scale must be finite and positive")
-        if not (math.isfinite(self.excitement_samples) and self.excitement_samples >= 0):
-            raise ValueError("excitement_samples must be finite and >= 0")
+        n = self.excitement_samples
+        if not (math.isfinite(n) and (n == 0 or n >= 1)):
+            raise ValueError(f"excitement_samples must be 0 (off) or finite and >= 1, got {n}")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("intervals must be positive")
         if not self.rules:
@@ -458,10 +461,10 @@ class CoCreationAgent:
             target = other if rule.spec.target == "other" else "ball"
             due = step.t_s - rule.last_obs_s >= self.config.observe_interval_s - 1e-9
             if target in subjects or due:
-                self._learn(rule, observation[rule.resp_idx])
+                self._learn(rule, observation[rule.resp_idx], moved=target in subjects)
                 rule.last_obs_s = step.t_s
 
-    def _learn(self, rule: _Rule, response: np.ndarray) -> None:
+    def _learn(self, rule: _Rule, response: np.ndarray, moved: bool) -> None:
         c, a, mem = rule.context, self._action, rule.memory
         surprise = mem.surprise(c, a, response)
         _, entropy, _ = mem.evaluate_action(c, a)
@@ -471,9 +474,9 @@ class CoCreationAgent:
             if n_excite > 0:
                 delta *= 1.0 - self.excitement
             rule.habit.add(c, a, delta)
-        if n_excite > 0 and rule.spec.target == "other":
-            predicted = float(surprise < entropy)
-            self.excitement += (predicted - self.excitement) / n_excite
+        if n_excite > 0 and rule.spec.target == "other" and math.isfinite(surprise - entropy):
+            answered = float(moved and surprise < entropy)
+            self.excitement += (answered - self.excitement) / n_excite
         mem.add(c, a, response)
         name = rule.spec.name
         rule.info = {

@@ -12,6 +12,7 @@ import pytest
 from cocreate_ma.agent import AgentConfig, CoCreationAgent
 from cocreate_ma.agent.actions import action_grid
 from cocreate_ma.agent.density import MemoryConfig
+from cocreate_ma.events import Event
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS, INDEX
 
@@ -155,34 +156,48 @@ def test_player_conformance_in_the_real_world() -> None:
     check_player(CoCreationAgent, {"preset": "fast"}, steps=200)
 
 
-def _still_partner_session(agent: CoCreationAgent, seconds: int = 60) -> CoCreationAgent:
-    """The partner holds one posture throughout: its response is always the predicted one."""
+def _partner_session(agent: CoCreationAgent, mirror: bool, seconds: int = 60) -> CoCreationAgent:
+    """The partner either holds still or, half a second after each decision, copies the action.
+
+    A copy comes with a ``stop`` event of the partner's hand, as the event
+    detector reports a hand that arrives.
+    """
     agent.reset(0)
     obs = np.zeros(len(FIELDS))
     obs[5:8] = (0.4, 0.4, 0.2)
     for step in range(seconds * 20):
-        obs[0:3] = agent.act(obs).action
-        agent.observe(Step((step + 1) / 20, 0, obs.copy(), ()))
+        action = agent.act(obs).action
+        obs[0:3] = action
+        events: tuple[Event, ...] = ()
+        if mirror and step % 20 == 10:
+            obs[5:8] = action
+            events = (Event((step + 1) / 20, "stop", "seat_1", 1, 0.0, 0.0, 0.0, 0.0),)
+        agent.observe(Step((step + 1) / 20, 0, obs.copy(), events))
     return agent
 
 
-def test_excitement_is_off_by_default_and_rises_with_a_predictable_partner() -> None:
+def test_excitement_is_off_by_default_and_rises_with_an_answering_partner() -> None:
     plain = CoCreationAgent()
     assert "excitement" not in plain.info_fields
     assert "excitement" not in plain.act(np.zeros(len(FIELDS))).info
-    excited = _still_partner_session(CoCreationAgent(excitement_samples=8.0))
-    assert "excitement" in excited.info_fields
-    # Nearly every partner response is the predicted one, so excitement climbs
-    # toward 1 and each habit increment shrinks by (1 - excitement).
-    assert excited.excitement > 0.6
+    # A partner who never moves is not excited: the extension changes nothing.
+    still = _partner_session(CoCreationAgent(excitement_samples=8.0), mirror=False)
+    assert "excitement" in still.info_fields
+    assert still.excitement == 0.0
+    assert still.action_history == _partner_session(CoCreationAgent(), False).action_history
+    # A partner who answers every action predictably (it copies it) is: each
+    # habit increment shrinks by (1 - excitement).
+    excited = _partner_session(CoCreationAgent(excitement_samples=8.0), mirror=True)
+    assert excited.excitement > 0.3
     habit = {
         name: sum(r.habit.state_dict()["increments"].sum() for r in agent._rules)
-        for name, agent in (("plain", _still_partner_session(CoCreationAgent())), ("ex", excited))
+        for name, agent in (("plain", _partner_session(CoCreationAgent(), True)), ("ex", excited))
     }
-    assert habit["ex"] < 0.7 * habit["plain"]
+    assert habit["ex"] < 0.8 * habit["plain"]
 
 
 def test_excitement_and_trust_prior_are_validated_and_reach_the_config() -> None:
-    with pytest.raises(ValueError, match="excitement_samples"):
-        AgentConfig(excitement_samples=-1.0)
+    for bad in (-1.0, 0.5, float("inf")):
+        with pytest.raises(ValueError, match="excitement_samples"):
+            AgentConfig(excitement_samples=bad)
     assert CoCreationAgent(trust_prior=1.0).config.trust_prior == 1.0
