@@ -17,6 +17,9 @@ from partners.human import (
     within_reach,
 )
 
+#: The rolling swing starts at the latest this long after lowering began.
+LOWER_MAX_S = 1.5
+
 
 class Roller(HumanLikePartner):
     """A person who rolls the ball back along the floor.
@@ -28,8 +31,9 @@ class Roller(HumanLikePartner):
     - **fetch**: a free ball lies still within my reach -> pick it up.
     - **lower**: I have the ball -> after ``hold_s``, bring it to the floor
       near my body.
-    - **roll**: once there, swing the hand forward along the floor and let go
-      half-way (``release_reach``), so the ball rolls to the other side.
+    - **roll**: once there (or :data:`LOWER_MAX_S` after lowering began),
+      swing the hand forward along the floor and let go half-way
+      (``release_reach``), so the ball rolls to the other side.
     - **rest** otherwise.
 
     Args:
@@ -56,9 +60,11 @@ class Roller(HumanLikePartner):
         if view.i_hold > 0.5:
             if self.since("held", True) < self.hold_s:
                 return "hold"
-            if self.mode == "roll" or (
-                self.mode == "lower" and near(view.own_reach, view.own_height, 0.1, 0.0)
-            ):
+            lowering = self.since("lowering", self.mode == "lower")
+            # Motor noise can keep the hand just short of the low point: a person
+            # swings anyway once the ball has been low for a moment.
+            low = near(view.own_reach, view.own_height, 0.1, 0.0) or lowering > LOWER_MAX_S
+            if self.mode == "roll" or (self.mode == "lower" and low):
                 return "roll"
             return "lower"
         self.since("held", False)
