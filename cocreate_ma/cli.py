@@ -255,16 +255,7 @@ def _emergence(args: argparse.Namespace) -> int:
     bad = [c for c in names if c not in study.CONDITIONS]
     if bad:
         raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
-    if args.seeds <= 0:
-        raise UserError(f"--seeds must be positive, got {args.seeds}")
-    if args.first_seed < 0:
-        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
-    _check_duration(args.duration)
-    if args.out is not None and not args.out.parent.is_dir():
-        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    seeds = _check_study(args)
     total = len(games) * len(names) * args.seeds
     done = [0]
 
@@ -299,6 +290,20 @@ def _emergence(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_study(args: argparse.Namespace) -> range:
+    """Validate a study's --seeds, --first-seed, --workers, --duration, --out; the seeds."""
+    if args.seeds <= 0:
+        raise UserError(f"--seeds must be positive, got {args.seeds}")
+    if args.first_seed < 0:
+        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    _check_duration(args.duration)
+    if args.out is not None and not args.out.parent.is_dir():
+        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
+    return range(args.first_seed, args.first_seed + args.seeds)
+
+
 def _cocreation(args: argparse.Namespace) -> int:
     from cocreate_ma import cocreation
 
@@ -306,14 +311,7 @@ def _cocreation(args: argparse.Namespace) -> int:
     bad = [c for c in cells if c not in cocreation.CELLS]
     if bad:
         raise UserError(f"unknown cell(s) {bad}; known: {', '.join(cocreation.CELLS)}")
-    if args.seeds <= 0 or args.first_seed < 0:
-        raise UserError("--seeds must be positive and --first-seed >= 0")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
-    _check_duration(args.duration)
-    if args.out is not None and not args.out.parent.is_dir():
-        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    seeds = _check_study(args)
     total, done = len(cells) * args.seeds, [0]
 
     def progress(_: int, result: dict[str, Any]) -> None:

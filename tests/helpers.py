@@ -8,6 +8,7 @@ import numpy as np
 
 from cocreate_ma.environment import CoCreationEnv
 from cocreate_ma.events import Event
+from cocreate_ma.interfaces import Decision
 
 #: One segment of a script: (seconds, seat_0 target, seat_1 target).
 Segment = tuple[float, Sequence[float], Sequence[float]]
@@ -29,3 +30,22 @@ def run_script(env: CoCreationEnv, script: Sequence[Segment]) -> list[Event]:
 def kinds(events: Sequence[Event], kind: str) -> list[Event]:
     """The events of one kind."""
     return [e for e in events if e.kind == kind]
+
+
+class Script:
+    """A scripted other seat: (until_s, target) segments."""
+
+    info_fields = ()
+
+    def __init__(self, *segments):
+        self.segments = segments
+
+    def reset(self, seed=None):
+        self.t = 0.0
+
+    def act(self, observation):
+        target = next((g for t, g in self.segments if self.t < t), self.segments[-1][1])
+        return Decision(np.array(target, float))
+
+    def observe(self, step):
+        self.t = step.t_s

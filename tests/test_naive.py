@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from helpers import Script
 
 import cocreate_ma
 from cocreate_ma import games, roster
-from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
 from partners.baselines import Still
@@ -19,25 +19,6 @@ from partners.roller import Roller
 
 #: Timing fixed where a test needs a prompt, attentive person.
 ATTENTIVE = {"reaction_median_s": 0.3, "lapse_rate_per_s": 0.0, "hold_s": 0.6}
-
-
-class Script:
-    """A scripted other seat: (until_s, target) segments."""
-
-    info_fields = ()
-
-    def __init__(self, *segments):
-        self.segments = segments
-
-    def reset(self, seed=None):
-        self.t = 0.0
-
-    def act(self, observation):
-        target = next((g for t, g in self.segments if self.t < t), self.segments[-1][1])
-        return Decision(np.array(target, float))
-
-    def observe(self, step):
-        self.t = step.t_s
 
 
 def run(other, participant, ball_start="seat_0", seconds=12.0, seed=1):

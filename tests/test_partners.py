@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+from helpers import Script
 
 import cocreate_ma
 from cocreate_ma import games
-from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
 from partners._template import Mimic
@@ -25,25 +24,6 @@ PARTNERS = [ResponsivePasser, Roller, Picker, Reacher, Counterpoint, Waiter, Mim
 @pytest.mark.parametrize("cls", [*PARTNERS, RandomPlayer], ids=lambda c: c.__name__)
 def test_partner_meets_the_player_contract(cls):
     check_player(cls, steps=200)
-
-
-class Script:
-    """A scripted other seat: (until_s, target) segments."""
-
-    info_fields = ()
-
-    def __init__(self, *segments):
-        self.segments = segments
-
-    def reset(self, seed=None):
-        self.t = 0.0
-
-    def act(self, observation):
-        target = next((g for t, g in self.segments if self.t < t), self.segments[-1][1])
-        return Decision(np.array(target, float))
-
-    def observe(self, step):
-        self.t = step.t_s
 
 
 def transfers(trajectory):
