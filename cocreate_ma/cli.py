@@ -11,16 +11,15 @@ of a scenario. A user mistake prints one line and exits with 2.
 from __future__ import annotations
 
 import argparse
-import collections
 import inspect
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import roster, scenario
+from cocreate_ma import games, roster, run_summary, scenario
 
 USER_ERROR = 2
 
@@ -184,19 +183,19 @@ def _run(args: argparse.Namespace) -> int:
         )
     finally:
         env.close()
-    catalogue = detect_games(trajectory)
-    summary = summarize(trajectory)
+    catalogue = games.detect(trajectory)
+    summary = run_summary.summarize(trajectory)
     summary["cocreate_ma"] = __version__
     summary["games"] = catalogue.as_dict()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     if args.video:
-        write_video(out / "video.gif", frames, args.video_fps)
+        run_summary.write_video(out / "video.gif", frames, args.video_fps)
     print(
         f"{spec.id} seed {seed}: {summary['steps']} steps, {summary['sim_s']:.1f} s simulated "
         f"in {summary['wall_s']:.1f} s"
     )
     print("events: " + ", ".join(f"{k} {n}" for k, n in summary["events"].items()))
-    print(catalogue_table(catalogue))
+    print(run_summary.catalogue_table(catalogue))
     print(f"trajectory: {out / 'trajectory.parquet'}")
     if args.video:
         print(f"video: {out / 'video.gif'}")
@@ -256,12 +255,7 @@ def _emergence(args: argparse.Namespace) -> int:
     if bad:
         raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
     seeds = _check_study(args)
-    total = len(games) * len(names) * args.seeds
-    done = [0]
-
-    def progress(_: int, result: dict[str, Any]) -> None:
-        done[0] += 1
-        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
+    progress = _progress(len(games) * len(names) * args.seeds)
 
     extra = _agent_params(args.agent)
     conditions = {}
@@ -304,6 +298,17 @@ def _check_study(args: argparse.Namespace) -> range:
     return range(args.first_seed, args.first_seed + args.seeds)
 
 
+def _progress(total: int) -> Callable[[int, dict[str, Any]], None]:
+    """An ``on_result`` callback that counts finished sessions on stderr."""
+    done = [0]
+
+    def progress(_: int, result: dict[str, Any]) -> None:
+        done[0] += 1
+        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
+
+    return progress
+
+
 def _cocreation(args: argparse.Namespace) -> int:
     from cocreate_ma import cocreation
 
@@ -312,11 +317,7 @@ def _cocreation(args: argparse.Namespace) -> int:
     if bad:
         raise UserError(f"unknown cell(s) {bad}; known: {', '.join(cocreation.CELLS)}")
     seeds = _check_study(args)
-    total, done = len(cells) * args.seeds, [0]
-
-    def progress(_: int, result: dict[str, Any]) -> None:
-        done[0] += 1
-        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
+    progress = _progress(len(cells) * args.seeds)
 
     results, rows = cocreation.run(
         list(seeds),
@@ -373,6 +374,7 @@ def _pairs(option: str, pairs: Sequence[str]) -> dict[str, Any]:
 
 def _diagnose(args: argparse.Namespace) -> int:
     from cocreate_ma import diagnose
+    from cocreate_ma.funnel_table import format_funnel
     from cocreate_ma.trajectory import Trajectory
 
     seats: list[Any] = []
@@ -406,7 +408,7 @@ def _diagnose(args: argparse.Namespace) -> int:
         print(json.dumps({"aggregate": agg, "sources": sources, "sessions": funnels}, indent=1))
     else:
         print(title)
-        print(diagnose.format_funnel(agg))
+        print(format_funnel(agg))
     return 0
 
 
@@ -429,12 +431,7 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
         Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
     ]
 
-    done = [0]
-
-    def progress(_: int, result: dict[str, Any]) -> None:
-        done[0] += 1
-        print(f"\r{done[0]}/{len(jobs)} sessions", end="", file=sys.stderr, flush=True)
-
+    progress = _progress(len(jobs))
     results = run_jobs(jobs, workers=args.workers, scheduler=args.scheduler, on_result=progress)
     print(file=sys.stderr)
     names = " vs ".join(results[0]["seats"]) if results else ""
@@ -448,40 +445,12 @@ def _games(path: str, as_json: bool) -> int:
     from cocreate_ma.trajectory import Trajectory
 
     trajectory = Trajectory.load(path)
-    catalogue = detect_games(trajectory)
+    catalogue = games.detect(trajectory)
     if as_json:
         print(json.dumps(catalogue.as_dict(), indent=2))
     else:
-        print(catalogue_table(catalogue))
+        print(run_summary.catalogue_table(catalogue))
     return 0
-
-
-def detect_games(trajectory: Any) -> Any:
-    """The catalogue of a trajectory."""
-    from cocreate_ma import games
-
-    return games.detect(trajectory)
-
-
-def catalogue_table(catalogue: Any) -> str:
-    """A plain-text table of detections and new candidates."""
-    lines = []
-    if catalogue.detections:
-        lines.append("game           initiator  start_s   end_s  cycles  reciprocated")
-        for d in catalogue.detections:
-            lines.append(
-                f"{d.game:<14} seat_{d.initiator:<5} {d.start_s:8.1f} {d.end_s:7.1f} "
-                f"{d.n_cycles:7d}  {'yes' if d.reciprocated else 'no'}"
-            )
-    else:
-        lines.append("games: none detected")
-    new = [c for c in catalogue.candidates if c.matches is None]
-    known = len(catalogue.candidates) - len(new)
-    if new:
-        lines.append(f"candidate new games ({len(new)}; {known} more match named games):")
-        for c in new:
-            lines.append(f"  x{c.count} (chance {c.null_mean:.1f}): " + " ".join(c.tokens))
-    return "\n".join(lines)
 
 
 def _validate(file: str) -> int:
@@ -490,35 +459,6 @@ def _validate(file: str) -> int:
         seat.build()  # parameter values, not just names
     print(f"ok: {spec.id}: {spec.description}")
     return 0
-
-
-# ---------------------------------------------------------------------- helpers
-def summarize(trajectory: Any) -> dict[str, Any]:
-    """Counts a researcher looks at first."""
-    events = trajectory.events
-    counts = collections.Counter(e.kind for e in events)
-    grasps = collections.Counter(e.seat for e in events if e.kind == "grasp")
-    run = trajectory.meta.get("run", {})
-    return {
-        "seed": trajectory.meta.get("seed"),
-        "steps": len(trajectory) - 1,
-        "sim_s": float(trajectory.column("t_s")[-1]),
-        "wall_s": float(run.get("wall_s", 0.0)),
-        "events": dict(sorted(counts.items())),
-        "grasps_by_seat": {f"seat_{k}": v for k, v in sorted(grasps.items())},
-    }
-
-
-def write_video(path: Path, frames: Sequence[Any], fps: int) -> None:
-    """Write frames as an animated GIF (or MP4 if ``path`` ends in .mp4)."""
-    import imageio.v3 as iio
-
-    if not frames:
-        return
-    if path.suffix == ".gif":
-        iio.imwrite(path, list(frames), duration=1000 / fps, loop=0)
-    else:
-        iio.imwrite(path, list(frames), fps=fps)
 
 
 if __name__ == "__main__":

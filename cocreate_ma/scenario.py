@@ -251,7 +251,7 @@ def _typed_fields(source: str, prefix: str, table: Mapping[str, Any], cls: type)
 
 
 def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
-    from cocreate_ma.world import WorldConfig
+    from cocreate_ma.world_config import WorldConfig
 
     env_keys = {"ball_start", "posture_jitter"}
     world_keys = {f.name for f in dataclasses.fields(WorldConfig)}
