@@ -13,13 +13,24 @@ The other seat's posture is given in *its own* ego frame (its reach from its
 own body), which is what makes the layout symmetric; ``other_hand_reach`` is
 where the other's hand is in the observer's reach frame (heights share one
 frame), so "reach toward the other's hand" needs no geometry.
+
+Where things are in those units (the middle, the walls, the floor a ball can
+lie on, the balls a hand can take) follows from the world's
+:class:`~cocreate_ma.world_config.WorldConfig`; :class:`Geometry` holds these
+landmarks and :class:`View` answers the usual questions with them
+(``view.ball_on_my_side``, ``view.ball_within_reach``). The landmarks are the
+same for both seats, since each sees the world in its own mirrored frame.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import lru_cache
 from typing import Final
 
 import numpy as np
+
+from cocreate_ma.world_config import WorldConfig
 
 #: Field names, in order.
 FIELDS: Final[tuple[str, ...]] = (
@@ -73,16 +84,115 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
+@dataclass(frozen=True)
+class Geometry:
+    """The world's landmarks in ego units (reach along the floor, as in :data:`FIELDS`).
+
+    Attributes:
+        middle_reach: Reach of the middle of the floor (x = 0), the border
+            between my side and the other's; ``(d - r0) / (r1 - r0)`` for
+            seat distance ``d`` and the hand's reach from ``r0`` to ``r1``
+            (0.895 with the default world).
+        own_wall_reach: Reach of my own body (the wall behind my hand); negative.
+        other_wall_reach: Reach of the other's body, beyond the middle.
+        floor_reach: (low, high) reach of the centre of a ball lying on the
+            floor: a ball radius in from each wall. ``ball_reach`` of a free
+            ball at rest is inside it.
+        grip_reach: How far a held ball's centre is beyond the hand that holds
+            it (hand radius plus ball radius): a hand at reach ``r`` holds the
+            ball at ``ball_reach`` ``r + grip_reach``.
+        held_ball_reach: (low, high) ``ball_reach`` of a ball in my hand, from
+            hand reach 0 to 1.
+        grasp_reach: (low, high) ``ball_reach`` of the balls my closed hand
+            can take when level with them (hand centre within hand radius,
+            ball radius and touch margin of the ball's centre), hand reach
+            0 to 1.
+        grasp_height: Highest ``ball_height`` my hand can take a ball at
+            (hand height 1 plus the same contact distance, in height units).
+    """
+
+    middle_reach: float
+    own_wall_reach: float
+    other_wall_reach: float
+    floor_reach: tuple[float, float]
+    grip_reach: float
+    held_ball_reach: tuple[float, float]
+    grasp_reach: tuple[float, float]
+    grasp_height: float
+
+    @classmethod
+    def of(cls, config: WorldConfig) -> Geometry:
+        """The landmarks of a world, in ego units (the same for either seat)."""
+        return _geometry(config)
+
+
+@lru_cache(maxsize=32)
+def _geometry(cfg: WorldConfig) -> Geometry:
+    rr = cfg.reach_range_m
+
+    def reach(x_m: float) -> float:  # seat 0's ego reach of a world x
+        return float(cfg.ego_reach_height(0, np.array([x_m, 0.0]))[0])
+
+    d, ball = cfg.seat_distance_m, cfg.ball_radius_m
+    grip = (cfg.hand_radius_m + ball) / rr
+    touch = (cfg.hand_radius_m + ball + cfg.touch_margin_m) / rr
+    return Geometry(
+        middle_reach=reach(0.0),
+        own_wall_reach=reach(-d),
+        other_wall_reach=reach(d),
+        floor_reach=(reach(-d + ball), reach(d - ball)),
+        grip_reach=grip,
+        held_ball_reach=(grip, 1.0 + grip),
+        grasp_reach=(-touch, 1.0 + touch),
+        grasp_height=1.0 + (touch * rr) / cfg.height_range_m,
+    )
+
+
+#: The landmarks of the default world (:class:`~cocreate_ma.world_config.WorldConfig()`).
+DEFAULT_GEOMETRY: Final[Geometry] = Geometry.of(WorldConfig())
+
+
 class View:
-    """Named, read-only access to one observation vector (``view.ball_reach``)."""
+    """Named, read-only access to one observation vector (``view.ball_reach``).
 
-    __slots__ = ("vector",)
+    Args:
+        vector: A seat's observation (see :data:`FIELDS`).
+        geometry: The landmarks of the world it comes from
+            (``Geometry.of(config)``); the default world's if omitted.
+    """
 
-    def __init__(self, vector: np.ndarray) -> None:
+    __slots__ = ("geometry", "vector")
+
+    def __init__(self, vector: np.ndarray, geometry: Geometry = DEFAULT_GEOMETRY) -> None:
         self.vector = vector
+        self.geometry = geometry
 
     def __getattr__(self, name: str) -> float:
         try:
             return float(self.vector[INDEX[name]])
         except KeyError:
             raise AttributeError(f"no observation field {name!r}; fields: {FIELDS}") from None
+
+    @property
+    def middle_reach(self) -> float:
+        """Reach of the middle of the floor (see :class:`Geometry`)."""
+        return self.geometry.middle_reach
+
+    @property
+    def ball_on_my_side(self) -> bool:
+        """The ball is between my body and the middle (wherever it is, held or not)."""
+        return float(self.vector[INDEX["ball_reach"]]) < self.geometry.middle_reach
+
+    @property
+    def ball_within_reach(self) -> bool:
+        """My hand can get to the ball and take it (inside ``grasp_reach`` and ``grasp_height``)."""
+        low, high = self.geometry.grasp_reach
+        height = float(self.vector[INDEX["ball_height"]])
+        reach = float(self.vector[INDEX["ball_reach"]])
+        return low <= reach <= high and height <= self.geometry.grasp_height
+
+    @property
+    def hand_reach_to_ball(self) -> float:
+        """The hand reach (clipped to [0, 1]) that puts the ball in front of my hand."""
+        reach = float(self.vector[INDEX["ball_reach"]]) - self.geometry.grip_reach
+        return min(max(reach, 0.0), 1.0)
