@@ -44,6 +44,11 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--video", action="store_true", help="also write video.gif (side view)")
     run.add_argument("--video-fps", type=int, default=10, help="frames per second of the video")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--no-decisions",
+        action="store_true",
+        help="do not write decisions.parquet (every action's values at every decision)",
+    )
     sub.add_parser("scenarios", help="list scenarios, one line each")
     sub.add_parser("players", help="list player aliases, one line each")
     validate = sub.add_parser("validate", help="check a scenario file")
@@ -167,6 +172,10 @@ def _run(args: argparse.Namespace) -> int:
             frames.append(env_now.render())
         calls[0] += 1
 
+    from cocreate_ma.decisions import DecisionRecorder
+
+    video = grab if args.video else None
+    recorder = None if args.no_decisions else DecisionRecorder(players, out, then=video)
     meta: dict[str, Any] = {
         "scenario": spec.as_dict(),
         "duration_s": env.max_cycles / env.world.config.control_hz,  # as run, after --duration
@@ -179,10 +188,12 @@ def _run(args: argparse.Namespace) -> int:
             out_dir=out,
             meta=meta,
             progress=not args.quiet,
-            on_step=grab if args.video else None,
+            on_step=video if recorder is None else recorder,
         )
     finally:
         env.close()
+        if recorder is not None:
+            recorder.close()  # what was decided is kept even if the session failed
     catalogue = games.detect(trajectory)
     summary = run_summary.summarize(trajectory)
     summary["cocreate_ma"] = __version__

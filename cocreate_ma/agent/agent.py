@@ -253,6 +253,11 @@ class AgentConfig:
         )
 
 
+#: The per-action values of :meth:`CoCreationAgent.snapshot`, per rule type:
+#: I (nats), trust, ruled = I * trust, habit, motiv = ruled * exp(-habit).
+SNAPSHOT_KEYS = ("info", "trust", "ruled", "habit", "motiv")
+
+
 class _Rule:
     """One rule type's memory, habit trace and bookkeeping."""
 
@@ -382,6 +387,8 @@ class CoCreationAgent:
         self._decision_info: dict[str, float] = {}
         self.action_history: list[int] = []
         self.excitement = 0.0
+        # The latest decision's values of every action (see :meth:`snapshot`).
+        self._values = np.full((len(self._rules), len(SNAPSHOT_KEYS), N_ACTIONS), np.nan)
 
     # ------------------------------------------------------------------ acting
 
@@ -444,6 +451,11 @@ class CoCreationAgent:
                 f"ess_{name}": _finite(ess[a]),
             }
         self._decision_info = info
+        # Copied now: the memories may reuse their buffers when they learn.
+        self._values = np.array(
+            [[*parts[r.spec.name][:4], m] for r, m in zip(self._rules, motivs, strict=True)],
+            dtype=float,
+        )
 
     # ------------------------------------------------------------------ observing
 
@@ -498,6 +510,28 @@ class CoCreationAgent:
         p = np.bincount(hist, minlength=N_ACTIONS) / len(hist)
         p = p[p > 0]
         return float(-(p * np.log(p)).sum())
+
+    def snapshot(self) -> dict[str, np.ndarray] | None:
+        """Every action's values at the latest decision, or None before the first.
+
+        Returns:
+            ``decision`` (how many decisions so far, 0-d), ``t_s`` (when it
+            was taken, 0-d), ``action`` (the chosen index, 0-d), and for each
+            key of :data:`SNAPSHOT_KEYS` and rule type ``name`` an array
+            ``{key}_{name}`` of the 125 actions' values, in action-index order.
+            Reading a snapshot changes nothing in the agent.
+        """
+        if not self.action_history:
+            return None
+        out = {
+            "decision": np.asarray(len(self.action_history)),
+            "t_s": np.asarray(self._decided_s),
+            "action": np.asarray(self._action),
+        }
+        for rule, values in zip(self._rules, self._values, strict=True):
+            for key, row in zip(SNAPSHOT_KEYS, values, strict=True):
+                out[f"{key}_{rule.spec.name}"] = row.copy()
+        return out
 
     # ------------------------------------------------------------------ checkpoint
 
