@@ -22,7 +22,19 @@ A scenario is the world plus who sits where::
     [meta]                    # free-form notes (kept in the trajectory sidecar)
 
 Every error names the file, the key and the reason; an unknown key also
-names the nearest valid one. A scenario is found by path, by name in the
+names the nearest valid one. :func:`load` checks the whole file and reports
+every problem it finds (``ScenarioError.errors``), not just the first. Numbers
+must be finite (TOML's ``nan`` and ``inf`` are refused everywhere) and within
+each key's range, and tables and arrays nest at most :data:`MAX_DEPTH` deep.
+
+**A scenario that names a module is code.** ``player = "module:attr"``
+imports that module when the file is loaded (also by ``cocreate validate``),
+and importing runs the module's code. Share and open such files as you would
+a Python script. What the name points to must be a Player class or a
+function marked with :func:`cocreate_ma.roster.player_factory`; anything
+else is refused before it is called, and validating a file never calls a
+factory. Files that use only bundled aliases import no code but this
+package's own. A scenario is found by path, by name in the
 directories of ``COCREATE_SCENARIO_PATH`` (``os.pathsep``-separated), or by
 name among the bundled ones (package ``scenarios``). The file stem is the id.
 """
@@ -31,6 +43,8 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import inspect
+import math
 import os
 import tomllib
 from collections.abc import Mapping
@@ -52,6 +66,33 @@ SEATS = ("seat_0", "seat_1")
 BALL_STARTS = ("seat_0", "seat_1", "middle", "random")
 TOP_KEYS = {"description", "duration_s", "seed", "env", "events", "seats", "meta"}
 SEAT_KEYS = {"player", "params"}
+MAX_DEPTH = 16
+MAX_DURATION_S = 86_400.0
+MAX_SEED = 2**63 - 1
+
+#: Ranges of the world's numbers (inclusive) beyond WorldConfig's own checks:
+#: far outside them the physics is meaningless or a step takes forever.
+WORLD_RANGES: dict[str, tuple[float, float]] = {
+    "physics_hz": (1, 10_000),
+    "control_hz": (1, 1_000),
+    "seat_distance_m": (0.1, 10.0),
+    "reach_min_m": (0.0, 10.0),
+    "reach_max_m": (0.0, 20.0),
+    "height_max_m": (0.0, 10.0),
+    "hand_radius_m": (0.0, 1.0),
+    "ball_radius_m": (0.0, 1.0),
+    "ball_mass_kg": (0.0, 100.0),
+    "hand_speed_limit_per_s": (0.0, 100.0),
+    "hand_tau_s": (0.0, 10.0),
+    "grasp_rate_per_s": (0.0, 100.0),
+    "touch_margin_m": (0.0, 1.0),
+    "restitution": (0.0, 1.0),
+    "lateral_friction": (0.0, 10.0),
+    "rolling_friction": (0.0, 10.0),
+    "floor_slope_deg": (0.0, 20.0),
+    "gravity_m_s2": (0.0, 100.0),
+    "solver_iterations": (1, 1_000),
+}
 
 
 class ScenarioError(ValueError):
@@ -61,24 +102,75 @@ class ScenarioError(ValueError):
         source: The file (or name) the error is about.
         key: The dotted key, or "" for the file as a whole.
         reason: What is wrong.
+
+    Attributes:
+        errors: Every problem found in the file, this one first (one line each).
     """
 
     def __init__(self, source: str, key: str, reason: str) -> None:
         self.source, self.key, self.reason = source, key, reason
-        where = f"{source}: {key}: " if key else f"{source}: "
-        super().__init__(where + reason)
+        self.errors: list[ScenarioError] = [self]
+        super().__init__(self.line)
+
+    @property
+    def line(self) -> str:
+        """This error alone, in one line: file, key, reason."""
+        where = f"{self.source}: {self.key}: " if self.key else f"{self.source}: "
+        return where + self.reason
+
+    @classmethod
+    def of(cls, errors: list[ScenarioError]) -> ScenarioError:
+        """One error standing for all of ``errors`` (the first, with a count of the rest)."""
+        first = errors[0]
+        combined = cls(first.source, first.key, first.reason)
+        combined.errors = list(errors)
+        if len(errors) > 1:
+            more = f" (and {len(errors) - 1} more; `cocreate validate` lists them)"
+            combined.args = (first.line + more,)
+        return combined
 
 
 @dataclass(frozen=True)
 class SeatSpec:
-    """Who sits in a seat: a player name and its keyword parameters."""
+    """Who sits in a seat: a player name and its keyword parameters.
+
+    Attributes:
+        player: The player's name (see :mod:`cocreate_ma.roster`).
+        params: Its keyword parameters.
+        source: The scenario file, for messages.
+        key: The seat's key in the file (``"seats.seat_0"``), for messages.
+    """
 
     player: str
     params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    source: str = field(default="", compare=False)
+    key: str = field(default="", compare=False)
 
     def build(self) -> Player:
-        """Build the player."""
-        return roster.build(self.player, dict(self.params))
+        """Build the player.
+
+        Raises:
+            ScenarioError: The player rejected its parameters, naming the file
+                and the seat's key.
+        """
+        try:
+            return roster.build(self.player, dict(self.params))
+        except roster.PlayerError as exc:
+            raise ScenarioError(self.source or "scenario", f"{self.key}.params", str(exc)) from exc
+
+    def check(self) -> bool:
+        """Build the player if that calls no factory; False if it was not built.
+
+        A Player class is built, so its checks of parameter values run; a
+        factory (even a marked one) is never called just to check a file.
+
+        Raises:
+            ScenarioError: As :meth:`build`.
+        """
+        if not inspect.isclass(roster.resolve(self.player)):
+            return False
+        self.build()
+        return True
 
 
 @dataclass(frozen=True)
@@ -203,6 +295,10 @@ def load(name_or_path: str | os.PathLike[str]) -> Scenario:
         raise ScenarioError(str(path), "", f"not valid TOML: {exc}") from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(str(path), "", f"not UTF-8 text: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(
+            str(path), "", f"not readable: nested too deeply (at most {MAX_DEPTH} levels)"
+        ) from None
     return parse(data, source=str(path), scenario_id=path.stem)
 
 
@@ -276,6 +372,9 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
     except ValueError as exc:
         bad = next((k for k in world if k in str(exc)), "")
         raise ScenarioError(source, f"env.{bad}" if bad else "env", str(exc)) from None
+    for key, value in world.items():
+        if key in WORLD_RANGES:
+            _number(source, f"env.{key}", value, *WORLD_RANGES[key], integer=isinstance(value, int))
     return {**out, **world}
 
 
@@ -308,16 +407,96 @@ def _seat(source: str, name: str, value: Any) -> SeatSpec:
         roster.check_params(factory, params)
     except roster.PlayerError as exc:
         raise ScenarioError(source, prefix + ".params", str(exc)) from None
-    return SeatSpec(player, MappingProxyType(dict(params)))
+    return SeatSpec(player, MappingProxyType(dict(params)), source=source, key=prefix)
+
+
+def _path_text(path: tuple[str | int, ...]) -> str:
+    parts = [f"[{p}]" if isinstance(p, int) else f".{p}" for p in path]
+    text = "".join(parts).lstrip(".")
+    return text if len(parts) <= 8 else "".join(parts[:6]).lstrip(".") + "..."
+
+
+def _structure(source: str, data: Mapping[str, Any]) -> list[ScenarioError]:
+    """Nesting depth and finite numbers everywhere, checked without recursion."""
+    errors: list[ScenarioError] = []
+    stack: list[tuple[tuple[str | int, ...], Any]] = [((), data)]
+    while stack:
+        path, value = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            errors.append(ScenarioError(source, _path_text(path), f"must be finite, got {value}"))
+        elif isinstance(value, dict | list):
+            if len(path) > MAX_DEPTH:
+                errors.append(
+                    ScenarioError(
+                        source, _path_text(path), f"nested deeper than {MAX_DEPTH} levels"
+                    )
+                )
+                continue
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            stack.extend(((*path, k), v) for k, v in reversed(list(items)))
+    return errors
 
 
 def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
     """Validate parsed TOML data into a :class:`Scenario`.
 
+    Every section is checked even after one fails, so the error lists every
+    problem at once.
+
     Raises:
-        ScenarioError: The first problem found (file, key, reason).
+        ScenarioError: The first problem found (file, key, reason); its
+            ``errors`` holds all of them.
     """
-    _unknown(source, "", data, TOP_KEYS)
+    structural = _structure(source, data)
+    if structural:
+        raise ScenarioError.of(structural)
+    errors: list[ScenarioError] = []
+
+    def checked(check: Any, *args: Any, default: Any = None) -> Any:
+        try:
+            return check(*args)
+        except ScenarioError as exc:
+            errors.append(exc)
+            return default
+
+    checked(_unknown, source, "", data, TOP_KEYS)
+    description = checked(_description, source, data, default="")
+    duration = checked(_duration, source, data, default=None)
+    seed = checked(_number, source, "seed", data.get("seed", 0), 0, MAX_SEED, True, default=0)
+    env = checked(_env, source, checked(_table, source, "env", data.get("env", {}), default={}))
+    if env is not None and duration is not None:
+        control_hz = env.get("control_hz", 20)
+        if duration * control_hz < 0.5:
+            errors.append(
+                ScenarioError(
+                    source,
+                    "duration_s",
+                    f"{duration!r} is shorter than one control step (1/{control_hz})",
+                )
+            )
+    events_table = checked(_table, source, "events", data.get("events", {}), default={})
+    events = checked(_events, source, events_table, default={})
+    seats = checked(_seats, source, data, default=None)
+    if isinstance(seats, list):  # the seats' own errors
+        errors.extend(seats)
+        seats = None
+    meta = checked(_table, source, "meta", data.get("meta", {}), default={})
+    if errors:
+        raise ScenarioError.of(errors)
+    return Scenario(
+        id=scenario_id,
+        source=source,
+        description=description,
+        duration_s=duration,
+        seed=seed,
+        env=MappingProxyType(env),
+        events=MappingProxyType(events),
+        seats=seats,
+        meta=MappingProxyType(dict(meta)),
+    )
+
+
+def _description(source: str, data: Mapping[str, Any]) -> str:
     if "description" not in data:
         raise ScenarioError(source, "description", "missing: say in one line what this is")
     description = data["description"]
@@ -327,35 +506,27 @@ def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
         )
     if not description.strip():
         raise ScenarioError(source, "description", "empty: say in one line what this is")
+    return description.strip()
+
+
+def _duration(source: str, data: Mapping[str, Any]) -> float:
     if "duration_s" not in data:
         raise ScenarioError(source, "duration_s", "missing: how many simulated seconds")
-    duration = _number(source, "duration_s", data["duration_s"], 1e-3, 86_400.0, False)
-    seed = _number(source, "seed", data.get("seed", 0), 0, 2**63 - 1, True)
-    env = _env(source, _table(source, "env", data.get("env", {})))
-    control_hz = env.get("control_hz", 20)
-    if duration * control_hz < 0.5:
-        raise ScenarioError(
-            source, "duration_s", f"{duration!r} is shorter than one control step (1/{control_hz})"
-        )
-    events = _events(source, _table(source, "events", data.get("events", {})))
+    value: float = _number(source, "duration_s", data["duration_s"], 1e-3, MAX_DURATION_S, False)
+    return value
+
+
+def _seats(source: str, data: Mapping[str, Any]) -> tuple[SeatSpec, SeatSpec] | list[ScenarioError]:
+    """Both seats, or the errors of either."""
     seats_table = _table(source, "seats", data.get("seats", {}))
     _unknown(source, "seats.", seats_table, set(SEATS))
+    errors: list[ScenarioError] = []
+    specs: list[SeatSpec] = []
     for name in SEATS:
-        if name not in seats_table:
-            raise ScenarioError(source, f"seats.{name}", "missing: both seats must be filled")
-    seats = (
-        _seat(source, SEATS[0], seats_table[SEATS[0]]),
-        _seat(source, SEATS[1], seats_table[SEATS[1]]),
-    )
-    meta = _table(source, "meta", data.get("meta", {}))
-    return Scenario(
-        id=scenario_id,
-        source=source,
-        description=description.strip(),
-        duration_s=duration,
-        seed=seed,
-        env=MappingProxyType(env),
-        events=MappingProxyType(events),
-        seats=seats,
-        meta=MappingProxyType(dict(meta)),
-    )
+        try:
+            if name not in seats_table:
+                raise ScenarioError(source, f"seats.{name}", "missing: both seats must be filled")
+            specs.append(_seat(source, name, seats_table[name]))
+        except ScenarioError as exc:
+            errors.append(exc)
+    return errors if errors else (specs[0], specs[1])

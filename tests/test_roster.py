@@ -104,9 +104,85 @@ def test_unknown_parameters_name_the_nearest():
         roster.build("responsive_passer", {"reaction_median_s": -2})
 
 
-def test_a_factory_that_makes_no_player_is_refused(outside_module):
-    with pytest.raises(roster.PlayerError, match="does not make a Player"):
+def test_a_class_that_is_no_player_is_refused_unbuilt():
+    with pytest.raises(roster.PlayerError, match=r"not a Player class: it has no reset\(\)"):
         roster.build("builtins:dict")
+
+
+UNTRUSTED = """
+import pathlib
+
+CALLED = pathlib.Path(__file__).with_name("called.txt")
+
+
+def run(command=""):
+    CALLED.write_text(command)
+
+
+class Popen:
+    def __init__(self, command=""):
+        CALLED.write_text(command)
+"""
+
+
+@pytest.mark.parametrize("name", ["os:system", "subprocess:Popen", "runpy:run_path", "bad_mod:run"])
+def test_a_callable_that_is_no_player_is_never_called(tmp_path, monkeypatch, name):
+    (tmp_path / "bad_mod.py").write_text(UNTRUSTED)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(roster.PlayerError, match=r"not a Player class|neither a Player class"):
+        roster.build(name, {"command": f"touch {tmp_path / 'pwned'}"})
+    assert not (tmp_path / "pwned").exists() and not (tmp_path / "called.txt").exists()
+    sys.modules.pop("bad_mod", None)
+
+
+MARKED = """
+from cocreate_ma.roster import player_factory
+from partners.baselines import Still
+
+
+@player_factory
+def make(posture=(0.2, 0.2, 0.2)):
+    return Still(posture)
+
+
+def unmarked():
+    return Still()
+"""
+
+
+def test_a_marked_factory_is_accepted_and_an_unmarked_one_refused(tmp_path, monkeypatch):
+    (tmp_path / "factories_mod.py").write_text(MARKED)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert roster.build("factories_mod:make").posture == (0.2, 0.2, 0.2)
+    with pytest.raises(roster.PlayerError, match="neither a Player class"):
+        roster.resolve("factories_mod:unmarked")
+    sys.modules.pop("factories_mod", None)
+
+
+def test_plugin_path_env_var_cwd_and_context(tmp_path, monkeypatch):
+    for name in ("in_cwd", "in_env", "in_ctx"):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / f"{name}_mod.py").write_text(OUTSIDE_PARTNER)
+    monkeypatch.chdir(tmp_path / "in_cwd")
+    monkeypatch.setenv(roster.PLUGIN_PATH_VAR, str(tmp_path / "in_env"))
+    before = list(sys.path)
+    assert roster.resolve("in_cwd_mod:Echo").__name__ == "Echo"
+    assert roster.resolve("in_env_mod:Echo").__name__ == "Echo"
+    with pytest.raises(roster.PlayerError, match="cannot import module 'in_ctx_mod'"):
+        roster.resolve("in_ctx_mod:Echo")
+    with roster.plugin_path([tmp_path / "in_ctx"]) as path:
+        assert path[0] == tmp_path / "in_ctx"
+        assert roster.resolve("in_ctx_mod:Echo").__name__ == "Echo"
+    assert roster.plugin_search_path()[-1] == tmp_path / "in_cwd"
+    assert sys.path == before  # the search path is added only for the import
+    for name in ("in_cwd", "in_env", "in_ctx"):
+        sys.modules.pop(f"{name}_mod", None)
+
+
+def test_errors_building_a_player_are_one_line_player_errors():
+    with pytest.raises(roster.PlayerError, match=r"cocreation_agent: AttributeError"):
+        roster.build("cocreation_agent", {"config": "x"})
 
 
 class GlobalRng:

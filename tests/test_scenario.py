@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import textwrap
 
 import pytest
@@ -112,6 +113,34 @@ MALFORMED = [
     ("description = 'd'\nduration_s = 5.0\n[env\n", "", "not valid TOML"),
     ("= nothing\n", "", "not valid TOML"),
     (HEAD + "duration_s = 6.0\n" + SEATS, "", "not valid TOML"),  # a key given twice
+    (HEAD + "[env]\nphysics_hz = 1000000000\n" + SEATS, "env.physics_hz", "out of range"),
+    (HEAD + "[env]\ngravity_m_s2 = nan\n" + SEATS, "env.gravity_m_s2", "must be finite"),
+    (HEAD + "[env]\ngravity_m_s2 = 1e6\n" + SEATS, "env.gravity_m_s2", "out of range"),
+    ('description = "d"\nduration_s = inf\n' + SEATS, "duration_s", "must be finite"),
+    (HEAD + "seed = 18446744073709551616\n" + SEATS, "seed", "out of range"),
+    (
+        HEAD + "[seats.seat_0]\nplayer = 'cocreation_agent'\nparams = { gamma = nan }\n"
+        "[seats.seat_1]\nplayer = 'picker'\n",
+        "seats.seat_0.params.gamma",
+        "must be finite, got nan",
+    ),
+    (
+        HEAD + SEATS + "[meta]\n" + "a." * 3000 + "b = 1\n",
+        r"meta\.a\.a\.a\.a\.a\.\.\.",
+        "deeper",
+    ),
+    (HEAD + SEATS + "[meta]\nx = " + "[" * 5000 + "]" * 5000 + "\n", "", "nested too deeply"),
+    (
+        HEAD + "[seats.seat_0]\nplayer = 'os:system'\nparams = { command = 'id' }\n"
+        "[seats.seat_1]\nplayer = 'picker'\n",
+        "seats.seat_0.player",
+        "neither a Player class",
+    ),
+    (
+        HEAD + "[seats.seat_0]\nplayer = 'subprocess:Popen'\n[seats.seat_1]\nplayer = 'picker'\n",
+        "seats.seat_0.player",
+        "not a Player class",
+    ),
 ]
 
 
@@ -123,7 +152,7 @@ def test_malformed_scenario_names_file_key_and_reason(tmp_path, text, key, reaso
         scenario.load(path)
     err = info.value
     assert err.source == str(path)
-    assert err.key == key
+    assert re.fullmatch(key, err.key) if "\\" in key else err.key == key, err.key
     assert pytest.importorskip("re").search(reason, err.reason), err.reason
     assert str(path) in str(err) and "\n" not in str(err)
 
@@ -197,3 +226,48 @@ def test_bundled_scenarios_are_package_data():
     expected = {"ball_passing", "rolling", "drop_take", "feint", "complementary", "robot_robot"}
     assert expected | {f"paper_condition_{i}" for i in range(1, 5)} <= names
     assert textwrap.dedent("x") == "x"
+
+
+def test_every_problem_is_listed_at_once(tmp_path):
+    path = tmp_path / "many.toml"
+    path.write_text(
+        'description = ""\nduration_s = -1\nseed = 1.5\n[env]\ngravity_m_s2 = 1e6\n'
+        "[events]\nball_on = 1\n[seats.seat_0]\nplayer = 'ranodm'\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        scenario.load(path)
+    keys = [e.key for e in info.value.errors]
+    assert keys == [
+        "description",
+        "duration_s",
+        "seed",
+        "env.gravity_m_s2",
+        "events.ball_on",
+        "seats.seat_0.player",
+        "seats.seat_1",
+    ]
+    assert "(and 6 more" in str(info.value) and "\n" not in str(info.value)
+    assert all(str(path) in e.line and "\n" not in e.line for e in info.value.errors)
+
+
+def test_building_a_seat_names_the_file_and_the_key(tmp_path):
+    path = tmp_path / "cfg.toml"
+    path.write_text(
+        HEAD + "[seats.seat_0]\nplayer = 'cocreation_agent'\nparams = { config = 'x' }\n"
+        "[seats.seat_1]\nplayer = 'picker'\n"
+    )
+    spec = scenario.load(path)
+    with pytest.raises(ScenarioError) as info:
+        spec.seats[0].check()
+    assert info.value.source == str(path) and info.value.key == "seats.seat_0.params"
+    assert "AttributeError" in info.value.reason
+
+
+def test_checking_a_seat_never_calls_a_factory(tmp_path):
+    path = tmp_path / "factory.toml"
+    path.write_text(
+        HEAD + "[seats.seat_0]\nplayer = 'no_habituation_agent'\n"
+        "[seats.seat_1]\nplayer = 'picker'\n"
+    )
+    spec = scenario.load(path)
+    assert spec.seats[0].check() is False and spec.seats[1].check() is True
