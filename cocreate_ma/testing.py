@@ -1,16 +1,26 @@
-"""Conformance checks for plugin authors (run them in your own tests).
+"""Conformance checks and scripted performances for plugin authors (use them in your tests).
 
 ``check_player(MyPartner)`` plays your player in the real env against a
 random-action player and checks the contract of
 :class:`cocreate_ma.interfaces.Player`:
 
+- it has ``reset``, ``act`` and ``observe`` methods;
 - every action is a finite float array of shape (3,) within [0, 1];
 - ``Decision.info`` is a mapping that a trajectory can store (JSON);
 - the same seed gives the same decisions, whatever the global RNGs hold;
 - the player never touches the global RNGs (``random``, ``numpy.random``);
 - a pickled copy taken mid-session continues exactly as the original.
 
-Raises ``AssertionError`` with a message that says what broke.
+``perform(script)`` plays a *script* in the real env and returns the
+trajectory: a script is a list of segments ``(seconds, seat_0 target,
+seat_1 target)``, each target a posture ``(reach, height, grasp)`` held for
+that long (grasp :data:`CLOSED` or :data:`OPEN`). Write a game's script for
+seat 0 as the initiator; ``perform(script, swap=True)`` plays it with the
+seats' roles exchanged. ``check_detector(detect, game=my_game)`` performs
+``my_game(k)`` (k cycles) and checks that the detector finds k cycles, with
+the right initiator, and nothing in the near misses you give it.
+
+Every check raises ``AssertionError`` with a message that says what broke.
 """
 
 from __future__ import annotations
@@ -18,13 +28,93 @@ from __future__ import annotations
 import json
 import pickle
 import random
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from cocreate_ma.interfaces import Decision, Player, Step
-from cocreate_ma.trajectory import to_json
+from cocreate_ma.trajectory import Trajectory, to_json
+
+#: Grasp targets of a script: a closed hand (holds a ball it touches), an open one.
+CLOSED, OPEN = 0.8, 0.0
+#: A target posture (reach, height, grasp), ego-centric as in an action.
+Posture = tuple[float, float, float]
+#: One segment of a script: (seconds, seat_0 target, seat_1 target).
+Segment = tuple[float, Posture, Posture]
+#: A game's script as a function of its number of cycles.
+Game = Callable[[int], Sequence[Segment]]
+
+
+class Scripted:
+    """One seat of a script: holds each segment's target for its duration.
+
+    Args:
+        script: The joint script (segments for both seats).
+        seat: Which seat's targets to play.
+    """
+
+    info_fields = ()
+
+    def __init__(self, script: Sequence[Segment], seat: int) -> None:
+        self.ends = np.cumsum([seg[0] for seg in script])
+        self.targets = [seg[1 + seat] for seg in script]
+        self.t_s = 0.0
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Start the script again (it uses no randomness)."""
+        self.t_s = 0.0
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """The target of the segment under way (the last one once the script is over)."""
+        ends = self.ends
+        i = min(int(np.searchsorted(ends, self.t_s + 1e-9, side="right")), len(ends) - 1)
+        return Decision(np.array(self.targets[i], dtype=float))
+
+    def observe(self, step: Step) -> None:
+        """Keep the time."""
+        self.t_s = step.t_s
+
+
+def swap_seats(script: Sequence[Segment]) -> list[Segment]:
+    """The same script with the two seats' roles exchanged."""
+    return [(seconds, b, a) for seconds, a, b in script]
+
+
+def perform(
+    script: Sequence[Segment],
+    ball_start: str = "seat_0",
+    *,
+    swap: bool = False,
+    seed: int = 0,
+    **env_kwargs: Any,
+) -> Trajectory:
+    """Play a script in the real env (no posture jitter); return its trajectory.
+
+    Args:
+        script: Segments ``(seconds, seat_0 target, seat_1 target)``.
+        ball_start: Where the ball starts (``"seat_0"``, ``"seat_1"``,
+            ``"middle"``), seen from the script as written.
+        swap: Play it with the seats' roles exchanged (the ball start too).
+        seed: The session's seed.
+        **env_kwargs: Further env arguments (e.g. ``floor_slope_deg=0``).
+
+    Returns:
+        The trajectory of a session that lasts the script plus half a second.
+    """
+    import cocreate_ma
+    from cocreate_ma.session import run_session
+
+    if swap:
+        script = swap_seats(script)
+        ball_start = {"seat_0": "seat_1", "seat_1": "seat_0"}.get(ball_start, ball_start)
+    seconds = float(sum(seg[0] for seg in script)) + 0.5
+    env_kwargs.setdefault("posture_jitter", 0.0)
+    env = cocreate_ma.parallel_env(duration_s=seconds, ball_start=ball_start, **env_kwargs)
+    try:
+        return run_session(env, [Scripted(script, 0), Scripted(script, 1)], seed=seed)
+    finally:
+        env.close()
 
 
 def _rollout(
@@ -92,6 +182,7 @@ def check_player(
     """
     params = dict(params or {})
     name = getattr(factory, "__name__", repr(factory))
+    _check_methods(factory, params, name)
     duration = steps / 20 + 1
     for seat in (0, 1):
         random.seed(1)
@@ -122,6 +213,18 @@ def check_player(
             f"{name} (seat {seat}): same seed, different decisions from step {diverged}"
         )
         _check_pickle(factory, params, seed, steps, seat, duration, name)
+
+
+def _check_methods(factory: Callable[..., Player], params: Mapping[str, Any], name: str) -> None:
+    try:
+        player = factory(**params)
+    except Exception as exc:
+        raise AssertionError(f"{name}(**{params!r}) raised {type(exc).__name__}: {exc}") from exc
+    missing = [m for m in ("reset", "act", "observe") if not callable(getattr(player, m, None))]
+    assert not missing, (
+        f"{name} is not a Player: it has no {', '.join(m + '()' for m in missing)} "
+        "(a Player needs reset(seed), act(observation) -> Decision and observe(step))"
+    )
 
 
 def _check_pickle(
@@ -198,52 +301,109 @@ def mirror_trajectory(trajectory: Any) -> Any:
 
 
 def check_detector(
-    detect: Callable[[Any], Any], *, seeds: tuple[int, ...] = (0, 1), seconds: float = 30.0
+    detect: Callable[[Any], Any],
+    game: Game | None = None,
+    *,
+    cycles: Sequence[int] = (1, 2, 3),
+    near_misses: Sequence[Sequence[Segment]] = (),
+    ball_start: str = "seat_0",
+    seeds: tuple[int, ...] = (0, 1),
+    seconds: float = 30.0,
 ) -> None:
-    """Check a game detector on real sessions of random-action players.
+    """Check a game detector on scripted performances and on real sessions.
+
+    With ``game``, a function that returns the script of ``k`` cycles of the
+    game initiated by seat 0 (see :func:`perform`), for each ``k`` in
+    ``cycles``, played as written and with the seats swapped:
+
+    - the detector finds it exactly once, with ``k`` cycles and the
+      performing initiator (seat 0, or seat 1 when swapped), reciprocated
+      exactly when ``k >= 2``;
+
+    and each script in ``near_misses`` (something that looks like the game but
+    is not one), played both ways, is found nowhere.
+
+    Then, on sessions of random-action players (``seeds``, ``seconds`` long)
+    and on one in which nothing happens, and on every performance above:
 
     - it returns a list of :class:`~cocreate_ma.games.base.Detection`, each
       with seats (0, 1), an initiator 0 or 1, at least one cycle, cycles in
       time order inside the session;
     - it is deterministic and does not modify the trajectory;
     - it treats the seats alike: on the seat-mirrored trajectory it finds the
-      same runs with the initiator swapped;
-    - it copes with a session in which nothing happens.
+      same runs with the initiator swapped.
+
+    Args:
+        detect: The detector, ``detect(trajectory) -> list[Detection]``.
+        game: ``game(k)`` -> the script of k cycles, seat 0 initiating.
+        cycles: The numbers of cycles to perform.
+        near_misses: Scripts in which the detector must find nothing.
+        ball_start: Where the ball starts in ``game``'s and the near misses'
+            scripts (``"seat_0"``, ``"seat_1"`` or ``"middle"``).
+        seeds: Seeds of the random-action sessions.
+        seconds: Their length in simulated seconds.
 
     Raises:
-        AssertionError: What broke.
+        AssertionError: What broke (the performance, what was expected, what
+            was found).
     """
     import cocreate_ma
-    from cocreate_ma.games.base import Detection
     from cocreate_ma.session import run_session
-    from cocreate_ma.trajectory import tables_equal
     from partners.baselines import RandomPlayer, Still
 
     name = getattr(detect, "__module__", repr(detect))
+    for k in cycles if game is not None else ():
+        for swap in (False, True):
+            assert game is not None
+            found = _check_detections(detect, perform(game(k), ball_start, swap=swap), name)
+            got = [(d.n_cycles, d.initiator, d.reciprocated) for d in found]
+            want = [(k, int(swap), k >= 2)]
+            assert got == want, (
+                f"{name}: {k} cycle(s) performed with seat {int(swap)} initiating; "
+                f"expected (cycles, initiator, reciprocated) {want}, found {got}"
+            )
+    for i, script in enumerate(near_misses):
+        for swap in (False, True):
+            found = _check_detections(detect, perform(script, ball_start, swap=swap), name)
+            assert not found, (
+                f"{name}: near miss {i}{' (seats swapped)' if swap else ''} was found: "
+                + "; ".join(f"{d.game} {d.n_cycles} cycle(s) from {d.start_s:.1f} s" for d in found)
+            )
     sessions = []
     for seed in seeds:
         env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="random")
         sessions.append(run_session(env, [RandomPlayer(0.5), RandomPlayer(0.5)], seed))
+        env.close()
     env = cocreate_ma.parallel_env(duration_s=3.0, ball_start="middle")
     sessions.append(run_session(env, [Still(), Still()], 0))
+    env.close()
     for trajectory in sessions:
-        before = trajectory.table
-        found = detect(trajectory)
-        assert tables_equal(before, trajectory.table), f"{name} modified the trajectory"
-        assert isinstance(found, list), f"{name} returned {type(found).__name__}, not a list"
-        end = float(trajectory.column("t_s")[-1])
-        for d in found:
-            assert isinstance(d, Detection), f"{name} returned a {type(d).__name__}"
-            assert d.seats == (0, 1) and d.initiator in (0, 1), f"{name}: bad seats in {d}"
-            assert d.cycles, f"{name}: a detection without cycles"
-            times = [(c.start_s, c.end_s) for c in d.cycles]
-            assert all(0 <= s <= e <= end + 1e-9 for s, e in times), f"{name}: cycle times {times}"
-            assert times == sorted(times), f"{name}: cycles out of order"
-        again = detect(trajectory)
-        assert [x.as_dict() for x in again] == [x.as_dict() for x in found], (
-            f"{name} is not deterministic"
-        )
-        mirrored = detect(mirror_trajectory(trajectory))
-        expected = [(d.game, 1 - d.initiator, d.n_cycles, d.start_s) for d in found]
-        got = [(d.game, d.initiator, d.n_cycles, d.start_s) for d in mirrored]
-        assert got == expected, f"{name} does not treat the seats alike: {expected} vs {got}"
+        _check_detections(detect, trajectory, name)
+
+
+def _check_detections(detect: Callable[[Any], Any], trajectory: Trajectory, name: str) -> list[Any]:
+    """Check the detections' form, determinism and seat symmetry; return them."""
+    from cocreate_ma.games.base import Detection
+    from cocreate_ma.trajectory import tables_equal
+
+    before = trajectory.table
+    found = detect(trajectory)
+    assert tables_equal(before, trajectory.table), f"{name} modified the trajectory"
+    assert isinstance(found, list), f"{name} returned {type(found).__name__}, not a list"
+    end = float(trajectory.column("t_s")[-1])
+    for d in found:
+        assert isinstance(d, Detection), f"{name} returned a {type(d).__name__}"
+        assert d.seats == (0, 1) and d.initiator in (0, 1), f"{name}: bad seats in {d}"
+        assert d.cycles, f"{name}: a detection without cycles"
+        times = [(c.start_s, c.end_s) for c in d.cycles]
+        assert all(0 <= s <= e <= end + 1e-9 for s, e in times), f"{name}: cycle times {times}"
+        assert times == sorted(times), f"{name}: cycles out of order"
+    again = detect(trajectory)
+    assert [x.as_dict() for x in again] == [x.as_dict() for x in found], (
+        f"{name} is not deterministic"
+    )
+    mirrored = detect(mirror_trajectory(trajectory))
+    expected = [(d.game, 1 - d.initiator, d.n_cycles, d.start_s) for d in found]
+    got = [(d.game, d.initiator, d.n_cycles, d.start_s) for d in mirrored]
+    assert got == expected, f"{name} does not treat the seats alike: {expected} vs {got}"
+    return list(found)

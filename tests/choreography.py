@@ -2,54 +2,21 @@
 
 A choreography is a joint script: (seconds, seat_0 target, seat_1 target)
 segments, written for initiator A = seat 0; :func:`mirror` swaps the roles.
+The script player and :func:`perform` live in :mod:`cocreate_ma.testing`
+(detector authors use them from the installed package); this file keeps the
+bundled games' scripts.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
+from cocreate_ma.testing import CLOSED as C
+from cocreate_ma.testing import OPEN as O
+from cocreate_ma.testing import Scripted, Segment, perform
+from cocreate_ma.testing import swap_seats as mirror
 
-import cocreate_ma
-from cocreate_ma.interfaces import Decision
-from cocreate_ma.session import run_session
-from cocreate_ma.trajectory import Trajectory
-
-C, O = 0.8, 0.0  # grasp closed / open  # noqa: E741
-Segment = tuple[float, tuple[float, float, float], tuple[float, float, float]]
-
-
-class Scripted:
-    """One seat of a joint script."""
-
-    info_fields = ()
-
-    def __init__(self, script: Sequence[Segment], seat: int) -> None:
-        self.ends = np.cumsum([s for s, _, _ in script])
-        self.targets = [seg[1 + seat] for seg in script]
-
-    def reset(self, seed=None):
-        self.t = 0.0
-
-    def act(self, observation):
-        i = min(int(np.searchsorted(self.ends, self.t + 1e-9, side="right")), len(self.ends) - 1)
-        return Decision(np.array(self.targets[i], float))
-
-    def observe(self, step):
-        self.t = step.t_s
-
-
-def mirror(script: Sequence[Segment]) -> list[Segment]:
-    return [(s, b, a) for s, a, b in script]
-
-
-def perform(script: Sequence[Segment], ball_start: str, swap: bool = False) -> Trajectory:
-    if swap:
-        script = mirror(script)
-        ball_start = {"seat_0": "seat_1", "seat_1": "seat_0"}.get(ball_start, ball_start)
-    seconds = float(sum(s for s, _, _ in script)) + 0.5
-    env = cocreate_ma.parallel_env(duration_s=seconds, ball_start=ball_start, posture_jitter=0.0)
-    return run_session(env, [Scripted(script, 0), Scripted(script, 1)], seed=0)
+__all__ = ["C", "O", "Scripted", "Segment", "mirror", "perform"]
 
 
 def flip(script: Sequence[Segment]) -> list[Segment]:
