@@ -14,6 +14,8 @@ import argparse
 import inspect
 import json
 import math
+import os
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -22,6 +24,30 @@ from typing import Any
 from cocreate_ma import games, roster, run_summary, scenario
 
 USER_ERROR = 2
+
+#: What the columns of ``cocreate games`` mean (its --help; a short form is printed).
+GAMES_LEGEND = """\
+Columns: game = the detector's name; initiator = the seat that began the first
+cycle; start_s, end_s = simulated seconds from the first cycle's start to the
+last one's end; cycles = cycles in a row; reciprocated = yes when the cycle
+repeated (2 or more in a row).
+
+Candidate new games are motifs that recur and no detector names. A line
+'x7 (chance 0.1): A:in A:out cross>B' reads: the motif occurred 7 times, where
+0.1 was expected by chance (seat 1's events shifted in time); its tokens, with
+A the seat that acts first in it and B the other: A:out / A:in = A's arm goes
+out / in; A:grasp / A:release = A takes / lets go of the ball; cross>B = the
+ball passes the middle toward B; land = the ball lands; roll = it starts to
+roll. See cocreate_ma/games/motifs.py."""
+_GAMES_KEY = (
+    "key: initiator = the seat that began; start_s, end_s in simulated s; cycles in a row; "
+    "reciprocated = 2 or more"
+)
+_MOTIFS_KEY = (
+    "key: xN = occurrences, chance = expected by chance; A = the seat acting first, B = the "
+    "other; A:out/A:in arm out/in, A:grasp/A:release, cross>B ball toward B, land, roll "
+    "(cocreate games --help)"
+)
 
 
 class UserError(Exception):
@@ -86,9 +112,27 @@ def _parser() -> argparse.ArgumentParser:
             help="a keyword of the co-creation agent (value as JSON, e.g. pool_info=true),"
             " for every agent condition; repeatable",
         )
-    games_cmd = sub.add_parser("games", help="the games that emerged in a trajectory")
-    games_cmd.add_argument("trajectory", help="a run directory or its trajectory.parquet")
+    games_cmd = sub.add_parser(
+        "games",
+        help="the games that emerged in a trajectory",
+        description="The games that emerged in a trajectory, as a table.\n\n" + GAMES_LEGEND,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    games_cmd.add_argument(
+        "trajectory", nargs="?", help="a run directory or its trajectory.parquet"
+    )
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    games_cmd.add_argument(
+        "--detector",
+        action="append",
+        default=[],
+        metavar="MODULE:ATTR",
+        help="also run this detector function (e.g. mygames:detect; the working directory"
+        " is searched, as for players); repeatable",
+    )
+    games_cmd.add_argument(
+        "--list", action="store_true", help="list the detectors (no trajectory needed)"
+    )
     diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
     diag.add_argument(
         "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
@@ -124,7 +168,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "players":
             return _players()
         if args.command == "games":
-            return _games(args.trajectory, args.json)
+            return _games(args)
         if args.command == "emergence":
             return _emergence(args)
         if args.command == "cocreation":
@@ -137,12 +181,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
+    except BrokenPipeError:  # before OSError, of which it is one
+        return _broken_pipe()
     except OSError as exc:  # a missing file, a bad or unwritable --out
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
     except KeyboardInterrupt:
         print("cocreate: interrupted (what was recorded so far is kept)", file=sys.stderr)
         return 130
+
+
+def _broken_pipe() -> int:
+    """The reader went away (``cocreate games ... | head``): stop quietly.
+
+    Python would report the pipe again when it flushes stdout at exit, so
+    stdout is pointed at /dev/null first.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout without a file descriptor (captured)
+        pass
+    return 141  # 128 + SIGPIPE, as a shell reports a command killed by the pipe
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -247,11 +307,30 @@ def _players() -> int:
     for name, target in roster.available().items():
         try:
             doc = inspect.getdoc(roster.resolve(name)) or ""
-            first = doc.splitlines()[0] if doc else ""
+            first = _plain(doc.split("\n\n")[0]) if doc else ""
         except roster.PlayerError as exc:
             first = f"(unavailable: {exc})"
         print(f"{name}  {target}  {first}")
     return 0
+
+
+def _plain(text: str) -> str:
+    """A docstring's reStructuredText as plain text, on one line.
+
+    ``:class:`~a.b.C``` becomes ``C`` (as Sphinx shows it), ``:func:`a.f``` ``a.f``,
+    ````x```` ``x``; ``**bold**`` and ``*emphasis*`` lose their stars.
+    """
+    text = re.sub(r":[a-z]+(?::[a-z]+)?:`(~?)([^`]*)`", _role_text, text)
+    text = re.sub(r"``([^`]*)``", r"\1", text)
+    text = re.sub(r"\*\*([^*]+)\*\*|\*([^*\s][^*]*)\*", lambda m: m.group(1) or m.group(2), text)
+    return " ".join(text.split())
+
+
+def _role_text(match: re.Match[str]) -> str:
+    short, target = match.group(1), match.group(2)
+    if "<" in target:  # :class:`shown text <target>`
+        return target.split("<", 1)[0].strip()
+    return target.rsplit(".", 1)[-1] if short else target
 
 
 def _emergence(args: argparse.Namespace) -> int:
@@ -452,15 +531,33 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
     return [r["diagnose"] for r in results], title, [f"seed {r['seed']}" for r in results]
 
 
-def _games(path: str, as_json: bool) -> int:
+def _games(args: argparse.Namespace) -> int:
     from cocreate_ma.trajectory import Trajectory
 
-    trajectory = Trajectory.load(path)
+    for target in args.detector:
+        try:
+            name, detector = games.load(target)
+        except games.DetectorError as exc:
+            raise UserError(str(exc)) from exc
+        games.register(name, detector)
+    if args.list:
+        for name, origin, doc in games.available():
+            print(f"{name}  {origin}  {doc}")
+        return 0
+    if args.trajectory is None:
+        raise UserError("give a trajectory (a run directory or its trajectory.parquet), or --list")
+    trajectory = Trajectory.load(args.trajectory)
     catalogue = games.detect(trajectory)
-    if as_json:
+    for line in catalogue.skipped:
+        print(f"cocreate: warning: {line} (skipped)", file=sys.stderr)
+    if args.json:
         print(json.dumps(catalogue.as_dict(), indent=2))
     else:
         print(run_summary.catalogue_table(catalogue))
+        if catalogue.detections:
+            print(_GAMES_KEY)
+        if any(c.matches is None for c in catalogue.candidates):
+            print(_MOTIFS_KEY)
     return 0
 
 
