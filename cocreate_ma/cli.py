@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import games, roster, run_summary, scenario
+from cocreate_ma.trajectory import TrajectoryError
 
 USER_ERROR = 2
 
@@ -64,9 +65,22 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one session of a scenario")
     run.add_argument("scenario", help="bundled name, name on COCREATE_SCENARIO_PATH, or path")
-    run.add_argument("--seed", type=int, help="session seed (default: the scenario's)")
-    run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    run.add_argument(
+        "--seed", type=int, help="session seed, 0 .. 2**63-1 (default: the scenario's)"
+    )
+    run.add_argument(
+        "--duration",
+        type=float,
+        help="simulated seconds, at most 86400 (default: the scenario's)",
+    )
     run.add_argument("--out", type=Path, help="output directory (default: runs/ID-seedN)")
+    keep = run.add_mutually_exclusive_group()
+    keep.add_argument("--force", action="store_true", help="replace a trajectory already in --out")
+    keep.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted session in --out (same scenario, seed, duration)",
+    )
     run.add_argument("--video", action="store_true", help="also write video.gif (side view)")
     run.add_argument("--video-fps", type=int, default=10, help="frames per second of the video")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -79,6 +93,15 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("players", help="list player aliases, one line each")
     validate = sub.add_parser("validate", help="check a scenario file")
     validate.add_argument("file")
+    for cmd in (run, validate):
+        cmd.add_argument(
+            "--plugin-path",
+            action="append",
+            default=[],
+            metavar="DIR",
+            help="also look for 'module:attr' players in DIR (repeatable; "
+            "see COCREATE_PLUGIN_PATH)",
+        )
     study = sub.add_parser("emergence", help="how often each game emerges, against baselines")
     study.add_argument("--seeds", type=int, default=20, help="seeds per cell (0 .. N-1)")
     study.add_argument("--first-seed", type=int, default=0)
@@ -177,8 +200,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _exploration(args)
         if args.command == "diagnose":
             return _diagnose(args)
-        return _validate(args.file)
-    except (UserError, scenario.ScenarioError, roster.PlayerError) as exc:
+        return _validate(args)
+    except (UserError, scenario.ScenarioError, roster.PlayerError, TrajectoryError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
         return USER_ERROR
     except BrokenPipeError:  # before OSError, of which it is one
@@ -206,13 +229,19 @@ def _broken_pipe() -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    with roster.plugin_path(args.plugin_path):
+        return _run_session(args)
+
+
+def _run_session(args: argparse.Namespace) -> int:
     from cocreate_ma import __version__
     from cocreate_ma.session import run_session
+    from cocreate_ma.trajectory import has_trajectory
 
     spec = scenario.load(args.scenario)
     seed = spec.seed if args.seed is None else args.seed
-    if seed < 0:
-        raise UserError(f"--seed must be >= 0, got {seed}")
+    if not 0 <= seed <= scenario.MAX_SEED:
+        raise UserError(f"--seed must be >= 0 and <= 2**63-1 (as in scenario files), got {seed}")
     if args.duration is not None:
         _check_duration(args.duration)
     if args.video_fps <= 0:
@@ -220,6 +249,13 @@ def _run(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / f"{spec.id}-seed{seed}"
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} exists and is not a directory")
+    if has_trajectory(out) and not (args.force or args.resume):
+        raise UserError(
+            f"--out {out} already holds a trajectory: --force replaces it, --resume continues it"
+        )
+    if args.resume and not has_trajectory(out):
+        raise UserError(f"--resume: no trajectory in {out} to continue")
+    _warn_size(args.duration if args.duration is not None else spec.duration_s)
     env = spec.make_env(duration_s=args.duration, render_mode="rgb_array" if args.video else None)
     players = spec.make_players()
     frames: list[Any] = []
@@ -249,6 +285,8 @@ def _run(args: argparse.Namespace) -> int:
             meta=meta,
             progress=not args.quiet,
             on_step=video if recorder is None else recorder,
+            overwrite=args.force,
+            resume=args.resume,
         )
     finally:
         env.close()
@@ -289,8 +327,27 @@ def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
 
 def _check_duration(duration: float) -> None:
     # 20 Hz is the default control rate; the env repeats the check with the scenario's.
-    if not (math.isfinite(duration) and duration >= 0.05):
-        raise UserError(f"--duration must be a finite number of seconds >= 0.05, got {duration}")
+    if not (math.isfinite(duration) and 0.05 <= duration <= scenario.MAX_DURATION_S):
+        raise UserError(
+            f"--duration must be a finite number of seconds in [0.05, "
+            f"{scenario.MAX_DURATION_S:g}] (24 h, as in scenario files), got {duration}"
+        )
+
+
+#: Measured on a 60-minute session (docs/experiments.md): trajectory bytes on
+#: disk and wall seconds per simulated second, with the agent in one seat.
+DISK_BYTES_PER_SIM_S = 10_000
+WALL_S_PER_SIM_S = 0.05
+
+
+def _warn_size(duration_s: float) -> None:
+    if duration_s > 3600:
+        print(
+            f"cocreate: note: {duration_s:g} simulated s: expect about "
+            f"{duration_s * DISK_BYTES_PER_SIM_S / 1e6:.0f} MB on disk and "
+            f"{duration_s * WALL_S_PER_SIM_S / 60:.0f} min or more (memory stays flat)",
+            file=sys.stderr,
+        )
 
 
 def _scenarios() -> int:
@@ -561,11 +618,19 @@ def _games(args: argparse.Namespace) -> int:
     return 0
 
 
-def _validate(file: str) -> int:
-    spec = scenario.load(file)
-    for seat in spec.seats:
-        seat.build()  # parameter values, not just names
+def _validate(args: argparse.Namespace) -> int:
+    """Every problem of the file, one line each; players built only if they are classes."""
+    with roster.plugin_path(args.plugin_path):
+        try:
+            spec = scenario.load(args.file)
+            unbuilt = [seat.key for seat in spec.seats if not seat.check()]
+        except scenario.ScenarioError as exc:
+            for error in exc.errors:
+                print(f"cocreate: error: {error.line}", file=sys.stderr)
+            return USER_ERROR
     print(f"ok: {spec.id}: {spec.description}")
+    for key in unbuilt:  # a factory is code: validating a file never calls one
+        print(f"note: {key}: a factory, not called; its parameter values are checked on run")
     return 0
 
 

@@ -1,17 +1,33 @@
-"""The one loop: an env and two players -> a trajectory."""
+"""The one loop: an env and two players -> a trajectory.
+
+A session killed part-way (a signal, a crash, a power cut) can be resumed
+into the same directory (``resume=True``; ``cocreate run --resume``). The
+session is re-run from its seed: the env and every simulated player are
+deterministic, so the replayed steps are compared with the recorded rows and
+nothing is written until the record's end is reached; from there the
+session goes on and the record grows. The result is the trajectory an
+uninterrupted session would have written. A seat whose player is ``live``
+(a person, ``live = True`` on the player) cannot be re-run: during the
+replay that seat's recorded actions are applied instead of asking the
+player, and the player takes over live from the last recorded step.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import signal
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
 from cocreate_ma.environment import AGENTS, CoCreationEnv
-from cocreate_ma.interfaces import Player, Step
+from cocreate_ma.interfaces import Decision, Player, Step
 from cocreate_ma.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.trajectory import Trajectory, TrajectoryWriter
 
@@ -31,6 +47,8 @@ def run_session(
     meta: Mapping[str, Any] | None = None,
     progress: bool = False,
     on_step: Callable[[CoCreationEnv], None] | None = None,
+    overwrite: bool = False,
+    resume: bool = False,
 ) -> Trajectory:
     """Run one session until the env truncates it; return its trajectory.
 
@@ -50,6 +68,11 @@ def run_session(
         progress: Show a progress bar on stderr.
         on_step: Called with the env after the reset and after every step
             (e.g. to render video frames).
+        overwrite: Replace a trajectory already in ``out_dir`` (otherwise
+            that is a ``FileExistsError``).
+        resume: Continue the interrupted trajectory in ``out_dir`` (see the
+            module docstring); a replayed step that differs from the record
+            raises :class:`~cocreate_ma.trajectory.TrajectoryError`.
     """
     env_seed, *seat_seeds = spawn_seeds(seed)
     step = 0
@@ -62,7 +85,10 @@ def run_session(
         "env": env_parameters(env),
         "players": [player_parameters(p) for p in players],
     }
-    writer = TrajectoryWriter(recorded, fields, out_dir, flush_every=hz)
+    writer = TrajectoryWriter(
+        recorded, fields, out_dir, flush_every=hz, overwrite=overwrite, resume=resume
+    )
+    live = [bool(getattr(p, "live", False)) for p in players]
     bar = _progress_bar(env.max_cycles) if progress else None
     start = time.perf_counter()
     # One BLAS thread: the agent's products are small, and a multithreaded
@@ -70,27 +96,37 @@ def run_session(
     # parallel side by side instead (see sweep.py).
     limits = threadpool_limits(limits=1, user_api="blas")
     try:
-        observations, infos = env.reset(seed=env_seed)
-        for player, seat_seed in zip(players, seat_seeds, strict=True):
-            player.reset(seat_seed)
-        writer.append(0, env.state_now, None, ({}, {}), ())
-        if on_step is not None:
-            on_step(env)
-        step = 0
-        while env.agents:
-            decisions = [p.act(observations[a]) for p, a in zip(players, AGENTS, strict=True)]
-            actions = np.array([d.action for d in decisions], dtype=float)
-            observations, _, _, _, infos = env.step(dict(zip(AGENTS, actions, strict=True)))
-            step += 1
-            events = infos[AGENTS[0]]["events"]
-            t_s = infos[AGENTS[0]]["t_s"]
-            for seat, (player, agent) in enumerate(zip(players, AGENTS, strict=True)):
-                player.observe(Step(t_s, seat, observations[agent], events))
-            writer.append(step, env.state_now, actions, [d.info for d in decisions], events)
+        with _sigterm_interrupts():
+            observations, infos = env.reset(seed=env_seed)
+            for player, seat_seed in zip(players, seat_seeds, strict=True):
+                player.reset(seat_seed)
+            writer.append(0, env.state_now, None, ({}, {}), ())
             if on_step is not None:
                 on_step(env)
-            if bar is not None:
-                bar.update(1)
+            step = 0
+            while env.agents:
+                recorded_row = writer.recorded_row() if any(live) else None
+                decisions = [
+                    _recorded(recorded_row, seat)
+                    if live[seat] and recorded_row is not None
+                    else p.act(observations[a])
+                    for seat, (p, a) in enumerate(zip(players, AGENTS, strict=True))
+                ]
+                actions = np.array([d.action for d in decisions], dtype=float)
+                observations, _, _, _, infos = env.step(dict(zip(AGENTS, actions, strict=True)))
+                step += 1
+                events = infos[AGENTS[0]]["events"]
+                t_s = infos[AGENTS[0]]["t_s"]
+                for seat, (player, agent) in enumerate(zip(players, AGENTS, strict=True)):
+                    player.observe(Step(t_s, seat, observations[agent], events))
+                writer.append(step, env.state_now, actions, [d.info for d in decisions], events)
+                if on_step is not None:
+                    on_step(env)
+                if bar is not None:
+                    bar.update(1)
+    except KeyboardInterrupt as exc:
+        writer.abort(str(exc) or "interrupted (SIGINT)", status="interrupted")
+        raise
     except BaseException as exc:
         writer.abort(f"{type(exc).__name__}: {exc}")
         raise
@@ -99,6 +135,34 @@ def run_session(
         if bar is not None:
             bar.close()
     return writer.close(wall_s=time.perf_counter() - start, steps=step)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A session stopped by SIGTERM (handled as SIGINT is)."""
+
+
+@contextlib.contextmanager
+def _sigterm_interrupts() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`Interrupted` (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, _frame: Any) -> None:
+        raise Interrupted(f"interrupted ({signal.Signals(signum).name})")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _recorded(row: Mapping[str, Any], seat: int) -> Decision:
+    """A live seat's recorded decision, replayed while a session resumes."""
+    p = f"seat{seat}_"
+    action = np.array([row[p + "action_" + n] for n in ("reach", "height", "grasp")])
+    return Decision(action, json.loads(row[p + "info"]))
 
 
 def _progress_bar(total: int) -> Any:

@@ -113,8 +113,10 @@ def test_a_killed_process_leaves_a_readable_file(tmp_path):
     assert proc.returncode == -signal.SIGKILL
     partial = Trajectory.load(tmp_path / "run")
     assert 81 <= len(partial) <= 101  # flushed at least once per simulated second
-    assert partial.meta["status"] == "running"
+    assert json.loads((tmp_path / "run" / META_FILE).read_text())["status"] == "running"
+    assert partial.meta["status"] == "interrupted"  # the writer is gone
     assert not any(p.suffix == ".tmp" for p in (tmp_path / "run" / PARTS_DIR).iterdir())
+    assert len(pd.read_parquet(tmp_path / "run" / PARTS_DIR)) == len(partial)
 
 
 def test_loading_nothing_is_a_clear_error(tmp_path):
