@@ -20,6 +20,9 @@ lie on, the balls a hand can take) follows from the world's
 landmarks and :class:`View` answers the usual questions with them
 (``view.ball_on_my_side``, ``view.ball_within_reach``). The landmarks are the
 same for both seats, since each sees the world in its own mirrored frame.
+
+The env's global state (``env.state()``, for centralised critics) is laid
+out here too: :data:`STATE_FIELDS`, in one world frame for both seats.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from typing import Final
 
 import numpy as np
 
+from cocreate_ma.state import WorldState
 from cocreate_ma.world_config import WorldConfig
 
 #: Field names, in order.
@@ -196,3 +200,98 @@ class View:
         """The hand reach (clipped to [0, 1]) that puts the ball in front of my hand."""
         reach = float(self.vector[INDEX["ball_reach"]]) - self.geometry.grip_reach
         return min(max(reach, 0.0), 1.0)
+
+
+# ----------------------------------------------------------------- global state
+#: Fields of the global state vector (``env.state()``), in order: one world
+#: frame for both seats (x in metres, seat 0 on the left at negative x), for
+#: centralised critics. ``time_fraction`` is the share of the episode gone
+#: (0 after reset, 1 at truncation); ``seat{s}_target_*`` are the targets the
+#: seats' last actions set; ``holder_0`` / ``holder_1`` are 1 when that seat
+#: holds the ball.
+STATE_FIELDS: Final[tuple[str, ...]] = (
+    "time_fraction",
+    *(
+        f"seat{s}_{name}"
+        for s in (0, 1)
+        for name in (
+            "reach",
+            "height",
+            "grasp",
+            "reach_vel",
+            "height_vel",
+            "x_m",
+            "z_m",
+            "vx_m_s",
+            "vz_m_s",
+            "target_reach",
+            "target_height",
+            "target_grasp",
+        )
+    ),
+    "ball_x_m",
+    "ball_z_m",
+    "ball_vx_m_s",
+    "ball_vz_m_s",
+    "ball_spin_rad_s",
+    "holder_0",
+    "holder_1",
+    "ball_on_floor",
+)
+
+#: Index of each field in the state vector.
+STATE_INDEX: Final[dict[str, int]] = {name: i for i, name in enumerate(STATE_FIELDS)}
+
+#: Bounds of the state's world quantities; values beyond them are clipped.
+HEIGHT_BOUND_M: Final[float] = 5.0
+HAND_SPEED_BOUND_M_S: Final[float] = 5.0
+BALL_SPEED_BOUND_M_S: Final[float] = 20.0
+SPIN_BOUND_RAD_S: Final[float] = 500.0
+
+
+def state_bounds(config: WorldConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Return the (low, high) float32 bounds of the state vector of a world.
+
+    Positions lie between the walls (``±seat_distance_m``) and from a little
+    below the floor's lowest point to :data:`HEIGHT_BOUND_M`; postures,
+    targets, flags and ``time_fraction`` in [0, 1].
+    """
+    low = np.zeros(len(STATE_FIELDS), dtype=np.float32)
+    high = np.ones(len(STATE_FIELDS), dtype=np.float32)
+    d = config.seat_distance_m
+    for name, i in STATE_INDEX.items():
+        if name.endswith(("reach_vel", "height_vel")):
+            low[i], high[i] = -HAND_VEL_BOUND, HAND_VEL_BOUND
+        elif name.endswith("x_m"):
+            low[i], high[i] = -d, d
+        elif name.endswith("z_m"):
+            low[i], high[i] = -0.2, HEIGHT_BOUND_M
+        elif name.startswith("seat") and name.endswith("_m_s"):
+            low[i], high[i] = -HAND_SPEED_BOUND_M_S, HAND_SPEED_BOUND_M_S
+        elif name.endswith("_m_s"):
+            low[i], high[i] = -BALL_SPEED_BOUND_M_S, BALL_SPEED_BOUND_M_S
+        elif name == "ball_spin_rad_s":
+            low[i], high[i] = -SPIN_BOUND_RAD_S, SPIN_BOUND_RAD_S
+    return low, high
+
+
+def state_vector(
+    state: WorldState, targets: np.ndarray, time_fraction: float, config: WorldConfig
+) -> np.ndarray:
+    """The global state vector (:data:`STATE_FIELDS`) of a world state, clipped to its bounds.
+
+    Args:
+        state: The world's state.
+        targets: The seats' current targets, shape (2, 3).
+        time_fraction: Share of the episode gone, in [0, 1].
+        config: The world (for the bounds).
+    """
+    values = [float(time_fraction)]
+    for s in (0, 1):
+        values += [*state.posture[s], *state.posture_vel[s]]
+        values += [*state.hand_pos_m[s], *state.hand_vel_m_s[s], *targets[s]]
+    values += [*state.ball_pos_m, *state.ball_vel_m_s, float(state.ball_spin_rad_s)]
+    values += [float(state.holder == 0), float(state.holder == 1), float(state.ball_on_floor)]
+    low, high = state_bounds(config)
+    vector: np.ndarray = np.clip(np.array(values), low, high).astype(np.float32)
+    return vector
