@@ -561,6 +561,36 @@ class Trajectory:
             out.extend(Event(**e) for e in row)
         return out
 
+    def event_table(self, *, arrow: bool = False) -> Any:
+        """Every event as one flat table: one row per event, in time order.
+
+        Columns: ``step`` (the trajectory row it belongs to), ``t_s``,
+        ``seat`` (0 or 1; missing for ball events that involve no seat),
+        ``kind``, ``subject``, ``x_m``, ``z_m``, ``vx_m_s``, ``vz_m_s`` (the
+        fields of :class:`~cocreate_ma.events.Event`). ``seat`` stays an
+        integer: pandas' nullable ``Int8`` (missing is ``<NA>``), never a float.
+
+        Args:
+            arrow: Return a pyarrow Table instead (``seat`` int8 with nulls),
+                which ``polars.from_arrow`` reads without a copy.
+
+        Returns:
+            A pandas DataFrame (or, with ``arrow``, a pyarrow Table).
+        """
+        import pyarrow.compute as pc
+
+        events = self.table.column("events").combine_chunks()
+        flat = pc.list_flatten(events)
+        columns = {"step": pc.take(self.table.column("step"), pc.list_parent_indices(events))}
+        columns.update({field.name: flat.field(field.name) for field in EVENT_TYPE})
+        order = ["step", "t_s", "seat", "kind", "subject", "x_m", "z_m", "vx_m_s", "vz_m_s"]
+        table = pa.table({name: columns[name] for name in order})
+        if arrow:
+            return table
+        import pandas as pd
+
+        return table.to_pandas(types_mapper={pa.int8(): pd.Int8Dtype()}.get)
+
     def infos(self, seat: int) -> list[dict[str, Any]]:
         """The ``Decision.info`` of one seat, per row (row 0 is empty)."""
         return [json.loads(text) for text in self.table.column(f"seat{seat}_info").to_pylist()]
