@@ -29,10 +29,15 @@ def parallel_env(**kwargs: Any) -> CoCreationEnv:
 
 
 def env(**kwargs: Any) -> AECEnv[str, Any, Any]:
-    """Make the AEC form of the environment (PettingZoo's conversion wrapper)."""
-    from pettingzoo.utils.conversions import parallel_to_aec
+    """Make the AEC form of the environment (PettingZoo's conversion wrapper).
 
-    return parallel_to_aec(parallel_env(**kwargs))
+    A bad action raises ``ValueError`` on the step that receives it.
+    """
+    from pettingzoo.utils.wrappers import OrderEnforcingWrapper
+
+    from cocreate_ma.environment import CheckedAEC
+
+    return OrderEnforcingWrapper(CheckedAEC(parallel_env(**kwargs)))
 
 
 def _register() -> None:

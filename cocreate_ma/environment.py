@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from cocreate_ma import observation as obs_layout
 from cocreate_ma.events import Event, EventConfig, EventDetector
@@ -36,8 +38,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     extended toward the other seat; grasp > 0.5 closes the hand). The hand
     approaches the target with a speed limit (full range within one second).
     Values outside the box are clipped to it; NaN or infinite values, a wrong
-    shape or an unknown agent raise ``ValueError``. A seat missing from the
-    action dict keeps its previous target.
+    shape or an unknown agent raise ``ValueError``, and then no seat's target
+    has changed (every action is checked before any is applied; the AEC form,
+    :class:`CheckedAEC`, raises on the step that receives the action). A
+    seat missing from the action dict keeps its previous target.
 
     ## Observation space
     ``Box(float32, (17,))`` per seat, ego-centric and mirrored for
@@ -71,6 +75,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     ``events`` (an :class:`~cocreate_ma.events.EventConfig`), ``world`` (a
     :class:`~cocreate_ma.world.WorldConfig`) or any ``WorldConfig`` field as
     a keyword (e.g. ``control_hz=10``).
+
+    ## Physics client
+    Each env owns one pybullet client. ``close()`` releases it; an env
+    dropped without ``close()`` releases it when garbage-collected.
 
     ## Version history
     v0: first version.
@@ -125,6 +133,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self.possible_agents = list(AGENTS)
         self.agents: list[str] = []
         self._world = World(config)
+        _release_when_collected(self)
         self._detector = EventDetector(events)
         low, high = obs_layout.bounds()
         self._obs_low, self._obs_high = low, high
@@ -222,27 +231,62 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         return obs, rewards, terminations, truncations, infos
 
     def _set_actions(self, actions: Mapping[str, Any]) -> None:
+        # Every action is checked before any is applied: a bad one for seat 1
+        # must not leave seat 0's target changed.
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions must be a dict keyed by agent, got {type(actions).__name__}")
-        for agent, value in actions.items():
-            if agent not in self.agents:
+        checked = {agent: self.check_action(agent, value) for agent, value in actions.items()}
+        for agent, target in checked.items():
+            self._targets[AGENTS.index(agent)] = target
+
+    def check_action(self, agent: str, value: Any) -> list[float]:
+        """The target an action sets for a live seat, clipped to [0, 1].
+
+        Raises:
+            ValueError: Unknown or finished agent, not numeric, a shape other
+                than (3,), or a NaN or infinite value (naming agent and value).
+        """
+        if agent not in self.agents:
+            raise ValueError(
+                f"unknown agent {agent!r} in actions (live agents: {self.agents}); value {value!r}"
+            )
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"action for {agent} is not numeric: {value!r}") from exc
+        if arr.shape != (3,):  # also catches scalars and nested sequences
+            raise ValueError(
+                f"action for {agent} must have shape (3,) (reach, height, grasp), "
+                f"got shape {arr.shape}: {value!r}"
+            )
+        values = arr.tolist()
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"action for {agent} must be finite, got {value!r}")
+        return [min(max(v, 0.0), 1.0) for v in values]
+
+    def _rewards(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, float]:
+        rewards = dict.fromkeys(self.agents, 0.0)
+        if self.reward_fn is None:
+            return rewards
+        given = self.reward_fn(state, events)
+        for agent, value in given.items():
+            if agent not in rewards or not math.isfinite(float(value)):
                 raise ValueError(
-                    f"unknown agent {agent!r} in actions (live agents: {self.agents}); "
-                    f"value {value!r}"
+                    f"reward_fn gave {value!r} for {agent!r}: give finite numbers for "
+                    f"{self.agents} only"
                 )
-            try:
-                arr = np.asarray(value, dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"action for {agent} is not numeric: {value!r}") from exc
-            if arr.shape != (3,):  # also catches scalars and nested sequences
-                raise ValueError(
-                    f"action for {agent} must have shape (3,) (reach, height, grasp), "
-                    f"got shape {arr.shape}: {value!r}"
-                )
-            values = arr.tolist()
-            if not all(math.isfinite(v) for v in values):
-                raise ValueError(f"action for {agent} must be finite, got {value!r}")
-            self._targets[AGENTS.index(agent)] = [min(max(v, 0.0), 1.0) for v in values]
+            rewards[agent] = float(value)
+        return rewards
+
+    def state(self) -> np.ndarray:
+        """The global state after the last reset or step (see ``## State``).
+
+        Raises:
+            RuntimeError: Before the first ``reset()`` (or after ``close()``).
+        """
+        state = self.state_now
+        fraction = min(self._cycle / self.max_cycles, 1.0)
+        return obs_layout.state_vector(state, self._targets, fraction, self._world.config)
 
     # ----------------------------------------------------------------- views
     def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
@@ -318,6 +362,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             pygame.display.quit()
             self._window = None
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        _release_when_collected(self)  # the copy connects its own client in reset()
+
     def __getstate__(self) -> dict[str, Any]:
         # The copy gets no physics client (see World): it starts at reset().
         state = self.__dict__.copy()
@@ -325,3 +373,28 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         state["agents"] = []
         state["_state"] = None
         return state
+
+
+def _release_when_collected(env: CoCreationEnv) -> None:
+    """Disconnect the env's physics client when the env is garbage-collected.
+
+    The finalizer holds the world, not the env, so it does not keep the env
+    alive; ``close()`` stays the prompt way, and closing twice is harmless.
+    """
+    weakref.finalize(env, env.world.close)
+
+
+class CheckedAEC(parallel_to_aec_wrapper):  # type: ignore[misc]
+    """PettingZoo's AEC form of the env, rejecting a bad action on its own step.
+
+    PettingZoo's wrapper only collects actions until the last seat has acted,
+    so a NaN for ``seat_0`` would surface on ``seat_1``'s step; here it
+    raises ``ValueError`` on the step that receives it, and is not kept.
+    """
+
+    def step(self, action: Any) -> None:
+        """Take the selected seat's action (None for a finished seat)."""
+        agent = self.agent_selection
+        if action is not None and not (self.terminations[agent] or self.truncations[agent]):
+            self.env.check_action(agent, action)
+        super().step(action)
