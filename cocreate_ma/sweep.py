@@ -10,15 +10,24 @@ parameters, what they did, and the session's co-creation funnel
 :func:`run_jobs` runs many, serially, on a process pool, or on a Dask
 cluster given a scheduler address; every job is a pure function of its
 fields, so the results are identical whichever way they ran.
+
+With ``keep_going``, a session that raises is reported as an error record
+(``{"error": ..., "traceback": ...}``) and the others go on. An interrupt
+(SIGINT, or SIGTERM under :func:`sigterm_as_interrupt`) stops the local
+workers at once, so none is left behind; the results that arrived before it
+have already been passed to ``on_result``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import signal
+import traceback
 from collections import Counter
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any
@@ -39,6 +48,9 @@ class Job:
         duration_s: Simulated seconds, or None for the scenario's.
         seats: Per seat, None (the scenario's player) or (player, params).
         out_dir: Where to write the trajectory, or None to keep nothing.
+        decisions: With ``out_dir``, also write every decision's snapshot
+            (``decisions.parquet``, :mod:`cocreate_ma.decisions`; about 0.6 MB
+            per 3-minute session of one agent).
     """
 
     scenario: str
@@ -47,6 +59,7 @@ class Job:
     duration_s: float | None = None
     seats: tuple[SeatOverride, SeatOverride] = (None, None)
     out_dir: str | None = None
+    decisions: bool = False
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -67,10 +80,19 @@ def run_job(job: Job) -> dict[str, Any]:
         "seats": _seat_names(spec, job),
         "duration_s": env.max_cycles / env.world.config.control_hz,
     }
+    recorder = None
+    if job.decisions and job.out_dir is not None:
+        from cocreate_ma.decisions import DecisionRecorder
+
+        recorder = DecisionRecorder(players, job.out_dir)
     try:
-        trajectory = run_session(env, players, job.seed, out_dir=job.out_dir, meta=meta)
+        trajectory = run_session(
+            env, players, job.seed, out_dir=job.out_dir, meta=meta, on_step=recorder
+        )
     finally:
         env.close()
+        if recorder is not None:
+            recorder.close()
     catalogue = games.detect(trajectory)
     per_game: dict[str, dict[str, Any]] = {}
     for name in games.DETECTORS:
@@ -94,9 +116,19 @@ def run_job(job: Job) -> dict[str, Any]:
         "games": per_game,
         "games_shifted": _shifted(trajectory),
         "new_candidates": sum(c.matches is None for c in catalogue.candidates),
+        "longest_run": _longest_run(catalogue),
         "actions": [action_stats(trajectory, s) for s in (0, 1)],
         "diagnose": diagnose(trajectory, catalogue),
     }
+
+
+def _longest_run(catalogue: Any) -> dict[str, Any] | None:
+    """The reciprocated run with the most cycles (ties: the earliest): game and cycle times."""
+    runs = [d for d in catalogue.detections if d.reciprocated]
+    if not runs:
+        return None
+    best = max(runs, key=lambda d: (d.n_cycles, -d.start_s))
+    return {"game": best.game, "cycles": [[c.start_s, c.end_s] for c in best.cycles]}
 
 
 def _shifted(trajectory: Any) -> dict[str, bool] | None:
@@ -133,15 +165,26 @@ def _second_vs_first(runs: Sequence[Any]) -> dict[str, float | None] | None:
     return None
 
 
+#: Decisions per window of ``action_stats``'s ``entropy_bits_per_window``.
+ENTROPY_WINDOW = 30
+
+
 def action_stats(trajectory: Any, seat: int) -> dict[str, Any]:
     """Distinct grid actions a seat chose and their entropy (bits), from its infos.
 
     Uses the ``action_index`` the agent and the random player report at each
-    decision; players that do not report one get None.
+    decision; players that do not report one get None. Also the entropy
+    over each run of :data:`ENTROPY_WINDOW` consecutive decisions
+    (``entropy_bits_per_window``; one a second: 30 s windows).
     """
     name = f"seat{seat}_action_index"
     if name not in trajectory.table.column_names:
-        return {"distinct": None, "entropy_bits": None, "decisions": 0}
+        return {
+            "distinct": None,
+            "entropy_bits": None,
+            "decisions": 0,
+            "entropy_bits_per_window": [],
+        }
     decided = f"seat{seat}_decided"
     index = trajectory.column(name)
     if decided in trajectory.table.column_names:
@@ -156,7 +199,80 @@ def action_stats(trajectory: Any, seat: int) -> dict[str, Any]:
         "distinct": float(len(counts)),
         "entropy_bits": float(-(p * np.log2(p)).sum()) if p.size else 0.0,
         "decisions": int(index.size),
+        "entropy_bits_per_window": [
+            _entropy_bits(index[i : i + ENTROPY_WINDOW])
+            for i in range(0, index.size - ENTROPY_WINDOW + 1, ENTROPY_WINDOW)
+        ],
     }
+
+
+def _entropy_bits(index: np.ndarray) -> float:
+    _, counts = np.unique(index, return_counts=True)
+    p = counts / counts.sum()
+    return float(-(p * np.log2(p)).sum())
+
+
+def run_job_safe(job: Job) -> dict[str, Any]:
+    """:func:`run_job`, with an exception returned as ``{"error", "traceback"}``."""
+    try:
+        return run_job(job)
+    except Exception as exc:
+        return {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
+
+
+def check_jobs(jobs: Sequence[Job]) -> None:
+    """Load every scenario, build every distinct seat and load the detectors, here and now.
+
+    A plugin that does not import fails the study before any session runs,
+    instead of failing each session in the pool.
+
+    Raises:
+        Whatever loading or building raises (``ScenarioError``, ``PlayerError``, ...).
+    """
+    from cocreate_ma import games, roster, scenario
+
+    seen: set[str] = set()
+    for job in jobs:
+        key = repr((job.scenario, job.seats))
+        if key in seen:
+            continue
+        seen.add(key)
+        spec = scenario.load(job.scenario)
+        for seat, override in zip(spec.seats, job.seats, strict=True):
+            if override is None:
+                seat.build()
+            else:
+                roster.build(override[0], dict(override[1]))
+    games._all_detectors()
+
+
+def _worker_init() -> None:
+    """In each pool worker: leave SIGINT to the parent, and die with it.
+
+    The parent stops the workers itself on an interrupt; a worker that also
+    caught the terminal's Ctrl-C would print a traceback per session. On
+    Linux a worker is also sent SIGTERM if the parent dies without cleaning up.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(Exception):
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """Within the block, SIGTERM raises KeyboardInterrupt (so cleanup runs as for Ctrl-C)."""
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def run_jobs(
@@ -165,60 +281,107 @@ def run_jobs(
     workers: int | None = None,
     scheduler: str | None = None,
     on_result: Callable[[int, dict[str, Any]], None] | None = None,
+    keep_going: bool = False,
 ) -> list[dict[str, Any]]:
-    """Run every job; results in job order.
+    """Run every job; the successful results, in job order.
 
     Args:
         jobs: What to run.
         workers: Local processes (default: the CPU count; 1 runs in this process).
         scheduler: A Dask scheduler address (``tcp://host:8786``) or a
             ``distributed.Client``; when given, jobs run on that cluster.
-        on_result: Called with (job index, result) as results arrive.
+        on_result: Called with (job index, result) as results arrive; with
+            ``keep_going``, also with each failed job's error record.
+        keep_going: Record a failing session and go on (see the module
+            docstring); without it the first failure propagates.
     """
-    if scheduler is not None:
-        return _run_dask(jobs, scheduler, on_result)
-    workers = workers or os.cpu_count() or 1
+    task = run_job_safe if keep_going else run_job
     results: list[dict[str, Any] | None] = [None] * len(jobs)
-    if workers == 1 or len(jobs) <= 1:
-        for i, job in enumerate(jobs):
-            results[i] = run_job(job)
-            if on_result:
-                on_result(i, results[i])  # type: ignore[arg-type]
-    else:
-        # spawn, not fork: a forked pybullet client or BLAS pool is no one's to share.
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
-            from concurrent.futures import as_completed
 
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                if on_result:
-                    on_result(i, results[i])  # type: ignore[arg-type]
+    def arrived(i: int, result: dict[str, Any]) -> None:
+        if "error" not in result:
+            results[i] = result
+        if on_result:
+            on_result(i, result)
+
+    if scheduler is not None:
+        _run_dask(jobs, scheduler, task, arrived)
+    else:
+        workers = workers or os.cpu_count() or 1
+        if workers == 1 or len(jobs) <= 1:
+            for i, job in enumerate(jobs):
+                arrived(i, task(job))
+        else:
+            _run_pool(jobs, workers, task, arrived)
     return [r for r in results if r is not None]
+
+
+def _run_pool(
+    jobs: Sequence[Job],
+    workers: int,
+    task: Callable[[Job], dict[str, Any]],
+    arrived: Callable[[int, dict[str, Any]], None],
+) -> None:
+    # spawn, not fork: a forked pybullet client or BLAS pool is no one's to share.
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
+    )
+    pending = iter(enumerate(jobs))
+    running: dict[Future[dict[str, Any]], int] = {}
+    try:
+        # At most one job waiting per worker: an interrupt then loses no queue,
+        # and results arrive in roughly job order.
+        for i, job in pending:
+            running[pool.submit(task, job)] = i
+            if len(running) >= 2 * workers:
+                break
+        while running:
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                i = running.pop(future)
+                arrived(i, future.result())
+                for j, job in pending:
+                    running[pool.submit(task, job)] = j
+                    break
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now (an interrupt): cancel what waits, end what runs."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+        if process.is_alive():
+            process.kill()
 
 
 def _run_dask(
     jobs: Sequence[Job],
     scheduler: Any,
-    on_result: Callable[[int, dict[str, Any]], None] | None,
-) -> list[dict[str, Any]]:
+    task: Callable[[Job], dict[str, Any]],
+    arrived: Callable[[int, dict[str, Any]], None],
+) -> None:
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover - depends on the install
         raise RuntimeError("Dask sweeps need `pip install 'cocreate_ma[dask]'`") from exc
     client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+    futures: list[Any] = []
     try:
         # pure=False: jobs with equal fields must still each run (Dask would merge them).
-        futures = client.map(run_job, list(jobs), pure=False)
+        futures = client.map(task, list(jobs), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
-        results: list[dict[str, Any] | None] = [None] * len(jobs)
         for future in as_completed(futures):
-            i = index[future.key]
-            results[i] = future.result()
-            if on_result:
-                on_result(i, results[i])  # type: ignore[arg-type]
-        return [r for r in results if r is not None]
+            arrived(index[future.key], future.result())
+    except BaseException:
+        client.cancel(futures)  # the cluster's workers stay; our tasks leave them
+        raise
     finally:
         if client is not scheduler:
             client.close()
