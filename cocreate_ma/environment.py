@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -12,12 +12,15 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
+from cocreate_ma import ENV_ID
 from cocreate_ma import observation as obs_layout
 from cocreate_ma.events import Event, EventConfig, EventDetector
 from cocreate_ma.state import WorldState
 from cocreate_ma.world import World, WorldConfig
 
 AGENTS = ("seat_0", "seat_1")
+#: ``reward_fn(state, events) -> {agent: reward}`` (see :mod:`cocreate_ma.rewards`).
+RewardFn = Callable[[WorldState, tuple[Event, ...]], Mapping[str, float]]
 BALL_STARTS = ("seat_0", "seat_1", "middle", "random")
 
 
@@ -49,9 +52,23 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     other posture and velocity, ball position and velocity, who holds the
     ball). Values are clipped to the bounds.
 
+    ## State
+    ``state()`` returns the global state for centralised critics: a
+    ``float32`` vector in ``state_space`` (a ``Box`` of 33), in one world frame
+    for both seats (x in metres, seat 0 at negative x): the share of the
+    episode gone, each seat's posture, rates, hand position and velocity and
+    current target, the ball's position, velocity and spin, who holds it and
+    whether it lies on the floor. :data:`cocreate_ma.observation.STATE_FIELDS`
+    names the entries.
+
     ## Rewards, termination, truncation
-    Rewards are always 0. Episodes never terminate; they are truncated after
-    ``duration_s`` simulated seconds (or ``max_cycles`` control steps).
+    Rewards are 0 unless ``reward_fn`` is given: then each step's rewards are
+    ``reward_fn(state, events)`` (the :class:`~cocreate_ma.state.WorldState`
+    and the step's events), a mapping from agent to a finite number, 0 for
+    an agent it leaves out; a ``reset()`` method of it is called on every
+    reset (see :mod:`cocreate_ma.rewards`, e.g. ``ReciprocatedPass``).
+    Episodes never terminate; they are truncated after ``duration_s``
+    simulated seconds (or ``max_cycles`` control steps).
 
     ## Infos
     Each seat's info holds ``"t_s"`` (simulated time), ``"state"`` (the raw
@@ -74,7 +91,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     ``max_cycles``, ``ball_start``, ``posture_jitter``, ``render_size``,
     ``events`` (an :class:`~cocreate_ma.events.EventConfig`), ``world`` (a
     :class:`~cocreate_ma.world.WorldConfig`) or any ``WorldConfig`` field as
-    a keyword (e.g. ``control_hz=10``).
+    a keyword (e.g. ``control_hz=10``), ``reward_fn`` (see above; None: rewards 0).
 
     ## Physics client
     Each env owns one pybullet client. ``close()`` releases it; an env
@@ -85,7 +102,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 - PettingZoo reads a class attribute
-        "name": "cocreate_v0",
+        "name": ENV_ID,  # the id it is registered under with PettingZoo
         "render_modes": ["rgb_array", "human"],
         "render_fps": 20,
         "is_parallelizable": True,
@@ -101,6 +118,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         render_size: tuple[int, int] = (320, 240),
         events: EventConfig | None = None,
         world: WorldConfig | None = None,
+        reward_fn: RewardFn | None = None,
         **world_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -139,6 +157,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self._obs_low, self._obs_high = low, high
         self.observation_spaces = {a: spaces.Box(low, high, dtype=np.float32) for a in AGENTS}
         self.action_spaces = {a: spaces.Box(0.0, 1.0, (3,), dtype=np.float32) for a in AGENTS}
+        self.state_space = spaces.Box(*obs_layout.state_bounds(config), dtype=np.float32)
+        if reward_fn is not None and not callable(reward_fn):
+            raise TypeError(f"reward_fn must be callable, got {type(reward_fn).__name__}")
+        self.reward_fn = reward_fn
         self._targets = np.zeros((2, 3))
         self._cycle = 0
         self._state: WorldState | None = None
@@ -196,6 +218,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self.agents = list(AGENTS)
         self._state = self._world.state()
         self._detector.reset(self._state)
+        if callable(getattr(self.reward_fn, "reset", None)):
+            self.reward_fn.reset()  # type: ignore[union-attr]
         if self.render_mode == "human":
             self.render()
         return self._observations(self._state), self._infos(self._state, ())
@@ -221,7 +245,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         done = self._cycle >= self.max_cycles
         obs = self._observations(state)
         infos = self._infos(state, events)
-        rewards = dict.fromkeys(self.agents, 0.0)
+        rewards = self._rewards(state, events)
         terminations = dict.fromkeys(self.agents, False)
         truncations = dict.fromkeys(self.agents, done)
         if done:
