@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import cocreate_ma
+from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session, spawn_seeds
+from cocreate_ma.trajectory import Trajectory, TrajectoryError, tables_equal
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 from partners.replay import ReplayPlayer
@@ -52,3 +55,76 @@ def test_progress_bar_does_not_change_the_session():
     a = run_session(env, [RandomPlayer(), RandomPlayer()], 0, progress=True)
     b = play([RandomPlayer(), RandomPlayer()], 0, seconds=2)
     assert a == b
+
+
+class Person:
+    """Stands for a person at a game pad: live, and not reproducible from a seed."""
+
+    info_fields = ()
+    live = True
+
+    def __init__(self) -> None:
+        self.acted = 0
+
+    def reset(self, seed=None):
+        self.rng = np.random.default_rng()  # a person is not seeded
+
+    def act(self, observation):
+        self.acted += 1
+        return Decision(self.rng.uniform(0, 1, 3), {"pad": "live"})
+
+    def observe(self, step):
+        pass
+
+
+def interrupt_at(step: int):
+    calls = [0]
+
+    def on_step(_env):
+        calls[0] += 1
+        if calls[0] == step + 1:
+            raise KeyboardInterrupt
+
+    return on_step
+
+
+def test_resume_in_process_equals_the_uninterrupted_session(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    on_step=interrupt_at(50))  # fmt: skip
+    assert Trajectory.load(tmp_path / "r").meta["status"] == "interrupted"
+    resumed = run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                          resume=True)  # fmt: skip
+    assert resumed == play([RandomPlayer(), ResponsivePasser()], 3, seconds=4)
+    assert resumed.meta["resumed"] == [{"after_rows": 51}]  # the interrupt flushed every row
+
+
+def test_a_replay_that_differs_from_the_record_is_refused(tmp_path, monkeypatch):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    on_step=interrupt_at(50))  # fmt: skip
+    with pytest.raises(TrajectoryError, match="recorded with other players"):
+        run_session(env, [RandomPlayer(2.0), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    resume=True)  # fmt: skip
+    # Same parameters, but the player's code changed since: caught at its first step.
+    monkeypatch.setattr(RandomPlayer, "act", lambda self, obs: Decision(np.full(3, 0.5)))
+    with pytest.raises(TrajectoryError, match=r"replayed step 1 differs .* seat0_action"):
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    resume=True)  # fmt: skip
+    assert len(Trajectory.load(tmp_path / "r")) == 51  # the record is untouched
+
+
+def test_a_live_seat_replays_its_recorded_actions_then_goes_on_live(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, [Person(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    on_step=interrupt_at(50))  # fmt: skip
+    recorded = Trajectory.load(tmp_path / "r")
+    person = Person()
+    resumed = run_session(env, [person, ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                          resume=True)  # fmt: skip
+    assert person.acted == 80 - (len(recorded) - 1)  # asked only after the recorded steps
+    assert tables_equal(resumed.table.slice(0, len(recorded)), recorded.table)
+    assert len(resumed) == 81
