@@ -10,9 +10,12 @@ prediction error per cycle.
 
 State the game precisely in the module docstring (one cycle, tolerances,
 gaps), register it (``cocreate_ma.games.register(NAME, detect)``, or the
-entry-point group ``cocreate_ma.games`` from your own package), and test it
-with ``cocreate_ma.testing.check_detector(detect)`` plus scripted
-performances of the game in the real env.
+entry-point group ``cocreate_ma.games`` from your own package; on the
+command line ``cocreate games TRAJ --detector mymodule:detect``), and test
+it on scripted performances of the game in the real env:
+``cocreate_ma.testing.check_detector(detect, game, near_misses=[...])``,
+where ``game(k)`` is the script of k cycles (``cocreate_ma.testing.perform``
+plays one; see ``docs/tutorial_detector.md``).
 
 The example below is a game the motif discovery turns up between two
 players who imitate each other: **mirroring**. One cycle: A's arm goes out,
