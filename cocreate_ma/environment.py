@@ -15,6 +15,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from cocreate_ma import ENV_ID
 from cocreate_ma import observation as obs_layout
 from cocreate_ma.events import Event, EventConfig, EventDetector
+from cocreate_ma.scenario import MAX_SUBSTEPS
 from cocreate_ma.state import WorldState
 from cocreate_ma.world import World, WorldConfig
 
@@ -134,6 +135,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         if unknown:
             raise TypeError(f"unknown argument(s) {sorted(unknown)} for CoCreationEnv")
         config = world or WorldConfig(**world_kwargs)
+        _check_world(config)
         if max_cycles is None:
             if not (math.isfinite(duration_s) and duration_s * config.control_hz >= 0.5):
                 raise ValueError(
@@ -397,6 +399,20 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         state["agents"] = []
         state["_state"] = None
         return state
+
+
+def _check_world(config: WorldConfig) -> None:
+    """Refuse non-finite numbers and runaway step rates (WorldConfig checks the rest)."""
+    for name, value in vars(config).items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value}")
+        if isinstance(value, float) and name in ("physics_hz", "control_hz", "solver_iterations"):
+            raise ValueError(f"{name} must be an integer, got {value}")
+    if config.substeps > MAX_SUBSTEPS:
+        raise ValueError(
+            f"physics_hz / control_hz must be at most {MAX_SUBSTEPS}, got "
+            f"{config.physics_hz} / {config.control_hz}"
+        )
 
 
 def _release_when_collected(env: CoCreationEnv) -> None:

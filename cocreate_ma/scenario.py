@@ -69,6 +69,8 @@ SEAT_KEYS = {"player", "params"}
 MAX_DEPTH = 16
 MAX_DURATION_S = 86_400.0
 MAX_SEED = 2**63 - 1
+#: Physics steps per control step at most: beyond it one step takes seconds.
+MAX_SUBSTEPS = 500
 
 #: Ranges of the world's numbers (inclusive) beyond WorldConfig's own checks:
 #: far outside them the physics is meaningless or a step takes forever.
@@ -111,6 +113,10 @@ class ScenarioError(ValueError):
         self.source, self.key, self.reason = source, key, reason
         self.errors: list[ScenarioError] = [self]
         super().__init__(self.line)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Rebuilt from its parts, so it crosses process boundaries (sweeps).
+        return (ScenarioError, (self.source, self.key, self.reason))
 
     @property
     def line(self) -> str:
@@ -375,6 +381,14 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
     for key, value in world.items():
         if key in WORLD_RANGES:
             _number(source, f"env.{key}", value, *WORLD_RANGES[key], integer=isinstance(value, int))
+    config = WorldConfig(**world)
+    if config.substeps > MAX_SUBSTEPS:
+        raise ScenarioError(
+            source,
+            "env.physics_hz",
+            f"{config.physics_hz} is more than {MAX_SUBSTEPS} physics steps per control step "
+            f"(control_hz {config.control_hz})",
+        )
     return {**out, **world}
 
 

@@ -339,3 +339,17 @@ def test_a_bad_action_changes_no_seat_and_the_aec_form_rejects_it_at_once():
     aec.step(np.array([0.5, 0.5, 0.5]))
     assert aec.agent_selection == "seat_0"
     aec.close()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"physics_hz": 10**9}, "at most 500"),
+        ({"gravity_m_s2": float("nan")}, "gravity_m_s2 must be finite"),
+        ({"restitution": float("inf")}, "restitution must be finite"),
+        ({"physics_hz": 240.0}, "physics_hz must be an integer"),
+    ],
+)
+def test_the_env_refuses_worlds_that_would_hang_or_compute_nan(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        cocreate_ma.parallel_env(**kwargs)

@@ -114,6 +114,11 @@ MALFORMED = [
     ("= nothing\n", "", "not valid TOML"),
     (HEAD + "duration_s = 6.0\n" + SEATS, "", "not valid TOML"),  # a key given twice
     (HEAD + "[env]\nphysics_hz = 1000000000\n" + SEATS, "env.physics_hz", "out of range"),
+    (
+        HEAD + "[env]\nphysics_hz = 9000\ncontrol_hz = 10\n" + SEATS,
+        "env.physics_hz",
+        "more than 500",
+    ),
     (HEAD + "[env]\ngravity_m_s2 = nan\n" + SEATS, "env.gravity_m_s2", "must be finite"),
     (HEAD + "[env]\ngravity_m_s2 = 1e6\n" + SEATS, "env.gravity_m_s2", "out of range"),
     ('description = "d"\nduration_s = inf\n' + SEATS, "duration_s", "must be finite"),
