@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import games, roster, run_summary, scenario
-from cocreate_ma.trajectory import TrajectoryError
+from cocreate_ma.trajectory import TrajectoryError, strict_value
 
 USER_ERROR = 2
 
@@ -296,7 +296,8 @@ def _run_session(args: argparse.Namespace) -> int:
     summary = run_summary.summarize(trajectory)
     summary["cocreate_ma"] = __version__
     summary["games"] = catalogue.as_dict()
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    text = json.dumps(strict_value(summary), indent=2, allow_nan=False)
+    (out / "summary.json").write_text(text + "\n")
     if args.video:
         run_summary.write_video(out / "video.gif", frames, args.video_fps)
     print(

@@ -135,20 +135,20 @@ class TrajectoryError(ValueError):
 RUN_KEYS = ("run", "status", "rows", "reason", "resumed", "versions")
 
 
-def _strict(value: Any) -> Any:
-    """``value`` with non-finite floats as strings, so it is standard JSON."""
+def strict_value(value: Any) -> Any:
+    """Plain JSON data with non-finite floats as strings, so it is standard JSON."""
     if isinstance(value, float) and not math.isfinite(value):
         return repr(value)  # 'nan', 'inf', '-inf'
     if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_strict(v) for v in value]
+        return {k: strict_value(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [strict_value(v) for v in value]
     return value
 
 
 def sidecar_json(meta: Mapping[str, Any]) -> str:
     """The sidecar's text: strict JSON (NaN and infinities written as strings)."""
-    plain = _strict(json.loads(to_json(dict(meta))))
+    plain = strict_value(json.loads(to_json(dict(meta))))
     return json.dumps(plain, sort_keys=True, allow_nan=False)
 
 
