@@ -306,6 +306,29 @@ def test_fuzzed_scenarios_are_valid_or_one_line_errors(top, players, params):
     assert {s.player for s in spec.seats} <= {"random", "picker"}
 
 
+VALID_TEXT = HEAD + "seed = 3\n[env]\nball_start = 'seat_0'\n[meta]\nnote = [1, 2.5]\n" + SEATS
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    edits=st.lists(
+        st.tuples(st.integers(0, len(VALID_TEXT)), st.integers(0, 3), st.text(max_size=3)),
+        max_size=4,
+    )
+)
+def test_fuzzed_scenario_files_are_valid_or_one_line_errors(tmp_path_factory, edits):
+    """A valid file with characters cut and inserted: loads, or one-line errors."""
+    text = VALID_TEXT
+    for at, cut, insert in edits:
+        text = text[:at] + insert + text[at + cut :]
+    path = tmp_path_factory.mktemp("fuzz") / "fuzzed.toml"
+    path.write_text(text, encoding="utf-8", errors="surrogatepass")
+    try:
+        scenario.load(path)
+    except scenario.ScenarioError as exc:
+        assert all(e.source == str(path) and "\n" not in e.line for e in exc.errors), exc.errors
+
+
 # ---------------------------------------------------------------- the env
 def test_unclosed_envs_release_their_physics_clients():
     ids = []
