@@ -156,6 +156,13 @@ def _parser() -> argparse.ArgumentParser:
     games_cmd.add_argument(
         "--list", action="store_true", help="list the detectors (no trajectory needed)"
     )
+    games_cmd.add_argument(
+        "--plugin-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="also look for --detector modules in DIR (repeatable; see COCREATE_PLUGIN_PATH)",
+    )
     diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
     diag.add_argument(
         "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
@@ -181,7 +188,16 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
+    """Entry point; returns the exit code (141 if the reader of stdout went away)."""
+    code = _main(argv)
+    try:
+        sys.stdout.flush()  # here rather than at exit, where a closed pipe would be reported
+    except BrokenPipeError:
+        return _broken_pipe()
+    return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         args = _parser().parse_args(argv)
         if args.command == "run":
@@ -592,12 +608,13 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
 def _games(args: argparse.Namespace) -> int:
     from cocreate_ma.trajectory import Trajectory
 
-    for target in args.detector:
-        try:
-            name, detector = games.load(target)
-        except games.DetectorError as exc:
-            raise UserError(str(exc)) from exc
-        games.register(name, detector)
+    with roster.plugin_path(args.plugin_path):
+        for target in args.detector:
+            try:
+                name, detector = games.load(target)
+            except games.DetectorError as exc:
+                raise UserError(str(exc)) from exc
+            games.register(name, detector)
     if args.list:
         for name, origin, doc in games.available():
             print(f"{name}  {origin}  {doc}")

@@ -82,6 +82,23 @@ def test_a_detector_from_the_working_directory(own_folder, run_dir, capsys):
     assert sorted((d["game"], d["cycles"]) for d in found) == [("passing", 2), ("relay", 2)]
 
 
+def test_a_detector_from_a_plugin_path(tmp_path, run_dir, capsys, monkeypatch):
+    elsewhere = tmp_path / "lab"
+    elsewhere.mkdir()
+    (elsewhere / "labgames.py").write_text(textwrap.dedent(PLUGIN))
+    monkeypatch.chdir(tmp_path)
+    try:
+        argv = ["games", str(run_dir), "--detector", "labgames:detect", "--json"]
+        assert cli.main(argv) == 2
+        assert "No module named 'labgames'" in capsys.readouterr().err
+        assert cli.main([*argv, "--plugin-path", str(elsewhere)]) == 0
+        found = json.loads(capsys.readouterr().out)["detections"]
+        assert "relay" in {d["game"] for d in found}
+    finally:
+        sys.modules.pop("labgames", None)
+        games.DETECTORS.pop("relay", None)
+
+
 @pytest.mark.parametrize(
     ("target", "message"),
     [
