@@ -99,6 +99,7 @@ def steps_to_kill(n: int, seed: int) -> list[int]:
     return sorted(int(s) for s in rng.choice(np.arange(2, STEPS - 1), n, replace=False))
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize(
     ("signals", "seed"),
     [(("SIGKILL",), 1), (("SIGTERM",), 2), (("SIGKILL", "SIGTERM"), 3)],
@@ -133,6 +134,7 @@ def _refuse(name: str) -> None:
     raise AssertionError(f"non-standard JSON constant {name} in a sidecar")
 
 
+@pytest.mark.integration
 def test_resume_refuses_another_session_and_a_complete_one(lab, monkeypatch, capsys):
     root, _ = lab
     out = root / "other"
