@@ -60,6 +60,7 @@ ALIASES: dict[str, str] = {
     "waiter": "partners.waiter:Waiter",
     "naive_participant": "partners.naive:NaiveParticipant",
     "replay": "partners.replay:ReplayPlayer",
+    "person": "cocreate_ma.person:Person",
 }
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -127,12 +128,14 @@ def _entry_points() -> dict[str, metadata.EntryPoint]:
     return {ep.name: ep for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)}
 
 
-def _import(target: str) -> Any:
+def _import(target: str, plugins: bool = True) -> Any:
     module_name, _, attr = target.partition(":")
     if not module_name or not attr:
         raise PlayerError(f"{target!r} is not of the form 'module:attr'")
     try:
-        with importable():
+        # Bundled aliases are looked up on sys.path alone: a file in the
+        # working directory never stands in for this package's own modules.
+        with importable() if plugins else contextlib.nullcontext():
             module = importlib.import_module(module_name)
     except ImportError as exc:
         where = os.pathsep.join(map(str, plugin_search_path()))
@@ -181,7 +184,7 @@ def resolve(name: str) -> Callable[..., Player]:
             a marked factory.
     """
     if name in ALIASES:
-        return _checked(name, _import(ALIASES[name]), trusted=True)
+        return _checked(name, _import(ALIASES[name], plugins=False), trusted=True)
     if ":" in name:
         return _checked(name, _import(name), trusted=False)
     plugins = _entry_points()
