@@ -81,8 +81,8 @@ def add_parsers(sub: Any) -> None:
     sweep.add_argument("--duration", type=float, help="simulated s (default: the scenario's)")
     sweep.add_argument(
         "--seat", action="append", default=[], metavar="SEAT=PLAYER[:KEY=VALUE,...]",
-        help="another player for a seat, e.g. 0=random or 1=naive_participant:hold_s=2;"
-        " repeatable",
+        help="another player for a seat, e.g. 0=random, 1=naive_participant:hold_s=2,"
+        "responsiveness=0.5 or 0=mymodule:MyPlayer; repeatable",
     )  # fmt: skip
     sweep.add_argument(
         "--keep-runs", action="store_true",
@@ -363,8 +363,11 @@ def _parse_seat(text: str) -> tuple[int, str, dict[str, Any]]:
     seat, sep, rest = text.partition("=")
     if not sep or seat not in ("0", "1") or not rest:
         raise UserError(f"--seat {text!r}: expected SEAT=PLAYER[:KEY=VALUE,...], SEAT 0 or 1")
-    player, _, params = rest.partition(":")
-    pairs = [p for p in params.split(",") if p] if params else []
+    # A player may itself be MODULE:ATTR: only a last part with "=" in it is keywords.
+    player, _, params = rest.rpartition(":")
+    if "=" not in params:
+        player, params = rest, ""
+    pairs = [p for p in params.split(",") if p]
     return int(seat), player, _pairs(f"--seat {seat}=", pairs)
 
 
@@ -494,7 +497,7 @@ def _paper(args: argparse.Namespace) -> int:
         results,
         failed,
         jobs,
-        {**options, "workers_text": workers, "command": _command()},
+        {**options, "workers_text": workers, "command": _command(args)},
         workers=args.workers,
         scheduler=args.scheduler,
     )
@@ -503,8 +506,16 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
-def _command() -> str:
-    return "cocreate " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+def _command(args: argparse.Namespace) -> str:
+    """The ``cocreate study`` command line that reproduces this study (with --resume)."""
+    words = ["cocreate", "study", "paper", "--participants", str(args.participants)]
+    words += ["--first-seed", str(args.first_seed), "--single", str(args.single)]
+    words += ["--no-baseline"] if args.no_baseline else []
+    words += ["--duration", f"{args.duration:g}"] if args.duration is not None else []
+    for pair in args.agent:
+        words += ["--agent", pair]
+    words += ["--out", str(args.out)]
+    return " ".join(shlex.quote(w) for w in words)
 
 
 def write_paper_report(

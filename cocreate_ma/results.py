@@ -88,6 +88,8 @@ class ResultsFile:
             tmp.write_text(json.dumps(spec, indent=1) + "\n")
             tmp.replace(spec_file)
         self._file = self.path.open("a", encoding="utf-8")
+        if self.path.stat().st_size and not _ends_with_newline(self.path):
+            self._file.write("\n")  # a line cut short by a kill stays apart from the next
 
     def records(self) -> Iterator[dict[str, Any]]:
         """Every complete line of the file whose key is one of this study's jobs."""
@@ -136,6 +138,12 @@ class ResultsFile:
         self._file.close()
 
 
+def _ends_with_newline(path: Path) -> bool:
+    with path.open("rb") as f:
+        f.seek(-1, os.SEEK_END)
+        return f.read(1) == b"\n"
+
+
 def check_writable(directory: str | os.PathLike[str]) -> None:
     """Create ``directory`` if needed and prove a file can be written in it.
 
@@ -150,3 +158,24 @@ def check_writable(directory: str | os.PathLike[str]) -> None:
         probe.unlink()
     except OSError as exc:
         raise StudyDirError(f"--out {directory} is not writable: {exc.strerror or exc}") from exc
+
+
+def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The finished results in a study directory, in job order (failed jobs left out).
+
+    Raises:
+        FileNotFoundError: No ``results.jsonl`` in ``directory``.
+    """
+    path = Path(directory) / RESULTS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"no {RESULTS_FILE} in {directory}")
+    done: dict[int, dict[str, Any]] = {}
+    with path.open(encoding="utf-8") as f:
+        for line in f:
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if "result" in record:
+                done[record["index"]] = record["result"]
+    return [done[i] for i in sorted(done)]

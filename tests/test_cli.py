@@ -10,7 +10,7 @@ import sys
 import pandas as pd
 import pytest
 
-from cocreate_ma import cli
+from cocreate_ma import cli, results
 from cocreate_ma.trajectory import Trajectory
 
 SCENARIO = """
@@ -97,7 +97,7 @@ def test_validate(scenario_file, tmp_path, capsys):
         (["run", "SCEN", "--out", "/dev/null/sub"], "Not a directory"),
         (["emergence", "--first-seed", "-1"], "--first-seed must be >= 0"),
         (["emergence", "--workers", "0"], "--workers must be >= 1"),
-        (["emergence", "--out", "/no/such/dir/x.json"], "does not exist"),
+        (["emergence", "--out", "/dev/null/study"], "not writable"),
         (["run", "SCEN", "--seed", "many"], "invalid int value"),
         (["run", "SCEN", "--colour"], "unrecognized arguments"),
         (["dance"], "invalid choice"),
@@ -156,7 +156,7 @@ def test_run_prints_the_games(scenario_file, tmp_path, capsys):
 
 
 def test_emergence_command_prints_the_table(tmp_path, capsys):
-    out = tmp_path / "study.json"
+    out = tmp_path / "study"
     argv = [
         "emergence",
         "--seeds",
@@ -175,14 +175,15 @@ def test_emergence_command_prints_the_table(tmp_path, capsys):
     assert cli.main(argv) == 0
     table = capsys.readouterr().out
     assert "| passing | random | 2 |" in table and "seeds 0-1" in table
-    data = json.loads(out.read_text())
-    assert len(data["sessions"]) == 2 and data["rows"][0]["n"] == 2
+    assert "mean max cycles = the longest run" in table  # the legend
+    assert len(results.load(out)) == 2
+    assert json.loads((out / "table.json").read_text())[0]["n"] == 2
     assert cli.main(["emergence", "--games", "tag"]) == 2
     assert "unknown game" in capsys.readouterr().err
 
 
 def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
-    out = tmp_path / "study.json"
+    out = tmp_path / "study"
     argv = ["emergence", "--seeds", "1", "--duration", "3", "--games", "passing"]
     argv += ["--conditions", "agent_fast", "no_habituation", "random", "--workers", "1"]
     argv += ["--agent", "density_action_bandwidth=0.1", "--agent", "pool_info=true"]
@@ -190,7 +191,7 @@ def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
     assert "agent keywords {'density_action_bandwidth': 0.1, 'pool_info': True}" in (
         capsys.readouterr().out
     )
-    params = {s["label"]: s["seat_params"][0] for s in json.loads(out.read_text())["sessions"]}
+    params = {s["label"]: s["seat_params"][0] for s in results.load(out)}
     keywords = {"density_action_bandwidth": 0.1, "pool_info": True}
     assert params["passing/agent_fast"] == {"preset": "fast", **keywords}
     assert params["passing/no_habituation"] == keywords

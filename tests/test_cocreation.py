@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from cocreate_ma import cocreation
+from cocreate_ma import cocreation, results
 from cocreate_ma.cli import main
 
 
@@ -25,7 +25,7 @@ def test_unknown_cell_is_refused():
 
 
 def test_cli_runs_cells_and_writes_baselines(tmp_path, capsys):
-    out = tmp_path / "cc.json"
+    out = tmp_path / "cc"
     code = main(
         [
             "cocreation",
@@ -46,7 +46,7 @@ def test_cli_runs_cells_and_writes_baselines(tmp_path, capsys):
     table = capsys.readouterr().out
     assert "| fast | 1 |" in table and "| random_random | 1 |" in table
     assert "fast > random" not in table  # that cell was not run
-    data = json.loads(out.read_text())
+    data = {"rows": json.loads((out / "table.json").read_text()), "sessions": results.load(out)}
     assert {r["cell"] for r in data["rows"]} == {"fast", "random_random"}
     for session in data["sessions"]:
         assert set(session["games_shifted"]) == set(cocreation.GAMES)

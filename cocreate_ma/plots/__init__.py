@@ -41,6 +41,8 @@ def save(fig: Any, stem: str | os.PathLike[str]) -> list[Path]:
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     fig.savefig(paths[0], dpi=120)
+    # The layout the PNG drew is kept: computing it again costs a sixth of the drawing.
+    fig.set_layout_engine("none")
     fig.savefig(paths[1])
     return paths
 
@@ -79,6 +81,7 @@ def plot_run(
     Raises:
         FileNotFoundError: No trajectory at ``run``, or ``at_s`` given for a
             run recorded without snapshots.
+        ValueError: An agent seat took no decision by one of ``at_s``.
     """
     from cocreate_ma import decisions, games
     from cocreate_ma.plots import action_space, indices, timeline
@@ -96,6 +99,9 @@ def plot_run(
         snapshots = decisions.load(directory)
     elif at_s:
         decisions.load(directory)  # raises with the reason
+    for seat in agent_seats(trajectory) if snapshots is not None else ():
+        for t in at_s:  # a time before the first decision fails before any drawing
+            decisions.at(snapshots, seat, t)
     paths = save(timeline.figure(trajectory, catalogue), out / "timeline")
     for seat in agent_seats(trajectory):
         fig = indices.figure(trajectory, catalogue, seat)
