@@ -87,8 +87,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     ``ball_start``.
 
     ## Arguments
-    ``render_mode`` (``"rgb_array"``: a side view as a ``uint8`` array;
-    ``"human"``: the same in a pygame window), ``duration_s``,
+    ``render_mode`` (``"rgb_array"``: a side view as a ``uint8`` array, drawn
+    by :mod:`cocreate_ma.render`; ``"human"``: the same in a pygame window,
+    each frame held until the wall clock reaches its simulated time, so it
+    plays in real time), ``duration_s``,
     ``max_cycles``, ``ball_start``, ``posture_jitter``, ``render_size``,
     ``events`` (an :class:`~cocreate_ma.events.EventConfig`), ``world`` (a
     :class:`~cocreate_ma.world.WorldConfig`) or any ``WorldConfig`` field as
@@ -116,7 +118,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         max_cycles: int | None = None,
         ball_start: str = "random",
         posture_jitter: float = 0.05,
-        render_size: tuple[int, int] = (320, 240),
+        render_size: tuple[int, int] = (640, 360),
         events: EventConfig | None = None,
         world: WorldConfig | None = None,
         reward_fn: RewardFn | None = None,
@@ -167,6 +169,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self._cycle = 0
         self._state: WorldState | None = None
         self._window: Any = None
+        self._renderer: Any = None
+        self._pace_origin: float | None = None
         self.metadata = {**self.metadata, "render_fps": config.control_hz}
 
     # ----------------------------------------------------------------- spaces
@@ -355,7 +359,16 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             return None
         if self._state is None:
             raise RuntimeError("call reset() before render()")
-        frame = self._world.render(*self.render_size)
+        if self._renderer is None:
+            from cocreate_ma.render import Renderer
+
+            hz = self._world.config.control_hz
+            self._renderer = Renderer(
+                self._world.config, self.render_size, duration_s=self.max_cycles / hz
+            )
+        from cocreate_ma.render import state_row
+
+        frame: np.ndarray = self._renderer.draw(state_row(self._state))
         if self.render_mode == "rgb_array":
             return frame
         self._show(frame)
@@ -376,6 +389,23 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self._window.blit(surface, (0, 0))
         pygame.event.pump()
         pygame.display.flip()
+        self._pace()
+
+    def _pace(self) -> None:
+        # Hold each frame until the wall clock reaches its simulated time, so a
+        # window plays in real time; re-anchor after a stall instead of racing
+        # to catch up (the time lost is lost, the pace is kept).
+        import time
+
+        assert self._state is not None
+        now = time.perf_counter()
+        if self._pace_origin is None or self._state.t_s == 0.0:
+            self._pace_origin = now - self._state.t_s
+        wait = self._pace_origin + self._state.t_s - now
+        if wait > 0:
+            time.sleep(wait)
+        elif wait < -0.25:
+            self._pace_origin = now - self._state.t_s
 
     def close(self) -> None:
         """Release the physics client and any window; the env needs reset() again."""
@@ -387,6 +417,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
 
             pygame.display.quit()
             self._window = None
+        self._pace_origin = None
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -396,6 +427,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         # The copy gets no physics client (see World): it starts at reset().
         state = self.__dict__.copy()
         state["_window"] = None
+        state["_pace_origin"] = None
         state["agents"] = []
         state["_state"] = None
         return state

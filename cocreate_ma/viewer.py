@@ -1,0 +1,140 @@
+"""``cocreate replay``: look at a recorded run again, from its records alone.
+
+Nothing is simulated: the frames are drawn from the trajectory's rows by
+:mod:`cocreate_ma.render`, with the games detected in the record as
+captions. A run is shown in a window at its real pace (times ``speed``), or
+written to a GIF or MP4 file frame by frame (memory stays flat whatever the
+length; a progress bar on stderr).
+
+In the window: space pauses and goes on, the left and right arrow keys jump
+5 s back and forward, closing the window (or q) ends the replay.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from cocreate_ma import render, run_summary
+from cocreate_ma.trajectory import Trajectory
+
+#: Seconds a left / right arrow key jumps.
+JUMP_S = 5.0
+
+
+def write_run_video(
+    run: str | os.PathLike[str] | Trajectory,
+    path: str | os.PathLike[str],
+    *,
+    fps: float = 10.0,
+    size: tuple[int, int] = (640, 360),
+    speed: float = 1.0,
+    progress: bool = False,
+) -> int:
+    """Write a recorded run as a GIF or MP4 (by ``path``'s suffix); return the frame count.
+
+    Args:
+        run: A run directory, its ``trajectory.parquet``, or a loaded trajectory.
+        path: The video file (``.gif`` or ``.mp4``).
+        fps: Frames per second of the video.
+        size: Frame size in pixels.
+        speed: Simulated seconds per video second.
+        progress: Show a progress bar on stderr.
+    """
+    trajectory = run if isinstance(run, Trajectory) else Trajectory.load(run)
+    renderer = render.renderer_for(trajectory, size)
+    stream, total = render.frames(trajectory, fps * speed, renderer)
+    return run_summary.write_video(Path(path), stream, fps, total=total, progress=progress)
+
+
+def view(
+    run: str | os.PathLike[str] | Trajectory,
+    *,
+    speed: float = 1.0,
+    fps: float = 30.0,
+    size: tuple[int, int] = (640, 360),
+    before_frame: Callable[[float], None] | None = None,
+) -> list[float]:
+    """Show a recorded run in a window at ``speed`` times its real pace.
+
+    Args:
+        run: A run directory, its ``trajectory.parquet``, or a loaded trajectory.
+        speed: Simulated seconds per wall second.
+        fps: Frames per wall second (at most one per recorded row).
+        size: Window size in pixels.
+        before_frame: Called with the wall seconds since start before each
+            frame's events are read (tests post synthetic events here).
+
+    Returns:
+        The wall time of every frame drawn.
+    """
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be positive, got {speed}")
+    trajectory = run if isinstance(run, Trajectory) else Trajectory.load(run)
+    renderer = render.renderer_for(trajectory, size)
+    rows = list(render.iter_rows(trajectory))
+    if not rows:
+        return []
+    end_s = float(rows[-1]["t_s"])
+    hz = renderer.config.control_hz
+    import pygame
+
+    pygame.init()
+    try:
+        screen = pygame.display.set_mode(size)
+        pygame.display.set_caption(
+            f"cocreate replay: {trajectory.meta.get('scenario', {}).get('id', '')}"
+        )
+        return _loop(pygame, screen, renderer, rows, end_s, hz, speed, fps, before_frame)
+    finally:
+        pygame.quit()
+
+
+def _loop(
+    pygame: Any,
+    screen: Any,
+    renderer: render.Renderer,
+    rows: list[dict[str, Any]],
+    end_s: float,
+    hz: float,
+    speed: float,
+    fps: float,
+    before_frame: Callable[[float], None] | None,
+) -> list[float]:
+    start = time.perf_counter()
+    t_s, paused = 0.0, False
+    last = start
+    times: list[float] = []
+    while t_s <= end_s:
+        now = time.perf_counter()
+        if not paused:
+            t_s += (now - last) * speed
+        last = now
+        if before_frame is not None:
+            before_frame(now - start)
+        for event in pygame.event.get():
+            if event.type == pygame.QUIT or (
+                event.type == pygame.KEYDOWN and event.key in (pygame.K_q, pygame.K_ESCAPE)
+            ):
+                return times
+            if event.type == pygame.KEYDOWN and event.key == pygame.K_SPACE:
+                paused = not paused
+            elif event.type == pygame.KEYDOWN and event.key in (pygame.K_LEFT, pygame.K_RIGHT):
+                jump = JUMP_S if event.key == pygame.K_RIGHT else -JUMP_S
+                t_s = min(max(t_s + jump, 0.0), end_s)
+        row = rows[min(len(rows) - 1, round(t_s * hz))]
+        frame = renderer.draw(row, status="paused (space goes on)" if paused else None)
+        h, w = frame.shape[:2]
+        screen.blit(pygame.image.frombuffer(frame.tobytes(), (w, h), "RGB"), (0, 0))
+        pygame.display.flip()
+        times.append(time.perf_counter())
+        if t_s >= end_s:
+            break
+        wait = 1.0 / fps - (time.perf_counter() - now)
+        if wait > 0:
+            time.sleep(wait)
+    return times
