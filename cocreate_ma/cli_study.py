@@ -86,7 +86,8 @@ def add_parsers(sub: Any) -> None:
     )  # fmt: skip
     sweep.add_argument(
         "--keep-runs", action="store_true",
-        help="also write each session's trajectory to DIR/sessions/ (about 1.2 MB per 3 min)",
+        help="also write each session's trajectory and decisions.parquet to DIR/sessions/"
+        " (about 1.8 MB per 3-minute session of one agent; cocreate plot reads them)",
     )  # fmt: skip
     _study_options(sweep, agent=True)
 
@@ -397,7 +398,7 @@ def _sweep(args: argparse.Namespace) -> int:
             if args.keep_runs and args.out is not None:
                 out_dir = str(args.out / "sessions" / f"{spec.id}-seed{seed}")
             jobs.append(Job(name, seed, label=spec.id, duration_s=args.duration,
-                            seats=seats, out_dir=out_dir))  # fmt: skip
+                            seats=seats, out_dir=out_dir, decisions=True))  # fmt: skip
     options = {k: v for k, v in vars(args).items() if k not in ("out", "resume", "quiet")}
     results, _ = execute(jobs, args, "sweep", _plain(options))
     rows = cocreation.tabulate(results) if results else []

@@ -86,9 +86,11 @@ def run_job(job: Job) -> dict[str, Any]:
 
         recorder = DecisionRecorder(players, job.out_dir)
     try:
+        # overwrite: a job runs from its seed, so what an interrupted attempt left is replaced.
         trajectory = run_session(
-            env, players, job.seed, out_dir=job.out_dir, meta=meta, on_step=recorder
-        )
+            env, players, job.seed, out_dir=job.out_dir, meta=meta, on_step=recorder,
+            overwrite=True,
+        )  # fmt: skip
     finally:
         env.close()
         if recorder is not None:

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from cocreate_ma import cli, results
+from cocreate_ma.trajectory import Trajectory
 
 pytestmark = pytest.mark.integration
 
@@ -59,7 +60,7 @@ def full(quick):
     """An uninterrupted sweep of 4 sessions on a process pool."""
     out = quick.parent / "full"
     argv = ["sweep", str(quick), "--seeds", "4", "--workers", "2", "--out", str(out), "--quiet"]
-    assert cli.main(argv) == 0
+    assert cli.main([*argv, "--keep-runs"]) == 0
     return out
 
 
@@ -78,6 +79,9 @@ def test_each_session_is_a_line_and_the_table_is_written(full, capsys):
     assert [r["seed"] for r in results.load(full)] == [0, 1, 2, 3]
     assert "| quick | 4 |" in (full / "table.md").read_text()
     assert "columns: n = sessions" in (full / "table.md").read_text()
+    kept = sorted(p.name for p in (full / "sessions").iterdir())
+    assert kept == [f"quick-seed{s}" for s in range(4)]
+    assert Trajectory.load(full / "sessions" / "quick-seed2").meta["seed"] == 2
 
 
 def test_resume_after_a_cut_runs_the_rest_and_equals_the_uninterrupted_run(full, tmp_path):
