@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import cli_study, games, roster, run_summary, scenario
+from cocreate_ma import cli_study, games, play_cli, roster, run_summary, scenario
 from cocreate_ma.trajectory import TrajectoryError, strict_value
 
 USER_ERROR = 2
@@ -81,7 +81,14 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="continue the interrupted session in --out (same scenario, seed, duration)",
     )
-    run.add_argument("--video", action="store_true", help="also write video.gif (side view)")
+    run.add_argument(
+        "--video",
+        nargs="?",
+        const="video.gif",
+        metavar="FILE",
+        help="also write a video drawn from the record (default video.gif in --out; .gif or .mp4;"
+        " a bare file name goes into --out)",
+    )
     run.add_argument("--video-fps", type=int, default=10, help="frames per second of the video")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
@@ -163,6 +170,7 @@ def _parser() -> argparse.ArgumentParser:
             help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
         )
     diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    play_cli.add_parsers(sub)
     return parser
 
 
@@ -193,6 +201,8 @@ def _main(argv: Sequence[str] | None) -> int:
             return _exploration(args)
         if args.command == "diagnose":
             return _diagnose(args)
+        if args.command in play_cli.COMMANDS:
+            return play_cli.main(args)
         return _validate(args)
     except (UserError, scenario.ScenarioError, roster.PlayerError, TrajectoryError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
@@ -249,22 +259,13 @@ def _run_session(args: argparse.Namespace) -> int:
     if args.resume and not has_trajectory(out):
         raise UserError(f"--resume: no trajectory in {out} to continue")
     _warn_size(args.duration if args.duration is not None else spec.duration_s)
-    env = spec.make_env(duration_s=args.duration, render_mode="rgb_array" if args.video else None)
+    video = _video_path(args.video, out)
+    env = spec.make_env(duration_s=args.duration)
     players = spec.make_players()
-    frames: list[Any] = []
-    every = max(1, round(env.world.config.control_hz / args.video_fps))
-
-    calls = [0]
-
-    def grab(env_now: Any) -> None:
-        if calls[0] % every == 0:
-            frames.append(env_now.render())
-        calls[0] += 1
 
     from cocreate_ma.decisions import DecisionRecorder
 
-    video = grab if args.video else None
-    recorder = None if args.no_decisions else DecisionRecorder(players, out, then=video)
+    recorder = None if args.no_decisions else DecisionRecorder(players, out)
     meta: dict[str, Any] = {
         "scenario": spec.as_dict(),
         "duration_s": env.max_cycles / env.world.config.control_hz,  # as run, after --duration
@@ -277,7 +278,7 @@ def _run_session(args: argparse.Namespace) -> int:
             out_dir=out,
             meta=meta,
             progress=not args.quiet,
-            on_step=video if recorder is None else recorder,
+            on_step=recorder,
             overwrite=args.force,
             resume=args.resume,
         )
@@ -291,8 +292,11 @@ def _run_session(args: argparse.Namespace) -> int:
     summary["games"] = catalogue.as_dict()
     text = json.dumps(strict_value(summary), indent=2, allow_nan=False)
     (out / "summary.json").write_text(text + "\n")
-    if args.video:
-        run_summary.write_video(out / "video.gif", frames, args.video_fps)
+    if video is not None:
+        from cocreate_ma.viewer import write_run_video
+
+        # Drawn from the record after the run, streamed to disk: no frame is kept.
+        write_run_video(trajectory, video, fps=args.video_fps, progress=not args.quiet)
     print(
         f"{spec.id} seed {seed}: {summary['steps']} steps, {summary['sim_s']:.1f} s simulated "
         f"in {summary['wall_s']:.1f} s"
@@ -300,9 +304,19 @@ def _run_session(args: argparse.Namespace) -> int:
     print("events: " + ", ".join(f"{k} {n}" for k, n in summary["events"].items()))
     print(run_summary.catalogue_table(catalogue))
     print(f"trajectory: {out / 'trajectory.parquet'}")
-    if args.video:
-        print(f"video: {out / 'video.gif'}")
+    if video is not None:
+        print(f"video: {video}")
     return 0
+
+
+def _video_path(given: str | None, out: Path) -> Path | None:
+    """Where ``--video`` writes: None, a bare name inside ``out``, or the path as given."""
+    if given is None:
+        return None
+    path = Path(given)
+    if path.suffix.lower() not in (".gif", ".mp4"):
+        raise UserError(f"--video {given}: the file must end in .gif or .mp4")
+    return out / path if path.parent == Path() else path
 
 
 def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
@@ -518,9 +532,7 @@ def _games(args: argparse.Namespace) -> int:
     if args.trajectory is None:
         raise UserError("give a trajectory (a run directory or its trajectory.parquet), or --list")
     trajectory = Trajectory.load(args.trajectory)
-    catalogue = games.detect(trajectory)
-    for line in catalogue.skipped:
-        print(f"cocreate: warning: {line} (skipped)", file=sys.stderr)
+    catalogue = games.detect(trajectory)  # skipped plugins: a line of the table, a JSON key
     if args.json:
         print(json.dumps(catalogue.as_dict(), indent=2))
     else:
