@@ -62,9 +62,11 @@ def add_parsers(sub: Any) -> None:
         description="Figures of a recorded run, from its files alone: the interaction "
         "timeline (paper Fig. 13), ruled and prediction error with each game's cycles "
         "(Fig. 14), motiv, habit and trust per rule type, and with --at all 125 actions "
-        "in ruled-habit space at those times (Fig. 15-17; needs decisions.parquet).",
+        "in ruled-habit space at those times (Fig. 15-17; needs decisions.parquet). Given a "
+        "study directory (with results.jsonl): emergence rates per label with intervals and "
+        "the time-shift baseline, and action entropy over time.",
     )
-    plot.add_argument("run", help="a run directory (cocreate run --out DIR)")
+    plot.add_argument("run", help="a run directory (cocreate run --out) or a study's (--out)")
     plot.add_argument("--at", type=float, nargs="+", default=[], metavar="T_S",
                       help="times (s) for the action-space figure, e.g. --at 21 31 40")  # fmt: skip
     plot.add_argument("--out", type=Path, help="where to write (default: RUN/figures)")
@@ -345,10 +347,16 @@ def _seat(seat: Any, override: Any, extra: Mapping[str, Any]) -> Any:
 
 def _plot(args: argparse.Namespace) -> int:
     from cocreate_ma.cli import UserError
-    from cocreate_ma.plots import plot_run
+    from cocreate_ma.plots import plot_run, plot_study
 
     if not Path(args.run).exists():
         raise UserError(f"{args.run}: no run directory")
+    if (Path(args.run) / "results.jsonl").exists():  # a study directory
+        if args.at:
+            raise UserError("--at needs a run directory, not a study's")
+        for path in plot_study(args.run, args.out):
+            print(path)
+        return 0
     try:
         paths = plot_run(args.run, args.out, at_s=args.at)
     except ValueError as exc:  # a time before the first decision

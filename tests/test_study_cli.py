@@ -84,6 +84,12 @@ def test_each_session_is_a_line_and_the_table_is_written(full, capsys):
     assert Trajectory.load(full / "sessions" / "quick-seed2").meta["seed"] == 2
 
 
+def test_plot_draws_a_study_directory(full, tmp_path, capsys):
+    assert cli.main(["plot", str(full), "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["emergence.png", "emergence.svg", "entropy.png", "entropy.svg"]
+
+
 def test_resume_after_a_cut_runs_the_rest_and_equals_the_uninterrupted_run(full, tmp_path):
     cut = tmp_path / "cut"
     _cut(full, cut, keep=2)

@@ -12,7 +12,8 @@ PNG and SVG side by side. One module per kind of figure:
 - :mod:`~cocreate_ma.plots.study`: emergence rates with intervals and
   baselines, and action entropy over time, over a study's sessions.
 
-:func:`plot_run` draws every figure a run directory supports.
+:func:`plot_run` draws every figure a run directory supports, and
+:func:`plot_study` those of a study directory.
 """
 
 from __future__ import annotations
@@ -66,6 +67,23 @@ def title(trajectory: Any) -> str:
     players = [p.get("class", "?").rsplit(":", 1)[-1] for p in meta.get("players", [])]
     who = " vs ".join(players) if players else "?"
     return f"{scenario}, seed {meta.get('seed', '?')}: {who}"
+
+
+def plot_study(
+    directory: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None
+) -> list[Path]:
+    """Draw a study directory's figures (one group per label) from its ``results.jsonl``.
+
+    Raises:
+        FileNotFoundError: No ``results.jsonl`` in ``directory``.
+    """
+    from cocreate_ma import results
+    from cocreate_ma.plots import study
+
+    found = results.load(directory)
+    out = Path(out_dir) if out_dir is not None else Path(directory) / "figures"
+    paths = save(study.emergence_figure(found), out / "emergence")
+    return paths + save(study.entropy_figure(found), out / "entropy")
 
 
 def plot_run(

@@ -73,7 +73,7 @@ def emergence_figure(
     ax.set_xticks(range(len(games)), games)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("fraction of sessions reciprocated\n(2+ cycles in a row; bars: 95% CI)")
-    ax.legend(fontsize=7, ncols=2, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # clear of the data
     fig.suptitle(title or "Emergence: reciprocated games per condition", fontsize=10)
     return fig
 
