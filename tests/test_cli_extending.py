@@ -127,9 +127,9 @@ def test_a_broken_entry_point_is_one_line_and_the_rest_still_runs(
     broken_entry_point, run_dir, capsys
 ):
     assert cli.main(["games", str(run_dir)]) == 0
-    out, err = capsys.readouterr()
+    out = capsys.readouterr().out
     assert "passing" in out
-    (line,) = err.strip().splitlines()
+    (line,) = [line for line in out.splitlines() if line.startswith("skipped: ")]
     assert "detector plugin 'tag'" in line
     assert (
         "entry point 'no_such_lab_module:detect' in group 'cocreate_ma.games' of lab-games" in line
@@ -141,10 +141,12 @@ def test_a_broken_entry_point_is_one_line_and_the_rest_still_runs(
     )
 
 
-def test_run_writes_its_records_with_a_broken_detector_plugin(broken_entry_point, tmp_path):
+def test_run_writes_its_records_with_a_broken_detector_plugin(broken_entry_point, tmp_path, capsys):
     out = tmp_path / "r"
     argv = ["run", "ball_passing", "--duration", "2", "--out", str(out), "--quiet"]
     assert cli.main(argv) == 0
+    printed = [line for line in capsys.readouterr().out.splitlines() if "skipped" in line]
+    assert len(printed) == 1 and printed[0].startswith("skipped: detector plugin 'tag'")
     summary = json.loads((out / "summary.json").read_text())
     (skipped,) = summary["games"]["skipped_detectors"]
     assert "detector plugin 'tag'" in skipped and "ModuleNotFoundError" in skipped
