@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import games, roster, run_summary, scenario
+from cocreate_ma import cli_study, games, play_cli, roster, run_summary, scenario
 from cocreate_ma.trajectory import TrajectoryError, strict_value
 
 USER_ERROR = 2
@@ -81,7 +81,14 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="continue the interrupted session in --out (same scenario, seed, duration)",
     )
-    run.add_argument("--video", action="store_true", help="also write video.gif (side view)")
+    run.add_argument(
+        "--video",
+        nargs="?",
+        const="video.gif",
+        metavar="FILE",
+        help="also write a video drawn from the record (default video.gif in --out; .gif or .mp4;"
+        " a bare file name goes into --out)",
+    )
     run.add_argument("--video-fps", type=int, default=10, help="frames per second of the video")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
@@ -102,39 +109,18 @@ def _parser() -> argparse.ArgumentParser:
             help="also look for 'module:attr' players in DIR (repeatable; "
             "see COCREATE_PLUGIN_PATH)",
         )
-    study = sub.add_parser("emergence", help="how often each game emerges, against baselines")
-    study.add_argument("--seeds", type=int, default=20, help="seeds per cell (0 .. N-1)")
-    study.add_argument("--first-seed", type=int, default=0)
-    study.add_argument("--duration", type=float, default=180.0, help="simulated s per session")
-    study.add_argument("--games", nargs="+", help="games to study (default: all five)")
-    study.add_argument("--conditions", nargs="+", help="seat-0 conditions (default: all four)")
-    study.add_argument("--workers", type=int, help="local processes (default: CPU count)")
-    study.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
-    study.add_argument("--out", type=Path, help="write per-session results and the table (JSON)")
-    cocreation = sub.add_parser(
-        "cocreation", help="any game co-created: paper conditions, two agents, baselines"
-    )
-    cocreation.add_argument("--seeds", type=int, default=20, help="seeds per cell")
-    cocreation.add_argument("--first-seed", type=int, default=0)
-    cocreation.add_argument("--duration", type=float, default=180.0, help="simulated s per session")
-    cocreation.add_argument(
-        "--cells", nargs="+", help="cells to run (default: all but the extension cells)"
-    )
-    cocreation.add_argument("--workers", type=int, help="local processes (default: CPU count)")
-    cocreation.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
-    cocreation.add_argument("--out", type=Path, help="write per-session results and the table")
     explore = sub.add_parser("exploration", help="the agent's exploration over time")
     explore.add_argument("--seeds", type=int, default=4)
     explore.add_argument("--duration", type=float, default=180.0)
-    for cmd in (study, explore):
-        cmd.add_argument(
-            "--agent",
-            action="append",
-            default=[],
-            metavar="KEY=VALUE",
-            help="a keyword of the co-creation agent (value as JSON, e.g. pool_info=true),"
-            " for every agent condition; repeatable",
-        )
+    explore.add_argument(
+        "--agent",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a keyword of the co-creation agent (value as JSON, e.g. pool_info=true),"
+        " for every agent condition; repeatable",
+    )
+    cli_study.add_parsers(sub)  # plot, sweep, study, emergence, cocreation
     games_cmd = sub.add_parser(
         "games",
         help="the games that emerged in a trajectory",
@@ -184,6 +170,7 @@ def _parser() -> argparse.ArgumentParser:
             help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
         )
     diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    play_cli.add_parsers(sub)
     return parser
 
 
@@ -208,14 +195,14 @@ def _main(argv: Sequence[str] | None) -> int:
             return _players()
         if args.command == "games":
             return _games(args)
-        if args.command == "emergence":
-            return _emergence(args)
-        if args.command == "cocreation":
-            return _cocreation(args)
+        if args.command in cli_study.COMMANDS:
+            return cli_study.main(args)
         if args.command == "exploration":
             return _exploration(args)
         if args.command == "diagnose":
             return _diagnose(args)
+        if args.command in play_cli.COMMANDS:
+            return play_cli.main(args)
         return _validate(args)
     except (UserError, scenario.ScenarioError, roster.PlayerError, TrajectoryError) as exc:
         print(f"cocreate: error: {exc}", file=sys.stderr)
@@ -272,22 +259,13 @@ def _run_session(args: argparse.Namespace) -> int:
     if args.resume and not has_trajectory(out):
         raise UserError(f"--resume: no trajectory in {out} to continue")
     _warn_size(args.duration if args.duration is not None else spec.duration_s)
-    env = spec.make_env(duration_s=args.duration, render_mode="rgb_array" if args.video else None)
+    video = _video_path(args.video, out)
+    env = spec.make_env(duration_s=args.duration)
     players = spec.make_players()
-    frames: list[Any] = []
-    every = max(1, round(env.world.config.control_hz / args.video_fps))
-
-    calls = [0]
-
-    def grab(env_now: Any) -> None:
-        if calls[0] % every == 0:
-            frames.append(env_now.render())
-        calls[0] += 1
 
     from cocreate_ma.decisions import DecisionRecorder
 
-    video = grab if args.video else None
-    recorder = None if args.no_decisions else DecisionRecorder(players, out, then=video)
+    recorder = None if args.no_decisions else DecisionRecorder(players, out)
     meta: dict[str, Any] = {
         "scenario": spec.as_dict(),
         "duration_s": env.max_cycles / env.world.config.control_hz,  # as run, after --duration
@@ -300,7 +278,7 @@ def _run_session(args: argparse.Namespace) -> int:
             out_dir=out,
             meta=meta,
             progress=not args.quiet,
-            on_step=video if recorder is None else recorder,
+            on_step=recorder,
             overwrite=args.force,
             resume=args.resume,
         )
@@ -314,8 +292,11 @@ def _run_session(args: argparse.Namespace) -> int:
     summary["games"] = catalogue.as_dict()
     text = json.dumps(strict_value(summary), indent=2, allow_nan=False)
     (out / "summary.json").write_text(text + "\n")
-    if args.video:
-        run_summary.write_video(out / "video.gif", frames, args.video_fps)
+    if video is not None:
+        from cocreate_ma.viewer import write_run_video
+
+        # Drawn from the record after the run, streamed to disk: no frame is kept.
+        write_run_video(trajectory, video, fps=args.video_fps, progress=not args.quiet)
     print(
         f"{spec.id} seed {seed}: {summary['steps']} steps, {summary['sim_s']:.1f} s simulated "
         f"in {summary['wall_s']:.1f} s"
@@ -323,9 +304,19 @@ def _run_session(args: argparse.Namespace) -> int:
     print("events: " + ", ".join(f"{k} {n}" for k, n in summary["events"].items()))
     print(run_summary.catalogue_table(catalogue))
     print(f"trajectory: {out / 'trajectory.parquet'}")
-    if args.video:
-        print(f"video: {out / 'video.gif'}")
+    if video is not None:
+        print(f"video: {video}")
     return 0
+
+
+def _video_path(given: str | None, out: Path) -> Path | None:
+    """Where ``--video`` writes: None, a bare name inside ``out``, or the path as given."""
+    if given is None:
+        return None
+    path = Path(given)
+    if path.suffix.lower() not in (".gif", ".mp4"):
+        raise UserError(f"--video {given}: the file must end in .gif or .mp4")
+    return out / path if path.parent == Path() else path
 
 
 def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
@@ -407,61 +398,6 @@ def _role_text(match: re.Match[str]) -> str:
     return target.rsplit(".", 1)[-1] if short else target
 
 
-def _emergence(args: argparse.Namespace) -> int:
-    from cocreate_ma import study
-
-    games = args.games or list(study.GAME_SCENARIOS)
-    bad = [g for g in games if g not in study.GAME_SCENARIOS]
-    if bad:
-        raise UserError(f"unknown game(s) {bad}; known: {', '.join(study.GAME_SCENARIOS)}")
-    names = args.conditions or list(study.CONDITIONS)
-    bad = [c for c in names if c not in study.CONDITIONS]
-    if bad:
-        raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
-    seeds = _check_study(args)
-    progress = _progress(len(games) * len(names) * args.seeds)
-
-    extra = _agent_params(args.agent)
-    conditions = {}
-    for c in names:
-        override = study.CONDITIONS[c]
-        assert override is not None
-        player, params = override
-        if extra and player in ("cocreation_agent", "no_habituation_agent"):
-            params = {**params, **extra}
-        conditions[c] = (player, params)
-    results, rows = study.run(
-        list(seeds),
-        args.duration,
-        games,
-        conditions,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        on_result=progress,
-    )
-    print(file=sys.stderr)
-    print(study.markdown(rows))
-    agents = f"; agent keywords {extra}" if extra else ""
-    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions{agents}")
-    if args.out:
-        args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
-    return 0
-
-
-def _check_study(args: argparse.Namespace) -> range:
-    """Validate a study's --seeds, --first-seed, --workers, --duration, --out; the seeds."""
-    if args.seeds <= 0:
-        raise UserError(f"--seeds must be positive, got {args.seeds}")
-    if args.first_seed < 0:
-        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
-    _check_duration(args.duration)
-    if args.out is not None and not args.out.parent.is_dir():
-        raise UserError(f"--out {args.out}: directory {args.out.parent} does not exist")
-    return range(args.first_seed, args.first_seed + args.seeds)
-
-
 def _progress(total: int) -> Callable[[int, dict[str, Any]], None]:
     """An ``on_result`` callback that counts finished sessions on stderr."""
     done = [0]
@@ -471,32 +407,6 @@ def _progress(total: int) -> Callable[[int, dict[str, Any]], None]:
         print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
 
     return progress
-
-
-def _cocreation(args: argparse.Namespace) -> int:
-    from cocreate_ma import cocreation
-
-    cells = args.cells or list(cocreation.DEFAULT_CELLS)
-    bad = [c for c in cells if c not in cocreation.CELLS]
-    if bad:
-        raise UserError(f"unknown cell(s) {bad}; known: {', '.join(cocreation.CELLS)}")
-    seeds = _check_study(args)
-    progress = _progress(len(cells) * args.seeds)
-
-    results, rows = cocreation.run(
-        list(seeds),
-        args.duration,
-        cells,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        on_result=progress,
-    )
-    print(file=sys.stderr)
-    print(cocreation.markdown(rows))
-    print(f"\nseeds {seeds.start}-{seeds.stop - 1}, {args.duration:g} s sessions")
-    if args.out:
-        args.out.write_text(json.dumps({"rows": rows, "sessions": results}, indent=1) + "\n")
-    return 0
 
 
 def _exploration(args: argparse.Namespace) -> int:
