@@ -33,6 +33,8 @@ def write_run_video(
     fps: float = 10.0,
     size: tuple[int, int] = (640, 360),
     speed: float = 1.0,
+    start_s: float = 0.0,
+    end_s: float = math.inf,
     progress: bool = False,
 ) -> int:
     """Write a recorded run as a GIF or MP4 (by ``path``'s suffix); return the frame count.
@@ -43,11 +45,17 @@ def write_run_video(
         fps: Frames per second of the video.
         size: Frame size in pixels.
         speed: Simulated seconds per video second.
+        start_s: Simulated time of the first frame (a clip).
+        end_s: Simulated time after which no frame is drawn.
         progress: Show a progress bar on stderr.
     """
     trajectory = run if isinstance(run, Trajectory) else Trajectory.load(run)
     renderer = render.renderer_for(trajectory, size)
-    stream, total = render.frames(trajectory, fps * speed, renderer)
+    every = max(1, round(renderer.config.control_hz / (fps * speed)))
+    picked = (row for row in render.iter_rows(trajectory, every) if start_s <= row["t_s"] <= end_s)
+    span = min(end_s, float(trajectory.column("t_s")[-1])) - max(start_s, 0.0)
+    total = max(0, math.floor(span * renderer.config.control_hz / every) + 1)
+    stream = (renderer.draw(row) for row in picked)
     return run_summary.write_video(Path(path), stream, fps, total=total, progress=progress)
 
 

@@ -260,3 +260,18 @@ def test_replay_of_an_input_log_needs_its_own_scenario(tmp_path):
     assert log.header["scenario"] == "ball_passing" and log.end["steps"] == 10
     with pytest.raises(play.PlayError, match="recorded with scenario 'ball_passing'"):
         play.replay_input_log(out / play.INPUT_LOG, scenario_name="rolling")
+
+
+def test_the_cli_plays_and_replays_from_an_input_log(tmp_path, capsys):
+    out = tmp_path / "cli"
+    argv = ["play", "ball_passing", "--duration", "0.5", "--speed", "5", "--out", str(out)]
+    assert cli.main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "frames:" in printed and "(complete)" in printed
+    assert cli.main(argv) == 2  # the record is not replaced without --force
+    assert "already holds a trajectory" in capsys.readouterr().err
+    log = out / play.INPUT_LOG
+    again = tmp_path / "again"
+    assert cli.main(["play", "ball_passing", "--input-log", str(log), "--out", str(again)]) == 0
+    assert tables_equal(Trajectory.load(out).table, Trajectory.load(again).table)
+    assert cli.main(["play", "ball_passing", "--input-log", str(tmp_path / "none.jsonl")]) == 2

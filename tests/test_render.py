@@ -185,3 +185,14 @@ def test_rgb_array_is_the_same_renderer(make_env):
     )
     assert np.array_equal(frame, expected)
     assert Path(cocreate_ma.__file__).exists()
+
+
+def test_a_clip_is_the_span_asked_for(recorded, tmp_path):
+    path = tmp_path / "clip.gif"
+    count = viewer.write_run_video(recorded, path, fps=10, start_s=0.5, end_s=1.5)
+    frames = iio.imread(path, index=None)
+    assert count == 11 == len(frames)
+    renderer = render.renderer_for(Trajectory.load(recorded))
+    first = renderer.draw(list(render.iter_rows(Trajectory.load(recorded)))[10])  # t = 0.5 s
+    top = slice(0, renderer._band_top)
+    assert np.abs(frames[0][top].astype(int) - first[top]).max() < 40  # the clock says 0:00.5
