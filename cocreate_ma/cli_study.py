@@ -13,6 +13,7 @@ every finished session; ``--resume`` runs only what is missing.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import shlex
 import sys
@@ -495,6 +496,16 @@ def _paper(args: argparse.Namespace) -> int:
         "baseline": not args.no_baseline,
         "agent": extra,
     }
+    # The single sessions of conditions 1 and 4 are their own representatives:
+    # record them now instead of running a 14-minute session twice.
+    jobs = [
+        dataclasses.replace(
+            j, out_dir=str(args.out / _session_dir(j.label, j.seed)), decisions=True
+        )
+        if j.label in ("1 expert", "4 long") and args.single == 1
+        else j
+        for j in jobs
+    ]
     results, failed = execute(jobs, args, "study paper", options)
     workers = (
         f"Dask scheduler {args.scheduler}"
@@ -541,7 +552,9 @@ def write_paper_report(
 
     Each condition's representative session is run again (the same seed
     gives the same session) with its trajectory and snapshots recorded
-    under ``out/sessions/``, and its figures drawn from those files.
+    under ``out/sessions/``, unless it is there already (conditions 1 and 4
+    record theirs while the study runs), and its figures are drawn from
+    those files.
     """
     from cocreate_ma import paper_study, report
     from cocreate_ma.plots import plot_run, save
@@ -564,7 +577,7 @@ def write_paper_report(
     by_label = {j.label: j for j in jobs}
     for label, rep in analysis["representatives"].items():
         base = by_label[label]
-        where = out / "sessions" / f"{label.replace(' ', '_')}-seed{rep['seed']}"
+        where = out / _session_dir(label, rep["seed"])
         rep["dir"] = str(where.relative_to(out))
         if not (where / "trajectory.parquet").exists():
             reruns.append(
@@ -599,6 +612,11 @@ def write_paper_report(
     path.write_text(text)
     (out / "report.html").write_text(report.to_html(text, out, "The paper's study, simulated"))
     return path
+
+
+def _session_dir(label: str, seed: int) -> str:
+    """Where the study keeps a recorded session, relative to its directory."""
+    return f"sessions/{label.replace(' ', '_')}-seed{seed}"
 
 
 def _figure_times(results: Sequence[Mapping[str, Any]], label: str, seed: int) -> list[float]:
