@@ -236,6 +236,7 @@ def play(
     run_dir = Path(out) if out is not None else _default_out(spec.id, seat)
     if has_trajectory(run_dir) and not overwrite:
         raise PlayError(f"{run_dir} already holds a trajectory: replace it with --force")
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
     import pygame  # only now: `cocreate play --help` and replays need no SDL
 
     pygame.init()

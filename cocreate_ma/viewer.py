@@ -89,6 +89,7 @@ def view(
         return []
     end_s = float(rows[-1]["t_s"])
     hz = renderer.config.control_hz
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
     import pygame
 
     pygame.init()

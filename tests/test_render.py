@@ -196,3 +196,29 @@ def test_a_clip_is_the_span_asked_for(recorded, tmp_path):
     first = renderer.draw(list(render.iter_rows(Trajectory.load(recorded)))[10])  # t = 0.5 s
     top = slice(0, renderer._band_top)
     assert np.abs(frames[0][top].astype(int) - first[top]).max() < 40  # the clock says 0:00.5
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_video_memory_stays_flat_however_many_frames(tmp_path, suffix):
+    import tracemalloc
+
+    if suffix == ".mp4":
+        pytest.importorskip("imageio_ffmpeg")
+    renderer = Renderer(size=(320, 180))
+    frame_bytes = 320 * 180 * 3
+
+    def peak(n):
+        stream = (
+            renderer.draw(_row(renderer.config, t_s=i / 10, reach=(i % 9 / 10, 0.3)))
+            for i in range(n)
+        )
+        tracemalloc.start()
+        try:
+            write_video(tmp_path / f"v{n}{suffix}", stream, fps=10)
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    short, long = peak(10), peak(80)
+    # Holding the frames would cost 70 more frames (12 MB); streaming costs a few.
+    assert long - short < 8 * frame_bytes
