@@ -199,6 +199,7 @@ class Renderer:
             cfg.reach_max_m + 0.06, self._shoulder_z_m() - cfg.ball_radius_m + cfg.floor_gradient
         )
         self._link_m = 0.52 * far
+        self._captions: dict[tuple[GameSpan, ...], Image.Image] = {}
         self._background = self._draw_background()
 
     # ----------------------------------------------------------------- geometry
@@ -258,6 +259,7 @@ class Renderer:
             y += 2 * dash
         for seat in (0, 1):
             self._draw_body(draw, seat)
+        self._draw_fixed_text(draw)
         return img
 
     def _draw_body(self, draw: ImageDraw.ImageDraw, seat: int) -> None:
@@ -303,7 +305,7 @@ class Renderer:
         draw.ellipse([bx - br, bz - br, bx + br, bz + br], fill=COLOURS["ball"])
         self._draw_labels(draw, row, holder)
         t_s = float(row["t_s"])
-        self._draw_caption(draw, t_s)
+        self._draw_caption(img, t_s)
         if status:
             self._draw_status(draw, status)
         if panel is not None:
@@ -327,17 +329,34 @@ class Renderer:
         x, y = hand_px
         draw.ellipse([x - hr, y - hr, x + hr, y + hr], fill=colour, outline=COLOURS["arm"])
 
-    def _draw_labels(self, draw: ImageDraw.ImageDraw, row: Mapping[str, Any], holder: int) -> None:
+    def _label_layout(self) -> tuple[int, int, int]:
+        """Padding, grasp gauge width and height, in pixels."""
+        w, _ = self.size
+        pad = max(2, round(self._font_px * 0.4))
+        return pad, max(20, w // 8), max(3, self._font_px // 3)
+
+    def _draw_fixed_text(self, draw: ImageDraw.ImageDraw) -> None:
+        # Names and the clock's "/ duration" never change: drawn once, in the
+        # background (text is the costliest part of a frame).
         w, _ = self.size
         font = _font(self._font_px)
-        pad = max(2, round(self._font_px * 0.4))
-        gauge_w, gauge_h = max(20, w // 8), max(3, self._font_px // 3)
+        pad, _, _ = self._label_layout()
         for seat in (0, 1):
             name = self.names[seat]
             text = f"seat {seat}" + (f" · {name}" if name else "")
             width = draw.textlength(text, font=font)
             x = pad if seat == 0 else w - pad - width
             draw.text((x, pad), text, font=font, fill=COLOURS["text"])
+        if self.duration_s is not None:
+            draw.text(
+                (w / 2, pad), f" / {_clock(self.duration_s)}", font=font, fill=COLOURS["text"]
+            )
+
+    def _draw_labels(self, draw: ImageDraw.ImageDraw, row: Mapping[str, Any], holder: int) -> None:
+        w, _ = self.size
+        font = _font(self._font_px)
+        pad, gauge_w, gauge_h = self._label_layout()
+        for seat in (0, 1):
             # Grasp gauge under the label, in the hand's colour, a tick at 0.5.
             grasp = min(max(float(row[f"seat{seat}_grasp"]), 0.0), 1.0)
             gx = pad if seat == 0 else w - pad - gauge_w
@@ -352,31 +371,42 @@ class Renderer:
                 fill=COLOURS["text"],
             )
         clock = _clock(float(row["t_s"]))
-        if self.duration_s is not None:
-            clock += f" / {_clock(self.duration_s)}"
-        width = draw.textlength(clock, font=font)
-        draw.text(((w - width) / 2, pad), clock, font=font, fill=COLOURS["text"])
+        if self.duration_s is None:
+            width = draw.textlength(clock, font=font)
+            draw.text(((w - width) / 2, pad), clock, font=font, fill=COLOURS["text"])
+        else:  # the running part ends where the fixed " / duration" begins
+            draw.text((w / 2, pad), clock, font=font, fill=COLOURS["text"], anchor="ra")
 
     def active_games(self, t_s: float) -> list[GameSpan]:
         """The detected games whose span covers ``t_s`` (plus the caption hold)."""
         return [g for g in self.games if g.start_s <= t_s <= g.end_s + CAPTION_HOLD_S]
 
-    def _draw_caption(self, draw: ImageDraw.ImageDraw, t_s: float) -> None:
-        active = self.active_games(t_s)
+    def _draw_caption(self, img: Image.Image, t_s: float) -> None:
+        active = tuple(self.active_games(t_s))
         if not active:
             return
-        w, h = self.size
+        bar = self._captions.get(active)
+        if bar is None:
+            bar = self._caption_bar(active)
+            if len(self._captions) > 64:  # a long run has many games: keep a few
+                self._captions.clear()
+            self._captions[active] = bar
+        img.paste(bar, (0, self.size[1] - self._band_bottom))
+
+    def _caption_bar(self, active: Sequence[GameSpan]) -> Image.Image:
+        w, _ = self.size
         font = _font(self._font_px)
         parts = []
         for g in active:
             cycles = f"{g.cycles} cycle" + ("s" if g.cycles != 1 else "")
             parts.append(f"{g.game.replace('_', ' ')} · {cycles} · seat {g.initiator} began")
         text = "   |   ".join(parts)
-        top = h - self._band_bottom
-        draw.rectangle([0, top, w, h], fill=COLOURS["caption"])
+        bar = Image.new("RGB", (w, self._band_bottom), COLOURS["caption"])
+        draw = ImageDraw.Draw(bar)
         width = draw.textlength(text, font=font)
-        y = top + (self._band_bottom - self._font_px) / 2 - 1
+        y = (self._band_bottom - self._font_px) / 2 - 1
         draw.text(((w - width) / 2, y), text, font=font, fill=COLOURS["caption_text"])
+        return bar
 
     def _draw_status(self, draw: ImageDraw.ImageDraw, status: str) -> None:
         w, h = self.size
