@@ -275,3 +275,31 @@ def test_the_cli_plays_and_replays_from_an_input_log(tmp_path, capsys):
     assert cli.main(["play", "ball_passing", "--input-log", str(log), "--out", str(again)]) == 0
     assert tables_equal(Trajectory.load(out).table, Trajectory.load(again).table)
     assert cli.main(["play", "ball_passing", "--input-log", str(tmp_path / "none.jsonl")]) == 2
+
+
+def test_with_the_mouse_the_hand_goes_to_the_pointer():
+    renderer = Renderer()
+    cfg = renderer.config
+    target = cfg.hand_xz(1, np.array([0.6, 0.4]))
+    px, py = renderer.to_px(*target)
+    moves = [
+        pygame.event.Event(
+            pygame.MOUSEMOTION, pos=(round(px), round(py)), rel=(0, 0), buttons=(0, 0, 0)
+        ),
+        pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=(round(px), round(py)), button=1),
+    ]
+    events = [play.translate(pygame, e, renderer, "mouse", None) for e in moves]
+    assert events[0]["type"] == "mouse_move" and events[1] == {
+        "type": "mouse_button",
+        "button": 1,
+        "down": True,
+    }
+    assert play.translate(pygame, moves[0], renderer, "keyboard", None) is None
+    person = Person(seat=1, input="mouse", source=Steps({0: events}))
+    person.reset(None)
+    obs = np.zeros(17, np.float32)
+    obs[:3] = (0.3, 0.5, 0.2)
+    action = person.act(obs).action
+    # Within a pixel of where the pointer is, in seat 1's own reach and height.
+    assert action[0] == pytest.approx(0.6, abs=0.01) and action[1] == pytest.approx(0.4, abs=0.01)
+    assert person.act(obs).info["grasp_held"] == 1.0
