@@ -65,6 +65,10 @@ UNPLUGGED = (
 )
 
 
+#: The interpreter's thread switch interval while a window is open (see play()).
+SWITCH_INTERVAL_S = 0.001
+
+
 class PlayError(Exception):
     """Something a person at the window must be told (one line), e.g. no pad found."""
 
@@ -240,6 +244,7 @@ def play(
     import pygame  # only now: `cocreate play --help` and replays need no SDL
 
     pygame.init()
+    switch = sys.getswitchinterval()
     try:
         pad = _open_pad(pygame) if input == "gamepad" else None
         if input == "gamepad" and pad is None and pad_required:
@@ -274,6 +279,10 @@ def play(
             f"{input}; {env.max_cycles / hz:g} s at {hz} Hz; close the window to stop"
         )
         window = _Window(pygame, renderer, panel, size)
+        # The window thread asks for the GIL after every sleep and C call; with
+        # Python's default 5 ms switch interval a busy session thread makes it
+        # wait up to that long each time. 1 ms keeps a frame's waits short.
+        sys.setswitchinterval(min(switch, SWITCH_INTERVAL_S))
         frames = window.run(
             session,
             live_input,
@@ -289,6 +298,7 @@ def play(
             watcher,
         )
     finally:
+        sys.setswitchinterval(switch)
         pygame.quit()
     stopped = shared.stop_reason
     error = shared.error
