@@ -15,7 +15,12 @@ Each *cell* is a scenario with who sits in its seats. The cells:
 - ``robot_robot_trust_prior``: two fast agents whose trust counts one prior
   pseudo-observation per action (``trust_prior = 1``), so an action never
   tried has a small trust instead of none;
-- ``random_random``: two random players in the robot_robot world.
+- ``random_random``: two random players in the robot_robot world;
+- ``fast_beta01``, ``slow_beta01``, ``no_habituation_beta01`` and
+  ``robot_robot_beta01``: the same cells with the trust exponent β = 0.1
+  instead of 0.5 in every agent seat. The paper leaves β open (0 < β < 1);
+  a smaller β flattens trust, so the agent follows the response
+  predictability I of actions it has tried only a little.
 
 By default the cells of the paper's model and its baselines run
 (:data:`DEFAULT_CELLS`); the extension and ablation cells are named.
@@ -41,6 +46,9 @@ from cocreate_ma.sweep import Job, SeatOverride, run_jobs
 EXCITED: SeatOverride = ("cocreation_agent", {"preset": "fast", "excitement_samples": 8.0})
 #: The ablation of exploration: one prior pseudo-count per action in trust.
 TRUST_PRIOR: SeatOverride = ("cocreation_agent", {"preset": "fast", "trust_prior": 1.0})
+#: The paper's model with a flatter trust (β = 0.1; the paper asks only 0 < β < 1).
+LOW_BETA = {"beta": 0.1}
+FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA})
 #: Cell -> (scenario, seat overrides).
 CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast": ("paper_condition_2", (None, None)),
@@ -52,9 +60,18 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast_excitement": ("paper_condition_2", (EXCITED, None)),
     "robot_robot_trust_prior": ("robot_robot", (TRUST_PRIOR, TRUST_PRIOR)),
     "random_random": ("robot_robot", (("random", {}), ("random", {}))),
+    "fast_beta01": ("paper_condition_2", (FAST_LOW_BETA, None)),
+    "slow_beta01": (
+        "paper_condition_3",
+        (("cocreation_agent", {"preset": "slow", **LOW_BETA}), None),
+    ),
+    "no_habituation_beta01": ("paper_condition_2", (("no_habituation_agent", LOW_BETA), None)),
+    "robot_robot_beta01": ("robot_robot", (FAST_LOW_BETA, FAST_LOW_BETA)),
 }
 #: The cells of the paper's model and its baselines (the others are ablations).
-DEFAULT_CELLS = tuple(c for c in CELLS if not c.endswith(("_excitement", "_trust_prior")))
+DEFAULT_CELLS = tuple(
+    c for c in CELLS if not c.endswith(("_excitement", "_trust_prior", "_beta01"))
+)
 GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
 
 
@@ -164,6 +181,12 @@ def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         ("robot_robot_excitement", "robot_robot"),
         ("fast_excitement", "fast"),
         ("robot_robot_trust_prior", "robot_robot"),
+        ("fast_beta01", "slow_beta01"),
+        ("fast_beta01", "no_habituation_beta01"),
+        ("fast_beta01", "random"),
+        ("fast_beta01", "fast"),
+        ("robot_robot_beta01", "random_random"),
+        ("robot_robot_beta01", "robot_robot"),
     ]
     out = []
     for a, b in pairs:
