@@ -342,18 +342,18 @@ def _check_duration(duration: float) -> None:
         )
 
 
-#: Measured on a 60-minute session (docs/experiments.md): trajectory bytes on
-#: disk and wall seconds per simulated second, with the agent in one seat.
-DISK_BYTES_PER_SIM_S = 10_000
-WALL_S_PER_SIM_S = 0.05
+#: Trajectory bytes on disk per simulated second, measured on a 60-minute
+#: session with the agent in one seat (docs/experiments.md): 20 MB an hour.
+DISK_BYTES_PER_SIM_S = 5_600
 
 
 def _warn_size(duration_s: float) -> None:
     if duration_s > 3600:
         print(
             f"cocreate: note: {duration_s:g} simulated s: expect about "
-            f"{duration_s * DISK_BYTES_PER_SIM_S / 1e6:.0f} MB on disk and "
-            f"{duration_s * WALL_S_PER_SIM_S / 60:.0f} min or more (memory stays flat)",
+            f"{duration_s * DISK_BYTES_PER_SIM_S / 1e6:.0f} MB on disk and, with the agent, "
+            "about 0.5 GB of memory (its sample memory fills in about 50 minutes) and about "
+            "1 s of wall time per simulated s on a busy 2-core machine",
             file=sys.stderr,
         )
 
