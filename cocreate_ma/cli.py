@@ -351,9 +351,9 @@ def _warn_size(duration_s: float) -> None:
     if duration_s > 3600:
         print(
             f"cocreate: note: {duration_s:g} simulated s: expect about "
-            f"{duration_s * DISK_BYTES_PER_SIM_S / 1e6:.0f} MB on disk and, with the agent, "
-            "about 0.5 GB of memory (its sample memory fills in about 50 minutes) and about "
-            "1 s of wall time per simulated s on a busy 2-core machine",
+            f"{duration_s * DISK_BYTES_PER_SIM_S / 1e6:.0f} MB on disk; with the agent, "
+            "memory grows to about 0.5 GB over the first 50 minutes and then stays flat, "
+            "and a simulated s took about 1 s of wall time on a busy 2-core machine",
             file=sys.stderr,
         )
 
