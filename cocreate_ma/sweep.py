@@ -11,8 +11,9 @@ parameters, what they did, and the session's co-creation funnel
 cluster given a scheduler address; every job is a pure function of its
 fields, so the results are identical whichever way they ran.
 
-With ``keep_going``, a session that raises is reported as an error record
-(``{"error": ..., "traceback": ...}``) and the others go on. An interrupt
+With ``keep_going``, a session that raises, or whose worker process dies,
+is reported as an error record (``{"error": ..., "traceback": ...}``) and
+the others go on. An interrupt
 (SIGINT, or SIGTERM under :func:`sigterm_as_interrupt`) stops the local
 workers at once, so none is left behind; the results that arrived before it
 have already been passed to ``on_result``.
@@ -28,6 +29,7 @@ import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any
@@ -314,7 +316,7 @@ def run_jobs(
             for i, job in enumerate(jobs):
                 arrived(i, task(job))
         else:
-            _run_pool(jobs, workers, task, arrived)
+            _run_pool(jobs, workers, task, arrived, keep_going)
     return [r for r in results if r is not None]
 
 
@@ -323,32 +325,81 @@ def _run_pool(
     workers: int,
     task: Callable[[Job], dict[str, Any]],
     arrived: Callable[[int, dict[str, Any]], None],
+    keep_going: bool = False,
 ) -> None:
+    """Run ``jobs`` on a pool; with ``keep_going``, survive a worker that dies.
+
+    A worker that dies (a crash in C code, ``os._exit``) breaks the whole
+    pool, and every job in flight fails with it. The jobs in flight are then
+    run again one at a time, each in a pool of its own, so that only the
+    job that kills its worker is recorded as failed; the rest go on in a
+    new pool.
+    """
+    queue = list(range(len(jobs)))
+    while queue:
+        suspects = _pool_pass(jobs, workers, task, arrived, queue)
+        if suspects and not keep_going:
+            raise BrokenProcessPool("a worker process died")
+        for i in suspects:
+            arrived(i, _alone(task, jobs[i]))
+
+
+def _pool_pass(
+    jobs: Sequence[Job],
+    workers: int,
+    task: Callable[[Job], dict[str, Any]],
+    arrived: Callable[[int, dict[str, Any]], None],
+    queue: list[int],
+) -> list[int]:
+    """Take jobs from ``queue`` until it is empty or the pool breaks; the jobs then in flight."""
     # spawn, not fork: a forked pybullet client or BLAS pool is no one's to share.
     pool = ProcessPoolExecutor(
         max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
     )
-    pending = iter(enumerate(jobs))
     running: dict[Future[dict[str, Any]], int] = {}
     try:
         # At most one job waiting per worker: an interrupt then loses no queue,
         # and results arrive in roughly job order.
-        for i, job in pending:
-            running[pool.submit(task, job)] = i
-            if len(running) >= 2 * workers:
-                break
+        while queue and len(running) < 2 * workers:
+            i = queue.pop(0)
+            running[pool.submit(task, jobs[i])] = i
         while running:
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
                 i = running.pop(future)
-                arrived(i, future.result())
-                for j, job in pending:
-                    running[pool.submit(task, job)] = j
-                    break
+                try:
+                    outcome = future.result()
+                except BrokenProcessPool:
+                    _stop(pool)
+                    return sorted([i, *running.values()])
+                arrived(i, outcome)
+                if queue:
+                    j = queue.pop(0)
+                    running[pool.submit(task, jobs[j])] = j
     except BaseException:
         _stop(pool)
         raise
     pool.shutdown(wait=True)
+    return []
+
+
+def _alone(task: Callable[[Job], dict[str, Any]], job: Job) -> dict[str, Any]:
+    """Run one job in a pool of its own; a dying worker becomes an error record."""
+    pool = ProcessPoolExecutor(
+        max_workers=1, mp_context=get_context("spawn"), initializer=_worker_init
+    )
+    try:
+        return pool.submit(task, job).result()
+    except BrokenProcessPool:
+        return {
+            "error": "BrokenProcessPool: the worker process died running this session",
+            "traceback": "",
+        }
+    except BaseException:
+        _stop(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True)
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:

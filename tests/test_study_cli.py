@@ -151,6 +151,31 @@ def test_a_failing_session_is_recorded_and_the_others_go_on(quick, tmp_path, mon
     assert [r["seed"] for r in results.load(out)] == [0, 2]
 
 
+CRASHY = '''
+"""A player whose process dies on seed 1 (as a crash in C code would)."""
+import os
+
+from partners.baselines import RandomPlayer
+
+
+class Crashy(RandomPlayer):
+    def reset(self, seed=None):
+        if seed is not None and int(seed.entropy) == 1:
+            os._exit(3)
+        super().reset(seed)
+'''
+
+
+def test_a_worker_that_dies_fails_only_its_session(quick, tmp_path, monkeypatch, capsys):
+    (tmp_path / "crashy.py").write_text(CRASHY)
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    argv = ["sweep", str(quick), "--seeds", "4", "--seat", "0=crashy:Crashy", "--workers", "2"]
+    assert cli.main([*argv, "--out", str(out), "--quiet"]) == 0
+    assert "seed 1) failed: BrokenProcessPool" in capsys.readouterr().err
+    assert [r["seed"] for r in results.load(out)] == [0, 2, 3]
+
+
 def _children(pid: int) -> set[int]:
     found: set[int] = set()
     for task in Path(f"/proc/{pid}/task").glob("*"):
