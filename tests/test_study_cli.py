@@ -221,3 +221,31 @@ def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path)
     assert 1 <= len(kept) < 6 and all("result" in r for r in kept)
     time.sleep(0.5)
     assert not [pid for pid in workers if _alive(pid)]
+
+
+def test_a_study_on_dask_killed_and_resumed_equals_the_pool(full, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "cocreate_ma.cli", "sweep", str(full.parent / "quick.toml")]
+    argv += ["--seeds", "4", "--out", str(out)]
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+        dashboard_address=None,
+    ) as cluster:  # fmt: skip
+        argv += ["--scheduler", cluster.scheduler_address]
+        process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True)
+        file = out / results.RESULTS_FILE
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and process.poll() is None:
+            if file.exists() and file.read_text().count("\n") >= 1:
+                break
+            time.sleep(0.1)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+        kept = file.read_text().count("\n")
+        if process.returncode == 130:  # interrupted before the last session
+            assert "continue with --resume" in err and 1 <= kept < 4
+        else:  # it had just finished: nothing to resume, which must work too
+            assert process.returncode == 0 and kept == 4, err
+        assert subprocess.run([*argv, "--resume", "--quiet"], capture_output=True).returncode == 0
+    assert results.load(out) == results.load(full)
