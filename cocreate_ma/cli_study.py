@@ -51,7 +51,9 @@ sessions with a reciprocated game and agent values, in how many cycle 2 was more
 _RUN_HELP = """\
 Results: with --out DIR each finished session is appended to DIR/results.jsonl at
 once; an interrupted study (Ctrl-C, SIGTERM) keeps them, and --resume runs only
-what is missing, with results identical to an uninterrupted run."""
+what is missing, with results identical to an uninterrupted run; a study resumed
+with more seeds grows. A failing session is recorded with its error and the others
+go on; the progress line's ETA weighs sessions by their simulated duration."""
 
 
 def add_parsers(sub: Any) -> None:
@@ -183,22 +185,34 @@ def main(args: argparse.Namespace) -> int:
 class Progress:
     """A one-line progress bar on stderr: done/total, failures, rate and ETA.
 
+    The ETA weighs each remaining session by its simulated duration (a
+    14-minute session counts as much as fourteen 1-minute ones); the rate
+    shown is sessions per minute of wall time in this run.
+
     Args:
-        total: Sessions in the study.
-        done: Sessions already done before this run (a resume).
+        weights: Each session's simulated seconds, in job order.
+        done: The job indices already done before this run (a resume).
         quiet: Print nothing.
     """
 
-    def __init__(self, total: int, done: int = 0, quiet: bool = False) -> None:
-        self.total, self.done, self.failed, self.quiet = total, done, 0, quiet
-        self._before = done
+    def __init__(
+        self, weights: Sequence[float], done: Sequence[int] = (), quiet: bool = False
+    ) -> None:
+        self.weights = list(weights)
+        self.total = len(self.weights)
+        self.done, self.failed, self.quiet = len(done), 0, quiet
+        self._before = self.done
+        self._left = sum(self.weights) - sum(self.weights[i] for i in done)
+        self._ran = 0.0
         self._start = time.monotonic()
         self.show()
 
-    def update(self, failed: bool = False) -> None:
-        """Count one finished session."""
+    def update(self, index: int, failed: bool = False) -> None:
+        """Count the finished session of job ``index``."""
         self.done += 1
         self.failed += failed
+        self._left -= self.weights[index]
+        self._ran += self.weights[index]
         self.show()
 
     def show(self) -> None:
@@ -208,8 +222,9 @@ class Progress:
         elapsed = time.monotonic() - self._start
         new = self.done - self._before
         rate = new / elapsed if elapsed > 0 and new else 0.0
+        sim_rate = self._ran / elapsed if elapsed > 0 else 0.0
         left = self.total - self.done
-        eta = _duration(left / rate) if rate else ("0m00s" if not left else "?")
+        eta = _duration(self._left / sim_rate) if sim_rate else ("0m00s" if not left else "?")
         filled = round(20 * self.done / self.total) if self.total else 20
         fails = f", {self.failed} failed" if self.failed else ""
         print(
@@ -256,7 +271,7 @@ def execute(
     todo = [i for i in range(len(jobs)) if i not in done]
     kept: dict[int, dict[str, Any]] = dict(done)
     failures: dict[int, dict[str, Any]] = {}
-    progress = Progress(len(jobs), len(done), quiet=args.quiet)
+    progress = Progress(_durations(jobs), list(done), quiet=args.quiet)
 
     def arrived(k: int, outcome: dict[str, Any]) -> None:
         i = todo[k]
@@ -266,7 +281,7 @@ def execute(
             failures[i] = {"index": i, **outcome}
         else:
             kept[i] = outcome
-        progress.update(failed="error" in outcome)
+        progress.update(i, failed="error" in outcome)
 
     try:
         with sigterm_as_interrupt():
@@ -291,6 +306,17 @@ def execute(
         print(f"cocreate: session {f['index']} ({_job_text(jobs[f['index']])}) failed: "
               f"{f['error']}", file=sys.stderr)  # fmt: skip
     return [kept[i] for i in sorted(kept)], [failures[i] for i in sorted(failures)]
+
+
+def _durations(jobs: Sequence[Job]) -> list[float]:
+    """Each job's simulated seconds (its own, or its scenario's)."""
+    from cocreate_ma import scenario
+
+    of: dict[str, float] = {}
+    for job in jobs:
+        if job.duration_s is None and job.scenario not in of:
+            of[job.scenario] = scenario.load(job.scenario).duration_s
+    return [of[j.scenario] if j.duration_s is None else j.duration_s for j in jobs]
 
 
 def _job_text(job: Job) -> str:

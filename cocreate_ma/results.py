@@ -48,12 +48,13 @@ class ResultsFile:
         directory: The study directory (created if missing).
         jobs: Every job of the study, in order.
         study: What to record about the study in ``study.json`` (kind, options).
-        resume: Continue the results already there; without it a directory
-            that already holds results is refused.
+        resume: Continue the results already there (the study may have grown:
+            more jobs than it was started with); without it a directory that
+            already holds results is refused.
 
     Raises:
         StudyDirError: ``directory`` is not writable, holds results without
-            ``resume``, or holds a different study.
+            ``resume``, or holds a study with a job this one does not have.
     """
 
     def __init__(
@@ -75,15 +76,15 @@ class ResultsFile:
                 f"{self.directory} already holds results ({RESULTS_FILE}); "
                 "pass --resume to continue them, or choose another --out"
             )
-        if resume and spec_file.exists():
-            old = json.loads(spec_file.read_text())
-            if old.get("jobs") != self.keys:
-                raise StudyDirError(
-                    f"{self.directory} holds a different study ({old.get('kind', '?')} with "
-                    f"{len(old.get('jobs', []))} jobs); resume it with the options it was "
-                    "started with, or choose another --out"
-                )
-        else:
+        old = json.loads(spec_file.read_text()) if resume and spec_file.exists() else None
+        # A study may grow (more seeds, another scenario): every job it had is still one.
+        if old is not None and not set(old.get("jobs", [])) <= set(self.keys):
+            raise StudyDirError(
+                f"{self.directory} holds a different study ({old.get('kind', '?')} with "
+                f"{len(old.get('jobs', []))} jobs); resume it with the options it was "
+                "started with (or a superset of it), or choose another --out"
+            )
+        if old is None or old.get("jobs") != self.keys:
             tmp = spec_file.with_suffix(".tmp")
             tmp.write_text(json.dumps(spec, indent=1) + "\n")
             tmp.replace(spec_file)
@@ -169,6 +170,10 @@ def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
     path = Path(directory) / RESULTS_FILE
     if not path.is_file():
         raise FileNotFoundError(f"no {RESULTS_FILE} in {directory}")
+    spec_file = Path(directory) / STUDY_FILE
+    # Job order is study.json's (a grown study renumbers); a line's own index otherwise.
+    keys = json.loads(spec_file.read_text()).get("jobs", []) if spec_file.exists() else []
+    order = {k: i for i, k in enumerate(keys)}
     done: dict[int, dict[str, Any]] = {}
     with path.open(encoding="utf-8") as f:
         for line in f:
@@ -177,5 +182,5 @@ def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
             except json.JSONDecodeError:
                 continue
             if "result" in record:
-                done[record["index"]] = record["result"]
+                done[order.get(record.get("key"), record["index"])] = record["result"]
     return [done[i] for i in sorted(done)]

@@ -118,9 +118,19 @@ def test_resume_on_dask_equals_the_pool(full, tmp_path):
 
 
 def test_a_different_study_in_the_same_directory_is_refused(full, capsys):
-    argv = ["sweep", str(full.parent / "quick.toml"), "--seeds", "5", "--out", str(full)]
-    assert cli.main([*argv, "--resume"]) == 2
+    argv = ["sweep", str(full.parent / "quick.toml"), "--seeds", "4", "--duration", "2"]
+    assert cli.main([*argv, "--out", str(full), "--resume"]) == 2
     assert "holds a different study" in capsys.readouterr().err
+
+
+def test_a_study_grows_by_resuming_with_more_seeds(full, tmp_path):
+    grown = tmp_path / "grown"
+    shutil.copytree(full, grown)
+    argv = ["sweep", str(full.parent / "quick.toml"), "--seeds", "5", "--workers", "1"]
+    assert cli.main([*argv, "--out", str(grown), "--resume", "--quiet"]) == 0
+    assert results.load(grown)[:4] == results.load(full)
+    assert [r["seed"] for r in results.load(grown)] == [0, 1, 2, 3, 4]
+    assert len(json.loads((grown / results.STUDY_FILE).read_text())["jobs"]) == 5
 
 
 def test_unwritable_out_and_a_missing_plugin_fail_before_any_session(quick, tmp_path, capsys):
