@@ -75,6 +75,7 @@ class LiveInput:
         log_path: Where to write ``input_log.jsonl``; None for no log.
         header: The header line's content.
         clock: A function giving the wall seconds since the session began.
+        events: The queue events arrive on (default: a new in-process queue).
     """
 
     def __init__(
@@ -82,8 +83,11 @@ class LiveInput:
         log_path: str | os.PathLike[str] | None,
         header: Mapping[str, Any],
         clock: Any,
+        events: Any = None,
     ) -> None:
-        self._queue: queue.SimpleQueue[dict[str, Any]] = queue.SimpleQueue()
+        # Any queue with put and get_nowait: a multiprocessing one when the
+        # window is in another process.
+        self._queue: Any = queue.SimpleQueue() if events is None else events
         self._clock = clock
         self._lock = threading.Lock()
         self._file: Any = None

@@ -6,14 +6,17 @@ session is the ordinary one (:func:`cocreate_ma.session.run_session`), so it
 is recorded like any other: the trajectory, its sidecar, ``summary.json``
 with the games detected, and ``input_log.jsonl`` beside them.
 
-Two threads keep the time:
+Two processes keep the time:
 
-- the *session thread* runs the session loop and holds each control step
-  until the wall clock reaches its simulated time; a slow step (the agent
-  deciding) delays that thread only, and it catches up on the steps after;
-- the *window thread* (the main thread, as SDL wants) reads input events,
-  hands them to the person, and draws the latest recorded state at a fixed
-  frame rate, whatever the session thread is doing.
+- the *session process* (a fresh interpreter) runs the session loop and
+  holds each control step until the wall clock reaches its simulated time;
+  a slow step (the agent deciding) delays that process only, and it catches
+  up on the steps after;
+- the *window* (the main thread of this process, as SDL wants) reads input
+  events, sends them to the person, and draws the latest recorded state at a
+  fixed frame rate, whatever the session is doing. A relay thread hands the
+  session's rows over. In one process the agent's numerical work, some of
+  which holds the interpreter lock for tens of ms, delayed frames.
 
 The person's events enter the action of the control step at which the
 session thread takes them, and the input log records that step; so
@@ -36,7 +39,9 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 import os
+import queue
 import sys
 import threading
 import time
@@ -63,10 +68,6 @@ UNPLUGGED = (
     "game pad unplugged: the session is paused, everything so far is kept.\n"
     "Plug it back in to go on, or close the window to stop."
 )
-
-
-#: The interpreter's thread switch interval while a window is open (see play()).
-SWITCH_INTERVAL_S = 0.001
 
 
 class PlayError(Exception):
@@ -169,17 +170,58 @@ def _panel_values(player: Any) -> dict[str, float]:
 
 
 class _Live:
-    """State shared by the two threads (each field written by one thread only)."""
+    """State shared by the window thread, the relay thread and the session process.
 
-    def __init__(self) -> None:
+    ``stop``, ``paused`` and the stop reason cross to the session process;
+    the latest row, the panel's values and the lags come back from it.
+    """
+
+    def __init__(self, context: Any) -> None:
         self.lock = threading.Lock()
         self.row: dict[str, Any] | None = None
         self.values: dict[str, float] = {}
-        self.stop = threading.Event()
-        self.stop_reason = ""
-        self.error: BaseException | None = None
+        self.stop = context.Event()
+        self.paused = context.Event()
+        self._reason = context.Array("c", 512)
+        self.error: str | None = None
         self.lag_s: list[float] = []
         self.spans: list[GameSpan] = []
+        self.events_used = 0
+
+    @property
+    def stop_reason(self) -> str:
+        """Why the session was stopped ("" if it was not)."""
+        return bytes(self._reason.value).decode("utf-8", "replace")
+
+    @stop_reason.setter
+    def stop_reason(self, text: str) -> None:
+        self._reason.value = text.encode("utf-8")[:511]
+
+
+class _WindowClock(_Clock):
+    """The window's clock: pausing it also pauses the session process."""
+
+    def __init__(self, speed: float, paused: Any) -> None:
+        super().__init__(speed)
+        self._flag = paused
+
+    def pause(self) -> None:
+        super().pause()
+        self._flag.set()
+
+    def resume(self) -> None:
+        super().resume()
+        self._flag.clear()
+
+
+class _Inbox:
+    """The window's side of the person's input: events stamped and sent to the session."""
+
+    def __init__(self, queue: Any, clock: _Clock) -> None:
+        self.queue, self.clock = queue, clock
+
+    def put(self, event: Mapping[str, Any]) -> None:
+        self.queue.put({"t_s": round(float(self.clock.wall_s()), 6), **event})
 
 
 def play(
@@ -244,48 +286,45 @@ def play(
     import pygame  # only now: `cocreate play --help` and replays need no SDL
 
     pygame.init()
-    switch = sys.getswitchinterval()
     try:
         pad = _open_pad(pygame) if input == "gamepad" else None
         if input == "gamepad" and pad is None and pad_required:
             raise PlayError(NO_PAD)
-        env = spec.make_env(duration_s=duration_s)
+        env = spec.make_env(duration_s=duration_s)  # for its numbers: never reset here
         hz = env.world.config.control_hz
         run_dir.mkdir(parents=True, exist_ok=True)
-        clock = _Clock(speed)
+        context = multiprocessing.get_context("spawn")  # a fresh interpreter: no SDL, no threads
+        shared = _Live(context)
+        clock = _WindowClock(speed, shared.paused)
         header = _header(spec, seat, input, mapping, seed, env.max_cycles / hz, hz, speed)
         header["pad"] = pad.get_name() if pad is not None else None
-        live_input = LiveInput(run_dir / INPUT_LOG, header, clock.wall_s)
-        person = Person(seat, input, mapping, hz, env.world.config, live_input)
-        players = spec.make_players()
-        replaced = spec.seats[seat].player
-        players[seat] = person
         names = list(seat_names({"scenario": spec.as_dict()}))
-        names[seat] = seat_label(person)
-        meta = _meta(spec, env, seat, input, mapping, speed, replaced, names)
+        names[seat] = f"person ({input})"
+        meta = _meta(spec, env, seat, input, mapping, speed, spec.seats[seat].player, names)
         renderer = Renderer(env.world.config, size, names, duration_s=env.max_cycles / hz)
-        shared = _Live()
-        other = players[1 - seat]
-        _warm_up()
-        session = threading.Thread(
-            target=_run_session,
-            args=(env, players, seed, run_dir, meta, clock, shared, other, overwrite),
-            name="cocreate-session",
-            daemon=True,
-        )
+        job = {
+            "scenario_source": spec.source,
+            "duration_s": env.max_cycles / hz,
+            "seat": seat,
+            "input": input,
+            "mapping": mapping.as_dict(),
+            "seed": seed,
+            "speed": speed,
+            "run_dir": run_dir,
+            "meta": meta,
+            "header": header,
+            "overwrite": overwrite,
+        }
+        session = _SessionProcess(context, job, shared, clock)
         watcher = _GamesWatcher(run_dir, shared) if panel else None
         say(
             f"{spec.id}: you are seat {seat} ({'right' if seat else 'left'}), "
             f"{input}; {env.max_cycles / hz:g} s at {hz} Hz; close the window to stop"
         )
         window = _Window(pygame, renderer, panel, size)
-        # The window thread asks for the GIL after every sleep and C call; with
-        # Python's default 5 ms switch interval a busy session thread makes it
-        # wait up to that long each time. 1 ms keeps a frame's waits short.
-        sys.setswitchinterval(min(switch, SWITCH_INTERVAL_S))
         frames = window.run(
             session,
-            live_input,
+            _Inbox(session.inbox, clock),
             clock,
             shared,
             pad,
@@ -298,20 +337,15 @@ def play(
             watcher,
         )
     finally:
-        sys.setswitchinterval(switch)
         pygame.quit()
+    if shared.error is not None:
+        raise PlayError(f"the session failed: {shared.error} (what was recorded is in {run_dir})")
     stopped = shared.stop_reason
-    error = shared.error
-    if error is not None and not isinstance(error, SessionStopped):
-        live_input.close(0, f"error: {error}")
-        raise error
     trajectory = Trajectory.load(run_dir)
-    steps = len(trajectory) - 1
-    live_input.close(steps, stopped or "complete")
     result = _finish(trajectory, run_dir, "window closed" if stopped else "complete")
     result.frame_times_s = frames
     result.lag_s = shared.lag_s
-    result.input_events = person.events_used
+    result.input_events = shared.events_used
     if stopped:
         say(f"{stopped}; the record up to then is kept in {run_dir} (sidecar status: aborted)")
     else:
@@ -447,11 +481,12 @@ def _finish(trajectory: Trajectory, run_dir: Path, status: str) -> PlayResult:
 
 
 def _warm_up() -> None:
-    """Write one tiny Parquet file before the session thread starts.
+    """Write one tiny Parquet file before the session's first step.
 
-    Measured here: the session's first flush took about 1 s when its first
-    Parquet write happened in the session thread while the window drew (and
-    a few ms otherwise); done once beforehand, it takes a few ms again.
+    The first Parquet write of an interpreter took 1.7 s here (4.5 s on a
+    loaded machine), and the session's first flush comes one simulated
+    second in: a person would see the world stop. Done beforehand, the
+    flush takes a few ms.
     """
     import io
 
@@ -470,51 +505,140 @@ def _open_pad(pygame: Any) -> Any:
     return pad
 
 
-def _run_session(
-    env: Any,
-    players: list[Any],
-    seed: int,
-    run_dir: Path,
-    meta: dict[str, Any],
-    clock: _Clock,
-    shared: _Live,
-    other: Any,
-    overwrite: bool,
+def _session_main(
+    job: dict[str, Any],
+    inbox: Any,
+    outbox: Any,
+    stop: Any,
+    paused: Any,
+    reason: Any,
 ) -> None:
-    """The session thread: the ordinary session loop, each step held to the clock."""
+    """The session process: the ordinary session loop, each step held to the clock.
+
+    Runs apart from the window, so nothing the other player computes (some
+    of the agent's numerical work holds the interpreter lock for tens of ms)
+    can delay a frame. Sends each step's row, the panel's values and its lag
+    to ``outbox``, then ``("done", info)``.
+    """
     from cocreate_ma.session import run_session
+
+    spec = scenario.load(job["scenario_source"])
+    env = spec.make_env(duration_s=job["duration_s"])
+    hz = env.world.config.control_hz
+    mapping = InputMapping.from_dict(job["mapping"])
+    clock = _Clock(job["speed"])
+    live_input = LiveInput(job["run_dir"] / INPUT_LOG, job["header"], clock.wall_s, inbox)
+    seat = job["seat"]
+    person = Person(seat, job["input"], mapping, hz, env.world.config, live_input)
+    players = spec.make_players()
+    players[seat] = person
+    other = players[1 - seat]
+    steps = [-1]
 
     def on_step(env_now: Any) -> None:
         t_s = float(env_now.state_now.t_s)
+        steps[0] += 1
         if t_s == 0.0:
             clock.restart()
         row = state_row(env_now.state_now)
         values = _panel_values(other)
-        with shared.lock:
-            shared.row, shared.values = row, values
         while True:
-            if shared.stop.is_set():
-                raise SessionStopped(
-                    f"{shared.stop_reason} at {t_s:.1f} s of "
-                    f"{env_now.max_cycles / env_now.world.config.control_hz:g} s"
-                )
-            if clock.paused:
-                shared.stop.wait(0.02)
+            if stop.is_set():
+                why = bytes(reason.value).decode("utf-8", "replace") or "stopped"
+                raise SessionStopped(f"{why} at {t_s:.1f} s of {env_now.max_cycles / hz:g} s")
+            if paused.is_set():
+                clock.pause()
+                stop.wait(0.02)
                 continue
+            clock.resume()
             ahead = t_s - clock.session_s()
             if ahead <= 0:
                 break
-            shared.stop.wait(min(ahead / clock.speed, 0.02))
-        shared.lag_s.append(max(0.0, clock.session_s() - t_s) / clock.speed)
+            stop.wait(min(ahead / clock.speed, 0.02))
+        lag = max(0.0, clock.session_s() - t_s) / clock.speed
+        outbox.put(("row", row, values, lag))
 
+    info: dict[str, Any] = {"error": None, "stopped": ""}
+    _warm_up()
     try:
         run_session(
-            env, players, seed, out_dir=run_dir, meta=meta, on_step=on_step, overwrite=overwrite
+            env,
+            players,
+            job["seed"],
+            out_dir=job["run_dir"],
+            meta=job["meta"],
+            on_step=on_step,
+            overwrite=job["overwrite"],
         )
-    except BaseException as exc:  # handed to the window thread, which reports it
-        shared.error = exc
+        live_input.close(steps[0], "complete")
+    except SessionStopped as exc:
+        info["stopped"] = str(exc)
+        live_input.close(steps[0], str(exc))
+    except KeyboardInterrupt:
+        info["stopped"] = "interrupted (Ctrl-C)"
+        live_input.close(steps[0], info["stopped"])
+    except BaseException as exc:  # reported by the window process
+        info["error"] = f"{type(exc).__name__}: {exc}"
+        live_input.close(max(steps[0], 0), f"error: {info['error']}")
     finally:
         env.close()
+        info["events_used"] = person.events_used
+        outbox.put(("done", info))
+
+
+class _SessionProcess:
+    """The session process and the thread that relays its rows to the window.
+
+    Offers ``start``, ``is_alive`` and ``join`` (alive until the session's
+    last message arrived).
+    """
+
+    def __init__(self, context: Any, job: dict[str, Any], shared: _Live, clock: _Clock) -> None:
+        self.inbox = context.Queue()
+        self.outbox = context.Queue()
+        self.shared, self.clock = shared, clock
+        self.process = context.Process(
+            target=_session_main,
+            args=(job, self.inbox, self.outbox, shared.stop, shared.paused, shared._reason),
+            name="cocreate-session",
+            daemon=True,
+        )
+        self.relay = threading.Thread(target=self._relay, name="cocreate-relay", daemon=True)
+
+    def start(self) -> None:
+        self.process.start()
+        self.relay.start()
+
+    def is_alive(self) -> bool:
+        return self.relay.is_alive()
+
+    def join(self) -> None:
+        self.relay.join()
+        self.process.join(timeout=30)
+
+    def _relay(self) -> None:
+        shared = self.shared
+        while True:
+            try:
+                message = self.outbox.get(timeout=0.5)
+            except queue.Empty:
+                if not self.process.is_alive():  # died without a word (killed)
+                    shared.error = f"the session process ended (exit code {self.process.exitcode})"
+                    return
+                continue
+            if message[0] == "done":
+                info = message[1]
+                shared.error = info["error"]
+                shared.events_used = int(info["events_used"])
+                # The session's word wins: a close that came after its last step is no stop.
+                shared.stop_reason = info["stopped"]
+                return
+            _, row, values, lag = message
+            if row["t_s"] == 0.0:
+                self.clock.restart()  # the log's times count from the first step
+            with shared.lock:
+                shared.row, shared.values = row, values
+            shared.lag_s.append(lag)
 
 
 class _GamesWatcher:
@@ -537,7 +661,7 @@ class _GamesWatcher:
 
 
 class _Window:
-    """The window thread's loop: input events in, frames out, at a fixed rate."""
+    """The window's loop: input events in, frames out, at a fixed rate."""
 
     def __init__(self, pygame: Any, renderer: Renderer, panel: bool, size: tuple[int, int]):
         self.pg = pygame
@@ -556,8 +680,8 @@ class _Window:
 
     def run(
         self,
-        session: threading.Thread,
-        live_input: LiveInput,
+        session: _SessionProcess,
+        live_input: _Inbox,
         clock: _Clock,
         shared: _Live,
         pad: Any,
@@ -587,8 +711,8 @@ class _Window:
                     pad, pad_id = self._handle(
                         event, live_input, clock, shared, pad, pad_id, input_name, pad_required, say
                     )
-                self._draw(shared, names)
-                times.append(time.perf_counter())
+                if self._draw(shared, names):  # frames of the session, not of its start
+                    times.append(time.perf_counter())
                 deadline += frame_s
                 wait = deadline - time.perf_counter()
                 if wait > 0:
@@ -610,7 +734,7 @@ class _Window:
     def _handle(
         self,
         event: Any,
-        live_input: LiveInput,
+        live_input: _Inbox,
         clock: _Clock,
         shared: _Live,
         pad: Any,
@@ -651,12 +775,13 @@ class _Window:
             live_input.put(translated)
         return pad, pad_id
 
-    def _draw(self, shared: _Live, names: Sequence[str]) -> None:
+    def _draw(self, shared: _Live, names: Sequence[str]) -> bool:
+        """Draw the latest recorded state; False while there is none yet."""
         pg = self.pg
         with shared.lock:
             row, values = shared.row, dict(shared.values)
         if row is None:
-            return
+            return False
         if self.panel:
             self.renderer.games = list(shared.spans)
         lines = _panel_lines(values, shared.spans, names, row) if self.panel else None
@@ -665,6 +790,7 @@ class _Window:
         surface = pg.image.frombuffer(frame.tobytes(), (w, h), "RGB")
         self.screen.blit(surface, (0, 0))
         pg.display.flip()
+        return True
 
 
 def _panel_lines(
