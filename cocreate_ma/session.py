@@ -78,6 +78,11 @@ def run_session(
     step = 0
     fields = [tuple(getattr(p, "info_fields", ())) for p in players]
     hz = env.world.config.control_hz
+    # Players are reset before their parameters are recorded: a player that
+    # draws its parameters from its seed (the naive participant) then
+    # records the values it plays with, not its population's medians.
+    for player, seat_seed in zip(players, seat_seeds, strict=True):
+        player.reset(seat_seed)
     recorded = {
         **(meta or {}),
         "seed": seed,
@@ -98,8 +103,6 @@ def run_session(
     try:
         with _sigterm_interrupts():
             observations, infos = env.reset(seed=env_seed)
-            for player, seat_seed in zip(players, seat_seeds, strict=True):
-                player.reset(seat_seed)
             writer.append(0, env.state_now, None, ({}, {}), ())
             if on_step is not None:
                 on_step(env)

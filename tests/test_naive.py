@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,9 +11,10 @@ from helpers import Script
 
 import cocreate_ma
 from cocreate_ma import games, roster
+from cocreate_ma.environment import CoCreationEnv
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
-from partners.baselines import Still
+from partners.baselines import RandomPlayer, Still
 from partners.naive import POPULATION, NaiveParticipant
 from partners.passer import ResponsivePasser
 from partners.roller import Roller
@@ -154,3 +156,15 @@ def test_parameters_are_validated():
         NaiveParticipant(boredom_rate=-1.0)
     with pytest.raises(ValueError, match="recovery_s"):
         NaiveParticipant(recovery_s=0.0)
+
+
+def test_the_sidecar_records_the_drawn_participant(tmp_path: Path) -> None:
+    """The record holds the values the seed drew, not the population's medians."""
+    env = CoCreationEnv(max_cycles=4)
+    participant = NaiveParticipant()
+    medians = dict(participant.participant)
+    trajectory = run_session(env, [RandomPlayer(), participant], seed=3, out_dir=tmp_path)
+    env.close()
+    recorded = trajectory.meta["players"][1]["params"]
+    assert {k: recorded[k] for k in medians} == participant.participant
+    assert {k: recorded[k] for k in medians} != medians
