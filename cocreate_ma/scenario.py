@@ -122,7 +122,7 @@ class ScenarioError(ValueError):
     def line(self) -> str:
         """This error alone, in one line: file, key, reason."""
         where = f"{self.source}: {self.key}: " if self.key else f"{self.source}: "
-        return where + self.reason
+        return _printable(where + self.reason)
 
     @classmethod
     def of(cls, errors: list[ScenarioError]) -> ScenarioError:
@@ -134,6 +134,14 @@ class ScenarioError(ValueError):
             more = f" (and {len(errors) - 1} more; `cocreate validate` lists them)"
             combined.args = (first.line + more,)
         return combined
+
+
+def _printable(text: str) -> str:
+    """``text`` with control characters escaped, so an error stays one line.
+
+    Keys and values come from the file, and a key may hold a newline.
+    """
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pybullet
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import cocreate_ma
@@ -279,7 +279,13 @@ KEYS = st.sampled_from(
 )
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Derandomized: CI sees the same examples every run; new ones come from changing the strategies.
+@settings(
+    max_examples=150,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(
     top=st.dictionaries(KEYS, VALUES, max_size=4),
     players=st.tuples(PLAYER_NAMES, PLAYER_NAMES),
@@ -287,6 +293,7 @@ KEYS = st.sampled_from(
         st.sampled_from(["interval_s", "command", "hold_s"]), VALUES, max_size=2
     ),
 )
+@example(top={"env": {"\n": 0.0}}, players=("random", "random"), params={})  # a key with a newline
 def test_fuzzed_scenarios_are_valid_or_one_line_errors(top, players, params):
     """Any data: a Scenario, or ScenarioErrors of one line each; nothing called."""
     data = {
@@ -311,7 +318,7 @@ def test_fuzzed_scenarios_are_valid_or_one_line_errors(top, players, params):
 VALID_TEXT = HEAD + "seed = 3\n[env]\nball_start = 'seat_0'\n[meta]\nnote = [1, 2.5]\n" + SEATS
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(
     edits=st.lists(
         st.tuples(st.integers(0, len(VALID_TEXT)), st.integers(0, 3), st.text(max_size=3)),
