@@ -244,12 +244,18 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     held = paused_frames[2:15]  # once the pause took hold, time stood still
     assert len(set(held)) == 1
     assert any("unplugged" in m and "everything so far is kept" in m for m in messages)
-    kinds = [e["type"] for e in log_lines(out / play.INPUT_LOG)]
+    lines = log_lines(out / play.INPUT_LOG)
+    kinds = [e["type"] for e in lines]
     assert kinds.index("pad_removed") < kinds.index("pause") < kinds.index("pad_added")
     assert kinds.index("pad_added") < kinds.index("resume")
+    # The stick was up from the step its event entered to the step the pad went
+    # away: 1 unit/s at 20 Hz raises the hand 0.05 a step, and not a step more
+    # (a removed pad holds nothing).
+    up = next(e["step"] for e in lines if e["type"] == "axis")
+    gone = next(e["step"] for e in lines if e["type"] == "pad_removed")
+    assert gone > up
     height = result.trajectory.column("seat1_action_height")[1:]
-    assert 0.7 < height.max() < 0.95  # the stick raised the hand, at 1 unit/s
-    # The removed pad holds nothing any more: the hand stopped rising with it.
+    assert height.max() == pytest.approx(min(1.0, height[0] + 0.05 * (gone - up)))
     assert height[-1] == height.max()
 
 
