@@ -309,3 +309,24 @@ def test_with_the_mouse_the_hand_goes_to_the_pointer():
     # Within a pixel of where the pointer is, in seat 1's own reach and height.
     assert action[0] == pytest.approx(0.6, abs=0.01) and action[1] == pytest.approx(0.4, abs=0.01)
     assert person.act(obs).info["grasp_held"] == 1.0
+
+
+def test_the_panel_reads_the_agents_values_of_its_chosen_action():
+    from cocreate_ma.agent import CoCreationAgent
+    from cocreate_ma.render import GameSpan
+
+    agent = CoCreationAgent(preset="fast")
+    agent.reset(0)
+    assert play._panel_values(agent) == {}  # before its first decision
+    obs = np.zeros(17, np.float32)
+    agent.act(obs)
+    values = play._panel_values(agent)
+    snapshot = agent.snapshot()
+    chosen = int(snapshot["action"])
+    for rule in ("partner", "ball"):
+        for key in ("motiv", "ruled", "habit"):
+            assert values[f"{key}_{rule}"] == float(snapshot[f"{key}_{rule}"][chosen])
+    assert play._panel_values(Person()) == {}  # a player without any: nothing, no error
+    lines = play._panel_lines(values, [GameSpan("passing", 3.0, 9.0, 2, 0)], ("a", "b"), {})
+    assert any(line.strip().startswith("motiv_partner") for line in lines)
+    assert "games so far (1)" in lines and any("passing 3-9 s x2" in line for line in lines)
