@@ -209,6 +209,17 @@ class Person:
         self.reset(None)
 
     @property
+    def live(self) -> bool:
+        """Whether a person is playing now (events from a window, not a log).
+
+        A session that resumes cannot ask a person to play the recorded
+        steps again: it replays their recorded actions and lets them take
+        over, from where the hand is, at the first new step
+        (:func:`cocreate_ma.session.run_session`).
+        """
+        return isinstance(self._source, LiveInput)
+
+    @property
     def mapping(self) -> InputMapping:
         """The controls in use."""
         return self._mapping

@@ -14,7 +14,7 @@ import pytest
 
 from cocreate_ma import cli, play
 from cocreate_ma.input_map import InputMapping, InputState, MappingError, load_mapping
-from cocreate_ma.person import PRESSED, RELEASED, LoggedInput, Person
+from cocreate_ma.person import PRESSED, RELEASED, LiveInput, LoggedInput, Person
 from cocreate_ma.render import Renderer
 from cocreate_ma.trajectory import Trajectory, tables_equal
 
@@ -330,3 +330,39 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
     lines = play._panel_lines(values, [GameSpan("passing", 3.0, 9.0, 2, 0)], ("a", "b"), {})
     assert any(line.strip().startswith("motiv_partner") for line in lines)
     assert "games so far (1)" in lines and any("passing 3-9 s x2" in line for line in lines)
+
+
+def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_path):
+    """The recorded steps are replayed; the person plays on from where the hand is."""
+    from cocreate_ma.environment import CoCreationEnv
+    from cocreate_ma.session import run_session
+    from partners.passer import ResponsivePasser
+
+    def person(key):
+        live = LiveInput(None, {}, clock=lambda: 0.0)
+        live.put({"type": "key", "key": key, "down": True})  # left: toward the other
+        return Person(seat=1, source=live), live
+
+    stop = {"n": 0}
+
+    def interrupt(_env):
+        stop["n"] += 1
+        if stop["n"] == 31:
+            raise KeyboardInterrupt
+
+    env = CoCreationEnv(max_cycles=60)
+    first, _ = person("left")
+    assert first.live and not Person(seat=1).live  # a log or no input replays
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, [ResponsivePasser(), first], 5, out_dir=tmp_path / "r", on_step=interrupt)
+    recorded = Trajectory.load(tmp_path / "r")
+    again, live = person("right")
+    resumed = run_session(env, [ResponsivePasser(), again], 5, out_dir=tmp_path / "r", resume=True)
+    env.close()
+    n = len(recorded)
+    assert tables_equal(resumed.table.slice(0, n), recorded.table)
+    assert len(resumed) == 61 and live.count == 1  # asked to act only after the record
+    reach = resumed.column("seat1_action_reach")
+    hand = resumed.column("seat1_reach")
+    assert abs(reach[n] - hand[n - 1]) < 0.1  # it takes over from where the hand is
+    assert reach[-1] < reach[n] - 0.2  # and plays on live, now pulling back
