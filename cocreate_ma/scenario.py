@@ -361,35 +361,57 @@ def _typed_fields(source: str, prefix: str, table: Mapping[str, Any], cls: type)
 
 
 def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
+    """The env table; every key is checked, and all its errors are raised together."""
     from cocreate_ma.world_config import WorldConfig
+
+    errors: list[ScenarioError] = []
+
+    def attempt(check: Any, *args: Any) -> Any:
+        try:
+            return check(*args)
+        except ScenarioError as exc:
+            errors.extend(exc.errors)
+            return None
 
     env_keys = {"ball_start", "posture_jitter"}
     world_keys = {f.name for f in dataclasses.fields(WorldConfig)}
-    _unknown(source, "env.", table, env_keys | world_keys)
+    attempt(_unknown, source, "env.", table, env_keys | world_keys)
     out: dict[str, Any] = {}
     if "ball_start" in table:
         value = table["ball_start"]
-        if value not in BALL_STARTS:
-            raise ScenarioError(
-                source, "env.ball_start", f"{value!r} is not one of {', '.join(BALL_STARTS)}"
+        if value in BALL_STARTS:
+            out["ball_start"] = value
+        else:
+            errors.append(
+                ScenarioError(
+                    source, "env.ball_start", f"{value!r} is not one of {', '.join(BALL_STARTS)}"
+                )
             )
-        out["ball_start"] = value
     if "posture_jitter" in table:
-        out["posture_jitter"] = _number(
-            source, "env.posture_jitter", table["posture_jitter"], 0.0, 0.2, False
+        jitter = attempt(
+            _number, source, "env.posture_jitter", table["posture_jitter"], 0.0, 0.2, False
         )
-    world = _typed_fields(
-        source, "env.", {k: table[k] for k in table if k in world_keys}, WorldConfig
-    )
+        if jitter is not None:
+            out["posture_jitter"] = jitter
+    world: dict[str, Any] = {}
+    for key in table:  # one key at a time, so one bad value hides no other
+        if key in world_keys:
+            typed = attempt(_typed_fields, source, "env.", {key: table[key]}, WorldConfig)
+            if typed is not None:
+                world.update(typed)
+    for key, value in world.items():
+        if key in WORLD_RANGES:
+            attempt(
+                _number, source, f"env.{key}", value, *WORLD_RANGES[key], isinstance(value, int)
+            )
+    if errors:
+        raise ScenarioError.of(errors)
+    # The world's own checks relate keys to each other, so they need every key valid.
     try:
-        WorldConfig(**world)
+        config = WorldConfig(**world)
     except ValueError as exc:
         bad = next((k for k in world if k in str(exc)), "")
         raise ScenarioError(source, f"env.{bad}" if bad else "env", str(exc)) from None
-    for key, value in world.items():
-        if key in WORLD_RANGES:
-            _number(source, f"env.{key}", value, *WORLD_RANGES[key], integer=isinstance(value, int))
-    config = WorldConfig(**world)
     if config.substeps > MAX_SUBSTEPS:
         raise ScenarioError(
             source,
@@ -470,15 +492,18 @@ def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
             ``errors`` holds all of them.
     """
     structural = _structure(source, data)
-    if structural:
+    if any(e.reason.startswith("nested deeper") for e in structural):
         raise ScenarioError.of(structural)
-    errors: list[ScenarioError] = []
+    # A number that is not finite is one error among others: the sections are
+    # still checked, and their errors at the same key are not told twice.
+    errors: list[ScenarioError] = list(structural)
 
     def checked(check: Any, *args: Any, default: Any = None) -> Any:
         try:
             return check(*args)
         except ScenarioError as exc:
-            errors.append(exc)
+            told = {e.key for e in errors}
+            errors.extend(e for e in exc.errors if e.key not in told)
             return default
 
     checked(_unknown, source, "", data, TOP_KEYS)
@@ -500,7 +525,8 @@ def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
     events = checked(_events, source, events_table, default={})
     seats = checked(_seats, source, data, default=None)
     if isinstance(seats, list):  # the seats' own errors
-        errors.extend(seats)
+        told = {e.key for e in errors}
+        errors.extend(e for seat in seats for e in seat.errors if e.key not in told)
         seats = None
     meta = checked(_table, source, "meta", data.get("meta", {}), default={})
     if errors:

@@ -247,7 +247,13 @@ def test_validate_lists_every_problem_one_line_each(tmp_path, capsys):
     path.write_text('description = ""\nduration_s = inf\n[env]\nphysics_hz = 0\n' + SEATS)
     assert cli.main(["validate", str(path)]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and "duration_s: must be finite" in lines[0]  # structure first
+    # A number that is not finite hides nothing else.
+    assert [line.split(": ")[3] for line in lines] == [
+        "duration_s",
+        "description",
+        "env.physics_hz",
+    ]
+    assert "duration_s: must be finite" in lines[0]
     path.write_text('description = ""\nduration_s = -1\n[env]\nphysics_hz = 0\n' + SEATS)
     assert cli.main(["validate", str(path)]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
