@@ -493,8 +493,11 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
         raise UserError("--seeds runs one scenario: give exactly one")
     if args.seeds <= 0:
         raise UserError(f"--seeds must be positive, got {args.seeds}")
-    if args.first_seed < 0:
-        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.first_seed < 0 or args.first_seed + args.seeds > scenario.MAX_SEED:
+        raise UserError(
+            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
+            f" got {args.first_seed}"
+        )
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1, got {args.workers}")
     if args.duration is not None:

@@ -22,7 +22,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from cocreate_ma import scenario
 from cocreate_ma.sweep import Job
+from cocreate_ma.trajectory import strict_value
 
 COMMANDS = ("plot", "sweep", "study", "emergence", "cocreation")
 
@@ -330,8 +332,12 @@ def _check_common(args: argparse.Namespace) -> None:
         value = getattr(args, name, None)
         if value is not None and value <= 0:
             raise UserError(f"--{name} must be positive, got {value}")
-    if args.first_seed < 0:
-        raise UserError(f"--first-seed must be >= 0, got {args.first_seed}")
+    last = args.first_seed + (getattr(args, "seeds", None) or getattr(args, "participants", 1) or 1)
+    if args.first_seed < 0 or last > scenario.MAX_SEED:
+        raise UserError(
+            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
+            f" got {args.first_seed}"
+        )
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1, got {args.workers}")
     if getattr(args, "duration", None) is not None:
@@ -348,7 +354,10 @@ def _check_common(args: argparse.Namespace) -> None:
 def _write_table(out: Path | None, name: str, rows: Any, text: str) -> None:
     if out is None:
         return
-    (out / f"{name}.json").write_text(json.dumps(rows, indent=1) + "\n")
+    # Strict JSON, as the sidecars: a p-value of an empty cell is "nan", not NaN.
+    (out / f"{name}.json").write_text(
+        json.dumps(strict_value(rows), indent=1, allow_nan=False) + "\n"
+    )
     (out / f"{name}.md").write_text(text + "\n")
 
 
@@ -588,7 +597,9 @@ def write_paper_report(
     from cocreate_ma.sweep import run_jobs
 
     analysis = paper_study.analyse(results)
-    (out / "analysis.json").write_text(json.dumps(analysis, indent=1) + "\n")
+    (out / "analysis.json").write_text(
+        json.dumps(strict_value(analysis), indent=1, allow_nan=False) + "\n"
+    )
     figures: dict[str, list[str]] = {}
     fig = study_plots.emergence_figure(
         results, paper_study.PAPER, "Reciprocated games per condition (simulated vs the paper)"
@@ -632,7 +643,9 @@ def write_paper_report(
             str(p.relative_to(out)) for p in paths if p.suffix == ".png" and "seat1" not in p.name
         ]
         figures[f"Representative session: {label}"] = pngs
-    (out / "analysis.json").write_text(json.dumps(analysis, indent=1) + "\n")
+    (out / "analysis.json").write_text(
+        json.dumps(strict_value(analysis), indent=1, allow_nan=False) + "\n"
+    )
     text = report.paper_markdown(analysis, meta, figures, failed)
     path = out / "report.md"
     path.write_text(text)
