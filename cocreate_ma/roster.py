@@ -193,7 +193,15 @@ def resolve(name: str) -> Callable[..., Player]:
             with importable():
                 loaded = plugins[name].load()
         except Exception as exc:  # a plugin's own import error
-            raise PlayerError(f"player plugin {name!r} failed to load: {exc}") from exc
+            ep = plugins[name]
+            dist = getattr(ep, "dist", None)
+            package = f" of {dist.name} {dist.version}" if dist is not None else ""
+            text = str(exc).splitlines()[0] if str(exc) else ""
+            cause = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+            raise PlayerError(
+                f"player plugin {name!r} (entry point {ep.value!r} in group"
+                f" {ENTRY_POINT_GROUP!r}{package}) failed to load: {cause}"
+            ) from exc
         return _checked(f"player plugin {name}", loaded, trusted=False)
     known = sorted({*ALIASES, *plugins})
     near = difflib.get_close_matches(name, known, n=3)

@@ -70,8 +70,12 @@ def test_entry_point_plugins_are_found_lazily(outside_module, tmp_path, monkeypa
     assert roster.available()["echo"] == "my_lab_partners:Echo"
     player = roster.build("echo")
     assert isinstance(player.act(np.zeros(17, np.float32)), Decision)
-    with pytest.raises(roster.PlayerError, match="plugin 'broken' failed to load"):
+    with pytest.raises(roster.PlayerError) as caught:
         roster.resolve("broken")
+    line = str(caught.value)  # the plugin, where it came from, the cause: one line
+    assert "\n" not in line and line.startswith("player plugin 'broken' (entry point")
+    assert "'no_such_module:X' in group 'cocreate_ma.players' of my-lab-partners 0.1" in line
+    assert line.endswith("failed to load: ModuleNotFoundError: No module named 'no_such_module'")
     # A broken plugin does not stop the bundled aliases (never looked up for them).
     assert roster.resolve("roller").__name__ == "Roller"
 
