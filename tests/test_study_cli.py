@@ -211,7 +211,8 @@ def _alive(pid: int) -> bool:
 def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path):
     out = tmp_path / "out"
     argv = [sys.executable, "-m", "cocreate_ma.cli", "sweep", "paper_condition_2"]
-    argv += ["--seeds", "6", "--duration", "4", "--workers", "2", "--out", str(out)]
+    # Enough sessions that the signal lands mid-study on a fast, idle machine too.
+    argv += ["--seeds", "60", "--duration", "4", "--workers", "2", "--out", str(out)]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True, env=env)
     file = out / results.RESULTS_FILE
@@ -228,7 +229,7 @@ def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path)
     assert process.returncode == 130, err
     assert "continue with --resume" in err
     kept = [json.loads(line) for line in file.read_text().splitlines()]
-    assert 1 <= len(kept) < 6 and all("result" in r for r in kept)
+    assert 1 <= len(kept) < 60 and all("result" in r for r in kept)
     time.sleep(0.5)
     assert not [pid for pid in workers if _alive(pid)]
 
