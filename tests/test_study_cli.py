@@ -206,15 +206,25 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _interruptible() -> None:
+    """In the child: SIGINT as at a terminal.
+
+    A shell starts background jobs with SIGINT ignored, and Python then never
+    raises KeyboardInterrupt; a test run launched that way must still test it.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc")
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path):
     out = tmp_path / "out"
     argv = [sys.executable, "-m", "cocreate_ma.cli", "sweep", "paper_condition_2"]
-    # Enough sessions that the signal lands mid-study on a fast, idle machine too.
     argv += ["--seeds", "60", "--duration", "4", "--workers", "2", "--out", str(out)]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True, env=env)
+    process = subprocess.Popen(
+        argv, stderr=subprocess.PIPE, text=True, env=env, preexec_fn=_interruptible
+    )
     file = out / results.RESULTS_FILE
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and process.poll() is None:
@@ -244,7 +254,9 @@ def test_a_study_on_dask_killed_and_resumed_equals_the_pool(full, tmp_path):
         dashboard_address=None,
     ) as cluster:  # fmt: skip
         argv += ["--scheduler", cluster.scheduler_address]
-        process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True)
+        process = subprocess.Popen(
+            argv, stderr=subprocess.PIPE, text=True, preexec_fn=_interruptible
+        )
         file = out / results.RESULTS_FILE
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and process.poll() is None:
