@@ -124,6 +124,19 @@ def importable() -> Iterator[None]:
                 sys.path.remove(entry)
 
 
+def cause(exc: BaseException) -> str:
+    """An exception in one line: its type and the first line of its text."""
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def entry_point_origin(ep: metadata.EntryPoint, group: str) -> str:
+    """Where a plugin came from: its entry point, group and distribution."""
+    dist = getattr(ep, "dist", None)
+    package = f" of {dist.name} {dist.version}" if dist is not None else ""
+    return f"entry point {ep.value!r} in group {group!r}{package}"
+
+
 def _entry_points() -> dict[str, metadata.EntryPoint]:
     return {ep.name: ep for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)}
 
@@ -193,14 +206,9 @@ def resolve(name: str) -> Callable[..., Player]:
             with importable():
                 loaded = plugins[name].load()
         except Exception as exc:  # a plugin's own import error
-            ep = plugins[name]
-            dist = getattr(ep, "dist", None)
-            package = f" of {dist.name} {dist.version}" if dist is not None else ""
-            text = str(exc).splitlines()[0] if str(exc) else ""
-            cause = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+            origin = entry_point_origin(plugins[name], ENTRY_POINT_GROUP)
             raise PlayerError(
-                f"player plugin {name!r} (entry point {ep.value!r} in group"
-                f" {ENTRY_POINT_GROUP!r}{package}) failed to load: {cause}"
+                f"player plugin {name!r} ({origin}) failed to load: {cause(exc)}"
             ) from exc
         return _checked(f"player plugin {name}", loaded, trusted=False)
     known = sorted({*ALIASES, *plugins})

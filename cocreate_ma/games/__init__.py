@@ -62,11 +62,6 @@ class DetectorError(ValueError):
     """A detector plugin that cannot be loaded; the message is one line."""
 
 
-def _cause(exc: BaseException) -> str:
-    text = str(exc).splitlines()[0] if str(exc) else ""
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
 def load(target: str) -> tuple[str, Detector]:
     """Load a detector named ``"module:attr"``; return its name and the function.
 
@@ -90,7 +85,7 @@ def load(target: str) -> tuple[str, Detector]:
         where = os.pathsep.join(map(str, roster.plugin_search_path()))
         raise DetectorError(
             f"detector {target!r} (module:attr, looked up on sys.path and {where}) "
-            f"failed to import: {_cause(exc)}"
+            f"failed to import: {roster.cause(exc)}"
         ) from exc
     obj: Any = module
     for part in attr.split("."):
@@ -106,24 +101,14 @@ def load(target: str) -> tuple[str, Detector]:
     return (name if isinstance(name, str) and name else target), obj
 
 
-def _entry_point_origin(ep: metadata.EntryPoint) -> str:
-    dist = getattr(ep, "dist", None)
-    package = f" of {dist.name} {dist.version}" if dist is not None else ""
-    return f"entry point {ep.value!r} in group {ENTRY_POINT_GROUP!r}{package}"
-
-
 def _load_entry_point(ep: metadata.EntryPoint) -> Detector:
+    plugin = f"detector plugin {ep.name!r} ({roster.entry_point_origin(ep, ENTRY_POINT_GROUP)})"
     try:
         loaded = ep.load()
     except Exception as exc:  # a plugin's own import error
-        raise DetectorError(
-            f"detector plugin {ep.name!r} ({_entry_point_origin(ep)}) failed to load: {_cause(exc)}"
-        ) from exc
+        raise DetectorError(f"{plugin} failed to load: {roster.cause(exc)}") from exc
     if not callable(loaded):
-        raise DetectorError(
-            f"detector plugin {ep.name!r} ({_entry_point_origin(ep)}) is a "
-            f"{type(loaded).__name__}, not a function"
-        )
+        raise DetectorError(f"{plugin} is a {type(loaded).__name__}, not a function")
     return loaded  # type: ignore[no-any-return]
 
 
