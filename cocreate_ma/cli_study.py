@@ -257,7 +257,8 @@ def execute(
     """
     from cocreate_ma import results as results_file
     from cocreate_ma.cli import UserError
-    from cocreate_ma.sweep import check_jobs, run_jobs, sigterm_as_interrupt
+    from cocreate_ma.session import sigterm_interrupts
+    from cocreate_ma.sweep import check_jobs, run_jobs
 
     check_jobs(jobs)
     store = None
@@ -286,7 +287,7 @@ def execute(
         progress.update(i, failed="error" in outcome)
 
     try:
-        with sigterm_as_interrupt():
+        with sigterm_interrupts():
             run_jobs(
                 [jobs[i] for i in todo],
                 workers=args.workers,

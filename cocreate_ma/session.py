@@ -101,7 +101,7 @@ def run_session(
     # parallel side by side instead (see sweep.py).
     limits = threadpool_limits(limits=1, user_api="blas")
     try:
-        with _sigterm_interrupts():
+        with sigterm_interrupts():
             observations, infos = env.reset(seed=env_seed)
             writer.append(0, env.state_now, None, ({}, {}), ())
             if on_step is not None:
@@ -145,8 +145,12 @@ class Interrupted(KeyboardInterrupt):
 
 
 @contextlib.contextmanager
-def _sigterm_interrupts() -> Iterator[None]:
-    """Within the block, SIGTERM raises :class:`Interrupted` (main thread only)."""
+def sigterm_interrupts() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`Interrupted` (main thread only).
+
+    :class:`Interrupted` is a ``KeyboardInterrupt``, so whatever cleans up
+    after Ctrl-C (a session's record, a study's workers) runs for SIGTERM too.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return

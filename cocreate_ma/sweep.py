@@ -14,7 +14,7 @@ fields, so the results are identical whichever way they ran.
 With ``keep_going``, a session that raises, or whose worker process dies,
 is reported as an error record (``{"error": ..., "traceback": ...}``) and
 the others go on. An interrupt
-(SIGINT, or SIGTERM under :func:`sigterm_as_interrupt`) stops the local
+(SIGINT, or SIGTERM under :func:`cocreate_ma.session.sigterm_interrupts`) stops the local
 workers at once, so none is left behind; the results that arrived before it
 have already been passed to ``on_result``.
 """
@@ -27,7 +27,7 @@ import os
 import signal
 import traceback
 from collections import Counter
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -263,20 +263,6 @@ def _worker_init() -> None:
 
         pr_set_pdeathsig = 1
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
-
-
-@contextlib.contextmanager
-def sigterm_as_interrupt() -> Iterator[None]:
-    """Within the block, SIGTERM raises KeyboardInterrupt (so cleanup runs as for Ctrl-C)."""
-
-    def interrupt(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt(f"signal {signum}")
-
-    previous = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def run_jobs(
