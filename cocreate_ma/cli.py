@@ -17,7 +17,7 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -398,17 +398,6 @@ def _role_text(match: re.Match[str]) -> str:
     return target.rsplit(".", 1)[-1] if short else target
 
 
-def _progress(total: int) -> Callable[[int, dict[str, Any]], None]:
-    """An ``on_result`` callback that counts finished sessions on stderr."""
-    done = [0]
-
-    def progress(_: int, result: dict[str, Any]) -> None:
-        done[0] += 1
-        print(f"\r{done[0]}/{total} sessions", end="", file=sys.stderr, flush=True)
-
-    return progress
-
-
 def _exploration(args: argparse.Namespace) -> int:
     from cocreate_ma import study
 
@@ -508,9 +497,16 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
         Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
     ]
 
-    progress = _progress(len(jobs))
-    results = run_jobs(jobs, workers=args.workers, scheduler=args.scheduler, on_result=progress)
-    print(file=sys.stderr)
+    from cocreate_ma.progress import Progress
+
+    progress = Progress([1.0] * len(jobs))
+    results = run_jobs(
+        jobs,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        on_result=lambda i, _: progress.update(i),
+    )
+    progress.close()
     names = " vs ".join(results[0]["seats"]) if results else ""
     title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
     if args.duration is not None:
