@@ -21,6 +21,10 @@ Each *cell* is a scenario with who sits in its seats. The cells:
   instead of 0.5 in every agent seat. The paper leaves β open (0 < β < 1);
   a smaller β flattens trust, so the agent follows the response
   predictability I of actions it has tried only a little.
+- ``fast_pooled``, ``slow_pooled`` and ``robot_robot_pooled``: the same cells
+  with the pooled memory in every agent seat (exact action match in the
+  conditional, an action kernel of 0.1 on p(c, a) and I pooled over it) instead
+  of the dense joint action kernel.
 
 By default the cells of the paper's model and its baselines run
 (:data:`DEFAULT_CELLS`); the extension and ablation cells are named.
@@ -49,6 +53,8 @@ TRUST_PRIOR: SeatOverride = ("cocreation_agent", {"preset": "fast", "trust_prior
 #: The paper's model with a flatter trust (β = 0.1; the paper asks only 0 < β < 1).
 LOW_BETA = {"beta": 0.1}
 FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA})
+#: The pooled memory: exact-match conditional, action kernel on p(c, a), I pooled.
+POOLED = {"density_action_bandwidth": 0.1, "pool_info": True}
 #: Cell -> (scenario, seat overrides).
 CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast": ("paper_condition_2", (None, None)),
@@ -67,10 +73,22 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     ),
     "no_habituation_beta01": ("paper_condition_2", (("no_habituation_agent", LOW_BETA), None)),
     "robot_robot_beta01": ("robot_robot", (FAST_LOW_BETA, FAST_LOW_BETA)),
+    "fast_pooled": (
+        "paper_condition_2",
+        (("cocreation_agent", {"preset": "fast", **POOLED}), None),
+    ),
+    "slow_pooled": (
+        "paper_condition_3",
+        (("cocreation_agent", {"preset": "slow", **POOLED}), None),
+    ),
+    "robot_robot_pooled": (
+        "robot_robot",
+        (("cocreation_agent", {"preset": "fast", **POOLED}),) * 2,
+    ),
 }
 #: The cells of the paper's model and its baselines (the others are ablations).
 DEFAULT_CELLS = tuple(
-    c for c in CELLS if not c.endswith(("_excitement", "_trust_prior", "_beta01"))
+    c for c in CELLS if not c.endswith(("_excitement", "_trust_prior", "_beta01", "_pooled"))
 )
 GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
 
@@ -187,6 +205,11 @@ def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         ("fast_beta01", "fast"),
         ("robot_robot_beta01", "random_random"),
         ("robot_robot_beta01", "robot_robot"),
+        ("fast_pooled", "slow_pooled"),
+        ("fast_pooled", "random"),
+        ("fast_pooled", "fast"),
+        ("fast", "fast_pooled"),
+        ("robot_robot_pooled", "random_random"),
     ]
     out = []
     for a, b in pairs:
