@@ -38,7 +38,6 @@ Version history:
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -46,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma.agent import checkpoint
 from cocreate_ma.agent.actions import N_ACTIONS, action_grid
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 from cocreate_ma.agent.indices import (
@@ -504,12 +504,10 @@ class CoCreationAgent:
 
     def action_entropy(self, last: int | None = None) -> float:
         """Entropy (nats) of the action distribution, over the ``last`` decisions or all."""
+        from cocreate_ma.measures import action_entropy
+
         hist = self.action_history[-last:] if last else self.action_history
-        if not hist:
-            return 0.0
-        p = np.bincount(hist, minlength=N_ACTIONS) / len(hist)
-        p = p[p > 0]
-        return float(-(p * np.log(p)).sum())
+        return action_entropy(hist, unit="nats")
 
     def snapshot(self) -> dict[str, np.ndarray] | None:
         """Every action's values at the latest decision, or None before the first.
@@ -535,161 +533,24 @@ class CoCreationAgent:
 
     # ------------------------------------------------------------------ checkpoint
 
-    @staticmethod
-    def _checkpoint_format() -> str:
-        """The checkpoint format tag; :meth:`load` refuses any other."""
-        return "cocreate_ma.agent.CoCreationAgent/1"
-
-    @staticmethod
-    def _plain_state(
-        obj: object, skip: set[str], prefix: str
-    ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-        """Split ``obj``'s attributes (but ``skip``) into JSON values and arrays.
-
-        Raises:
-            TypeError: An attribute is neither an array nor JSON-serialisable
-                (so a new kind of state cannot be silently left out).
-        """
-        plain: dict[str, Any] = {}
-        arrays: dict[str, np.ndarray] = {}
-        for name, value in vars(obj).items():
-            if name in skip:
-                continue
-            if isinstance(value, np.ndarray):
-                arrays[prefix + name] = value
-                continue
-            try:
-                json.dumps(value)
-            except (TypeError, ValueError) as exc:
-                raise TypeError(f"cannot checkpoint attribute {name!r}: {exc}") from exc
-            plain[name] = value
-        return plain, arrays
-
-    @staticmethod
-    def _restore_plain(
-        obj: object, plain: dict[str, Any], arrays: dict[str, np.ndarray], prefix: str
-    ) -> None:
-        for name, value in plain.items():
-            setattr(obj, name, value)
-        for key, value in arrays.items():
-            if key.startswith(prefix) and "/" not in key[len(prefix) :]:
-                setattr(obj, key[len(prefix) :], np.array(value))
-
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the agent's whole state to one ``.npz`` file (no pickled objects).
-
-        The file holds, as JSON, the configuration, the generator's bit
-        generator state and every plain attribute (clocks, current action,
-        decision info, action history, ...); as arrays, the array attributes
-        (target posture, ...) and per rule type the memory's and the habit
-        trace's state dicts. An agent restored with :meth:`load` continues
-        exactly as this one would.
-
-        Args:
-            path: File to write (any name; nothing is appended).
+        """Write the agent's whole state to one ``.npz`` file (see :mod:`.checkpoint`).
 
         Raises:
             TypeError: Some attribute cannot be stored without pickling.
         """
-        derived = {"config", "rng", "_rules", "_h", "_grid", "info_fields"}
-        plain, arrays = self._plain_state(self, derived, "agent/")
-        rules = []
-        for k, rule in enumerate(self._rules):
-            rule_plain, rule_arrays = self._plain_state(
-                rule, {"spec", "ctx_idx", "resp_idx", "memory", "habit"}, f"rule{k}/"
-            )
-            rules.append(rule_plain)
-            arrays.update(rule_arrays)
-            for key, value in rule.memory.state_dict().items():
-                arrays[f"rule{k}/memory/{key}"] = value
-            for key, value in rule.habit.state_dict().items():
-                arrays[f"rule{k}/habit/{key}"] = value
-        meta = {
-            "format": self._checkpoint_format(),
-            "config": dataclasses.asdict(self.config),
-            "rng": self.rng.bit_generator.state,
-            "agent": plain,
-            "rules": rules,
-            "arrays": sorted(arrays),
-        }
-        arrays["meta"] = np.asarray(json.dumps(meta))
-        with open(path, "wb") as f:
-            np.savez(f, allow_pickle=False, **arrays)
+        checkpoint.save(self, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> CoCreationAgent:
-        """Restore an agent written by :meth:`save`.
-
-        Args:
-            path: The checkpoint file.
-
-        Returns:
-            A new agent in the saved state.
+        """Restore an agent written by :meth:`save`; it continues exactly as the saved one.
 
         Raises:
             FileNotFoundError: No such file.
             ValueError: The file is not a readable checkpoint, is corrupt, or was
                 written in another checkpoint format.
         """
-        where = repr(os.fspath(path))
-        if not os.path.isfile(path):
-            raise FileNotFoundError(f"no agent checkpoint at {where}")
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {key: data[key] for key in data.files}
-            meta = json.loads(str(arrays.pop("meta")))
-            fmt = meta.get("format")
-        except Exception as exc:
-            raise ValueError(f"{where} is not a readable agent checkpoint: {exc}") from exc
-        if fmt != cls._checkpoint_format():
-            raise ValueError(
-                f"{where} has checkpoint format {fmt!r}; this version reads"
-                f" {cls._checkpoint_format()!r}"
-            )
-        try:
-            missing = sorted(set(meta["arrays"]) - set(arrays))
-            if missing:
-                raise ValueError(f"missing arrays {missing}")
-            agent = cls(cls._config_from_dict(meta["config"]))
-            bit_gen = meta["rng"]
-            agent.rng = np.random.Generator(getattr(np.random, bit_gen["bit_generator"])())
-            agent.rng.bit_generator.state = bit_gen
-            expected = set(vars(agent))
-            cls._restore_plain(agent, meta["agent"], arrays, "agent/")
-            if set(vars(agent)) != expected:
-                raise ValueError(f"unknown attributes {sorted(set(vars(agent)) - expected)}")
-            if len(meta["rules"]) != len(agent._rules):
-                raise ValueError("the number of rule types does not match the config")
-            for k, (rule, saved) in enumerate(zip(agent._rules, meta["rules"], strict=True)):
-                prefix = f"rule{k}/"
-                mem_state = {
-                    key[len(prefix) + 7 :]: v
-                    for key, v in arrays.items()
-                    if key.startswith(prefix + "memory/")
-                }
-                habit_state = {
-                    key[len(prefix) + 6 :]: v
-                    for key, v in arrays.items()
-                    if key.startswith(prefix + "habit/")
-                }
-                rule.memory = KernelMemory.from_state_dict(mem_state, rule.memory.config)
-                rule.habit.load_state_dict(habit_state)
-                cls._restore_plain(rule, saved, arrays, prefix)
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
-            raise ValueError(f"{where} is a corrupt agent checkpoint: {exc!r}") from exc
-        return agent
-
-    @staticmethod
-    def _config_from_dict(d: dict[str, Any]) -> AgentConfig:
-        """Rebuild an :class:`AgentConfig` from ``dataclasses.asdict`` output read from JSON."""
-
-        def tuples(fields: dict[str, Any]) -> dict[str, Any]:
-            return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
-
-        rules = tuple(RuleSpec(**tuples(r)) for r in d["rules"])
-        memory = MemoryConfig(**tuples(d["memory"]))
-        rest = {k: v for k, v in d.items() if k not in ("rules", "memory")}
-        return AgentConfig(**rest, rules=rules, memory=memory)
+        return checkpoint.load(cls, path)
 
 
 def _given(**values: Any) -> dict[str, Any]:
