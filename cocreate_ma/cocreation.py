@@ -12,9 +12,6 @@ Each *cell* is a scenario with who sits in its seats. The cells:
 - ``robot_robot_excitement`` and ``fast_excitement``: the same with the named
   extension, excitement-regulated habituation (``excitement_samples = 8``),
   in every agent seat;
-- ``robot_robot_trust_prior``: two fast agents whose trust counts one prior
-  pseudo-observation per action (``trust_prior = 1``), so an action never
-  tried has a small trust instead of none;
 - ``random_random``: two random players in the robot_robot world;
 - ``fast_beta01``, ``slow_beta01``, ``no_habituation_beta01`` and
   ``robot_robot_beta01``: the same cells with the trust exponent β = 0.1
@@ -48,8 +45,6 @@ from cocreate_ma.sweep import Job, SeatOverride, run_jobs
 
 #: The named extension: excitement-regulated habituation (see AgentConfig).
 EXCITED: SeatOverride = ("cocreation_agent", {"preset": "fast", "excitement_samples": 8.0})
-#: The ablation of exploration: one prior pseudo-count per action in trust.
-TRUST_PRIOR: SeatOverride = ("cocreation_agent", {"preset": "fast", "trust_prior": 1.0})
 #: The paper's model with a flatter trust (β = 0.1; the paper asks only 0 < β < 1).
 LOW_BETA = {"beta": 0.1}
 FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA})
@@ -64,7 +59,6 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "robot_robot": ("robot_robot", (None, None)),
     "robot_robot_excitement": ("robot_robot", (EXCITED, EXCITED)),
     "fast_excitement": ("paper_condition_2", (EXCITED, None)),
-    "robot_robot_trust_prior": ("robot_robot", (TRUST_PRIOR, TRUST_PRIOR)),
     "random_random": ("robot_robot", (("random", {}), ("random", {}))),
     "fast_beta01": ("paper_condition_2", (FAST_LOW_BETA, None)),
     "slow_beta01": (
@@ -87,9 +81,7 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     ),
 }
 #: The cells of the paper's model and its baselines (the others are ablations).
-DEFAULT_CELLS = tuple(
-    c for c in CELLS if not c.endswith(("_excitement", "_trust_prior", "_beta01", "_pooled"))
-)
+DEFAULT_CELLS = tuple(c for c in CELLS if not c.endswith(("_excitement", "_beta01", "_pooled")))
 GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
 
 
@@ -198,7 +190,6 @@ def comparisons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         ("robot_robot", "random_random"),
         ("robot_robot_excitement", "robot_robot"),
         ("fast_excitement", "fast"),
-        ("robot_robot_trust_prior", "robot_robot"),
         ("fast_beta01", "slow_beta01"),
         ("fast_beta01", "no_habituation_beta01"),
         ("fast_beta01", "random"),

@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 #: How an action is carried out (see :class:`AgentConfig`).
-MOTIONS = ("glide", "min_jerk", "glide_grasp", "jump")
+MOTIONS = ("glide", "min_jerk", "jump")
 
 
 @dataclass(frozen=True)
@@ -122,8 +122,6 @@ def motion_path(motion: str, start: np.ndarray, action: np.ndarray, frac: float)
         # 1.875 times the mean at mid-move, as in human reaching.
         frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
     out: np.ndarray = start + frac * (action - start)
-    if motion == "glide_grasp":  # the arm goes at once, the hand slowly
-        out[:2] = action[:2]
     return out
 
 
@@ -155,7 +153,6 @@ class AgentConfig:
         beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
         habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"``.
         habituation: False for the never-habituating baseline.
-        trust_prior: Pseudo-count per action added to p(c, a) in trust (0: none).
         habit_bandwidth_scale: The habit trace's context bandwidth as a multiple
             of the memories' (1: the same kernel; smaller: habituation stays
             closer to the context where a rule was confirmed). Measured (fast,
@@ -184,8 +181,7 @@ class AgentConfig:
             there at the env's speed limit, in about half a second);
             ``"min_jerk"``: the same path with a minimum-jerk time course
             (Flash & Hogan 1985), slow at both ends and 1.875 times the mean
-            speed mid-move; ``"glide_grasp"``: reach and height at once, grasp
-            gliding (a fast arm with a hand that opens and closes over the second).
+            speed mid-move.
             Measured (fast, seeds 0-99, reciprocated passing / drop-take / feint
             / complementary / rolling of 100): glide 37 / 41 / 12 / 8 / 0,
             min_jerk 38 / 41 / 8 / 9 / 1, jump 11 / 11 / 8 / 9 / 1.
@@ -202,7 +198,6 @@ class AgentConfig:
     decision_interval_s: float = 1.0
     observe_interval_s: float = 1.0
     motion: str = "glide"
-    trust_prior: float = 0.0
     habit_bandwidth_scale: float = 1.0
     excitement_samples: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
@@ -304,7 +299,6 @@ class CoCreationAgent:
             as a multiple of the memories'.
         excitement_samples: Override: excitement-regulated habituation (see
             :class:`AgentConfig`; 0 is the paper's model).
-        trust_prior: Override of the prior pseudo-count per action in trust.
     """
 
     def __init__(
@@ -324,7 +318,6 @@ class CoCreationAgent:
         motion: str | None = None,
         habit_bandwidth_scale: float | None = None,
         excitement_samples: float | None = None,
-        trust_prior: float | None = None,
     ) -> None:
         overrides = _given(
             gamma=gamma,
@@ -334,7 +327,6 @@ class CoCreationAgent:
             motion=motion,
             habit_bandwidth_scale=habit_bandwidth_scale,
             excitement_samples=excitement_samples,
-            trust_prior=trust_prior,
         )
         given_config = config is not None
         if config is None:
@@ -399,8 +391,7 @@ class CoCreationAgent:
         robot begins to act") the commanded posture moves linearly from where
         the hand was at the decision to the chosen action over the interval;
         ``"min_jerk"`` follows the same path with a minimum-jerk time course,
-        ``"glide_grasp"`` moves the arm at once and glides the grasp, and
-        ``"jump"`` commands the action at once.
+        and ``"jump"`` commands the action at once.
         """
         decided = self.t_s >= self._next_decision_s - 1e-9
         if decided:
@@ -423,13 +414,7 @@ class CoCreationAgent:
         for rule in self._rules:
             rule.context = observation[rule.ctx_idx].copy()
             stats = rule.memory.evaluate(rule.context)
-            # The prior pseudo-observation that makes the conditional broad for
-            # an unexperienced (c, a) is counted in p(c, a) too (``trust_prior``
-            # sample equivalents per action), so an untried action keeps a small
-            # trust instead of exactly none, and a habituated rule can be left.
-            k = self.config.trust_prior
-            log_count = np.logaddexp(stats.log_count, math.log(k)) if k > 0 else stats.log_count
-            tr = trust(log_count, stats.n_total + round(k * N_ACTIONS), self.config.beta)
+            tr = trust(stats.log_count, stats.n_total, self.config.beta)
             ru = ruled(stats.info, tr)
             h_c = self.config.habit_bandwidth_scale * rule.memory.bandwidths[0]
             if not np.array_equal(h_c, rule.habit.bandwidth):

@@ -35,6 +35,9 @@ FORMAT = "cocreate_ma.agent.CoCreationAgent/1"
 
 #: Agent attributes rebuilt from the configuration, hence not stored.
 _DERIVED = {"config", "rng", "_rules", "_h", "_grid", "info_fields"}
+#: Settings an older version had, with the value that switched them off: a
+#: checkpoint with that value loads (it behaved as this version does).
+_REMOVED: dict[str, Any] = {"trust_prior": 0.0}
 #: Rule-type attributes rebuilt from the configuration or stored as state dicts.
 _RULE_DERIVED = {"spec", "ctx_idx", "resp_idx", "memory", "habit"}
 
@@ -173,5 +176,10 @@ def config_from_dict(d: dict[str, Any]) -> AgentConfig:
 
     rules = tuple(RuleSpec(**tuples(r)) for r in d["rules"])
     memory = MemoryConfig(**tuples(d["memory"]))
-    rest = {k: v for k, v in d.items() if k not in ("rules", "memory")}
+    rest = {k: v for k, v in d.items() if k not in ("rules", "memory", *_REMOVED)}
+    for key, off in _REMOVED.items():
+        if d.get(key, off) != off:
+            raise ValueError(
+                f"written with {key} = {d[key]!r}, an option this version no longer has"
+            )
     return AgentConfig(**rest, rules=rules, memory=memory)

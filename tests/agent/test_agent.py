@@ -196,8 +196,7 @@ def test_excitement_is_off_by_default_and_rises_with_an_answering_partner() -> N
     assert habit["ex"] < 0.8 * habit["plain"]
 
 
-def test_excitement_and_trust_prior_are_validated_and_reach_the_config() -> None:
+def test_excitement_is_validated() -> None:
     for bad in (-1.0, 0.5, float("inf")):
         with pytest.raises(ValueError, match="excitement_samples"):
             AgentConfig(excitement_samples=bad)
-    assert CoCreationAgent(trust_prior=1.0).config.trust_prior == 1.0

@@ -112,6 +112,25 @@ def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> Non
     _same_decision(resumed.act(obs), agent.act(obs))
 
 
+def test_checkpoint_with_a_removed_option_loads_only_if_it_was_off(tmp_path: Path) -> None:
+    agent = CoCreationAgent()
+    agent.reset(2)
+    path = tmp_path / "now.npz"
+    agent.save(path)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {key: data[key] for key in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    for value, works in ((0.0, True), (1.0, False)):
+        meta["config"]["trust_prior"] = value
+        old = tmp_path / f"old{value}.npz"
+        np.savez(old, **{**arrays, "meta": np.asarray(json.dumps(meta))})
+        if works:
+            assert CoCreationAgent.load(old).config == agent.config
+        else:
+            with pytest.raises(ValueError, match=r"trust_prior = 1\.0, an option"):
+                CoCreationAgent.load(old)
+
+
 def test_full_habit_trace_reloads_into_the_same_slots() -> None:
     rng = np.random.default_rng(0)
     trace = HabitTrace(3, 0.2, capacity=16)

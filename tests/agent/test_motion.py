@@ -1,4 +1,4 @@
-"""How the agent carries out an action: glide (default), min_jerk, glide_grasp, jump."""
+"""How the agent carries out an action: glide (default), min_jerk, jump."""
 
 from __future__ import annotations
 
@@ -46,15 +46,11 @@ def test_jump_commands_the_action_at_once() -> None:
     assert all(np.allclose(c, goal) for c in out)
 
 
-def test_glide_grasp_moves_the_arm_at_once_and_the_hand_slowly() -> None:
-    goal, out = commands("glide_grasp")
-    assert all(np.allclose(c[:2], goal[:2]) for c in out)
-    np.testing.assert_allclose(out[9][2], 0.2 + 0.5 * (goal[2] - 0.2), atol=1e-6)
-
-
 def test_unknown_motion_is_refused() -> None:
     with pytest.raises(ValueError, match="motion"):
         CoCreationAgent(motion="teleport")
+    with pytest.raises(ValueError, match="motion"):  # deleted: never measured
+        CoCreationAgent(motion="glide_grasp")
 
 
 def test_min_jerk_follows_the_glide_path_with_a_bell_shaped_speed() -> None:
