@@ -68,6 +68,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.games.base import Series, transfers
+from cocreate_ma.measures import action_entropy, decisions
 from cocreate_ma.trajectory import Trajectory
 
 KINDS = ("offer", "extend", "drop", "roll")
@@ -213,32 +214,16 @@ def ball_play(trajectory: Trajectory, config: DiagnoseConfig | None = None) -> d
     }
 
 
-def decisions(trajectory: Trajectory, seat: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows and action indices of a seat's decisions (empty without ``action_index``)."""
-    names = trajectory.table.column_names
-    if f"seat{seat}_action_index" not in names:
-        return np.zeros(0, int), np.zeros(0, int)
-    index = trajectory.column(f"seat{seat}_action_index")
-    if f"seat{seat}_decided" in names:
-        rows = np.flatnonzero(trajectory.column(f"seat{seat}_decided") > 0.5)
-    else:  # one decision per change of index
-        valid = np.flatnonzero(~np.isnan(index))
-        rows = valid[np.r_[True, index[valid][1:] != index[valid][:-1]]] if valid.size else valid
-    rows = rows[~np.isnan(index[rows])]
-    return rows, index[rows].astype(int)
-
-
 def _phase1(actions: np.ndarray) -> dict[str, Any]:
     if not actions.size:
         return {
             "decisions": 0,
             **dict.fromkeys(("distinct_actions", "entropy_bits", "repeat_previous")),
         }
-    p = np.unique(actions, return_counts=True)[1] / actions.size
     return {
         "decisions": int(actions.size),
-        "distinct_actions": int(p.size),
-        "entropy_bits": float(-(p * np.log2(p)).sum()),
+        "distinct_actions": int(np.unique(actions).size),
+        "entropy_bits": action_entropy(actions),
         "repeat_previous": int(np.sum(actions[1:] == actions[:-1])),
     }
 

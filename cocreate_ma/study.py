@@ -175,17 +175,12 @@ CHECKPOINTS_S = (30, 60, 120, 180)
 
 def exploration_stats(actions: Sequence[int], window: int = 30) -> dict[str, Any]:
     """Distinct actions at the checkpoints and action entropy (bits) per window."""
-    import numpy as np
+    from cocreate_ma.measures import windowed_entropy
 
     out: dict[str, Any] = {
         f"distinct_{t}s": len(set(actions[:t])) for t in CHECKPOINTS_S if t <= len(actions)
     }
-    entropies = []
-    for start in range(0, len(actions) - window + 1, window):
-        counts = np.bincount(actions[start : start + window], minlength=125)
-        p = counts[counts > 0] / window
-        entropies.append(float(-(p * np.log2(p)).sum()))
-    out["entropy_bits_per_window"] = entropies
+    out["entropy_bits_per_window"] = windowed_entropy(actions, window)
     return out
 
 

@@ -26,7 +26,6 @@ import math
 import os
 import signal
 import traceback
-from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -35,6 +34,8 @@ from multiprocessing import get_context
 from typing import Any
 
 import numpy as np
+
+from cocreate_ma.measures import ENTROPY_WINDOW, action_entropy, decisions, windowed_entropy
 
 SeatOverride = tuple[str, Mapping[str, Any]] | None
 
@@ -169,51 +170,29 @@ def _second_vs_first(runs: Sequence[Any]) -> dict[str, float | None] | None:
     return None
 
 
-#: Decisions per window of ``action_stats``'s ``entropy_bits_per_window``.
-ENTROPY_WINDOW = 30
-
-
 def action_stats(trajectory: Any, seat: int) -> dict[str, Any]:
     """Distinct grid actions a seat chose and their entropy (bits), from its infos.
 
     Uses the ``action_index`` the agent and the random player report at each
-    decision; players that do not report one get None. Also the entropy
-    over each run of :data:`ENTROPY_WINDOW` consecutive decisions
+    decision (:func:`cocreate_ma.measures.decisions`); players that do not
+    report one get None. Also the entropy over each run of
+    :data:`~cocreate_ma.measures.ENTROPY_WINDOW` consecutive decisions
     (``entropy_bits_per_window``; one a second: 30 s windows).
     """
-    name = f"seat{seat}_action_index"
-    if name not in trajectory.table.column_names:
+    if f"seat{seat}_action_index" not in trajectory.table.column_names:
         return {
             "distinct": None,
             "entropy_bits": None,
             "decisions": 0,
             "entropy_bits_per_window": [],
         }
-    decided = f"seat{seat}_decided"
-    index = trajectory.column(name)
-    if decided in trajectory.table.column_names:
-        index = index[trajectory.column(decided) > 0.5]
-    else:  # one decision per change of index
-        index = index[~np.isnan(index)]
-        index = index[np.r_[True, index[1:] != index[:-1]]] if index.size else index
-    index = index[~np.isnan(index)]
-    counts = np.array(list(Counter(index.astype(int).tolist()).values()), dtype=float)
-    p = counts / counts.sum() if counts.size else counts
+    _, index = decisions(trajectory, seat)
     return {
-        "distinct": float(len(counts)),
-        "entropy_bits": float(-(p * np.log2(p)).sum()) if p.size else 0.0,
+        "distinct": float(np.unique(index).size),
+        "entropy_bits": action_entropy(index),
         "decisions": int(index.size),
-        "entropy_bits_per_window": [
-            _entropy_bits(index[i : i + ENTROPY_WINDOW])
-            for i in range(0, index.size - ENTROPY_WINDOW + 1, ENTROPY_WINDOW)
-        ],
+        "entropy_bits_per_window": windowed_entropy(index, ENTROPY_WINDOW),
     }
-
-
-def _entropy_bits(index: np.ndarray) -> float:
-    _, counts = np.unique(index, return_counts=True)
-    p = counts / counts.sum()
-    return float(-(p * np.log2(p)).sum())
 
 
 def run_job_safe(job: Job) -> dict[str, Any]:

@@ -21,8 +21,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cocreate_ma.cocreation import GAMES
+from cocreate_ma.measures import ENTROPY_WINDOW
 from cocreate_ma.study import wilson
-from cocreate_ma.sweep import ENTROPY_WINDOW
 
 
 def _groups(results: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
