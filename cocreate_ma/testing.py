@@ -1,7 +1,8 @@
 """Conformance checks and scripted performances for plugin authors (use them in your tests).
 
-``check_player(MyPartner)`` plays your player in the real env against a
-random-action player and checks the contract of
+``check_player(MyPartner)`` plays your player in ordinary sessions
+(:func:`cocreate_ma.session.run_session`, in memory) against a
+random-action player, in each seat, and checks the contract of
 :class:`cocreate_ma.interfaces.Player`:
 
 - it has ``reset``, ``act`` and ``observe`` methods;
@@ -33,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma.baseline_players import RandomPlayer, Still
 from cocreate_ma.interfaces import Decision, Player, Step
 from cocreate_ma.trajectory import Trajectory, to_json
 
@@ -117,43 +119,64 @@ def perform(
         env.close()
 
 
-def _rollout(
-    factory: Callable[..., Player],
-    params: Mapping[str, Any],
-    seed: int,
-    steps: int,
-    seat: int,
-    duration_s: float,
-) -> tuple[list[Decision], Player, list[tuple[np.ndarray, Step]]]:
-    """Play ``steps`` control steps; return decisions, the player, and its inputs."""
-    import cocreate_ma
-    from partners.baselines import RandomPlayer
+class _Watched:
+    """A player seen through the checks: each decision is checked as it is made, and kept."""
 
-    env = cocreate_ma.parallel_env(duration_s=duration_s, ball_start="random")
-    player = factory(**params)
+    live = False
+
+    def __init__(self, player: Player, name: str) -> None:
+        self.player = player
+        self.info_fields = tuple(getattr(player, "info_fields", ()))
+        self._name = name
+        self._decisions: list[Decision] = []
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        self.player.reset(seed)
+
+    def act(self, observation: np.ndarray) -> Decision:
+        decision = self.player.act(observation)
+        _check_decision(decision, len(self._decisions), self._name)
+        self._decisions.append(decision)
+        return decision
+
+    def observe(self, step: Step) -> None:
+        self.player.observe(step)
+
+
+def _check_decision(decision: Any, i: int, name: str) -> None:
+    assert isinstance(decision, Decision), f"{name}.act returned {type(decision)}"
+    action = np.asarray(decision.action)
+    assert action.shape == (3,), f"{name}: action {i} has shape {action.shape}"
+    assert np.all(np.isfinite(action)), f"{name}: action {i} is not finite: {action}"
+    assert np.all((action >= 0) & (action <= 1)), f"{name}: action {i} not in [0, 1]"
+    assert isinstance(decision.info, Mapping), f"{name}: info {i} is not a mapping"
+    try:
+        json.loads(to_json(dict(decision.info)))
+    except (TypeError, ValueError) as exc:
+        raise AssertionError(f"{name}: info {i} cannot be stored: {exc}") from exc
+
+
+def _rollout(
+    factory: Callable[..., Player], params: Mapping[str, Any], seed: int, steps: int, seat: int
+) -> tuple[list[Decision], Player]:
+    """Play a session of ``steps`` control steps against a random player; return decisions, player.
+
+    The session is the ordinary one (:func:`cocreate_ma.session.run_session`,
+    seeded as every session is), kept in memory.
+    """
+    import cocreate_ma
+    from cocreate_ma.session import run_session
+
+    name = getattr(factory, "__name__", repr(factory))
+    watched = _Watched(factory(**params), name)
     other = RandomPlayer()
-    players = [player, other] if seat == 0 else [other, player]
-    agents = ("seat_0", "seat_1")
-    obs, _ = env.reset(seed=seed)
-    seeds = np.random.SeedSequence(seed).spawn(2)
-    for p, s in zip(players, seeds, strict=True):
-        p.reset(s)
-    decisions: list[Decision] = []
-    inputs: list[tuple[np.ndarray, Step]] = []
-    for _ in range(steps):
-        if not env.agents:
-            break
-        made = [p.act(obs[a]) for p, a in zip(players, agents, strict=True)]
-        decisions.append(made[seat])
-        obs, _, _, _, infos = env.step({a: d.action for a, d in zip(agents, made, strict=True)})
-        events = infos["seat_0"]["events"]
-        for i, (p, a) in enumerate(zip(players, agents, strict=True)):
-            step = Step(infos[a]["t_s"], i, obs[a], events)
-            p.observe(step)
-            if i == seat:
-                inputs.append((obs[a], step))
-    env.close()
-    return decisions, player, inputs
+    players: list[Player] = [watched, other] if seat == 0 else [other, watched]
+    env = cocreate_ma.parallel_env(max_cycles=steps, ball_start="random")
+    try:
+        run_session(env, players, seed)
+    finally:
+        env.close()
+    return watched._decisions, watched.player
 
 
 def _same(a: Decision, b: Decision) -> bool:
@@ -183,36 +206,24 @@ def check_player(
     params = dict(params or {})
     name = getattr(factory, "__name__", repr(factory))
     _check_methods(factory, params, name)
-    duration = steps / 20 + 1
     for seat in (0, 1):
         random.seed(1)
         np.random.seed(1)
         py_state, np_state = random.getstate(), np.random.get_state()
-        first, _player, _ = _rollout(factory, params, seed, steps, seat, duration)
+        first, _player = _rollout(factory, params, seed, steps, seat)
         assert random.getstate() == py_state, f"{name} used the global `random` RNG"
         after = np.random.get_state()
         assert all(np.array_equal(x, y) for x, y in zip(np_state, after, strict=True)), (
             f"{name} used the global numpy RNG (np.random.*); use its own Generator"
         )
-        for i, decision in enumerate(first):
-            assert isinstance(decision, Decision), f"{name}.act returned {type(decision)}"
-            action = np.asarray(decision.action)
-            assert action.shape == (3,), f"{name}: action {i} has shape {action.shape}"
-            assert np.all(np.isfinite(action)), f"{name}: action {i} is not finite: {action}"
-            assert np.all((action >= 0) & (action <= 1)), f"{name}: action {i} not in [0, 1]"
-            assert isinstance(decision.info, Mapping), f"{name}: info {i} is not a mapping"
-            try:
-                json.loads(to_json(dict(decision.info)))
-            except (TypeError, ValueError) as exc:
-                raise AssertionError(f"{name}: info {i} cannot be stored: {exc}") from exc
         np.random.seed(99)
-        again, _, _ = _rollout(factory, params, seed, steps, seat, duration)
+        again, _ = _rollout(factory, params, seed, steps, seat)
         pairs = enumerate(zip(first, again, strict=False))
         diverged = next((i for i, (a, b) in pairs if not _same(a, b)), None)
         assert diverged is None and len(first) == len(again), (
             f"{name} (seat {seat}): same seed, different decisions from step {diverged}"
         )
-        _check_pickle(factory, params, seed, steps, seat, duration, name)
+        _check_pickle(factory, params, seed, steps, seat, name)
 
 
 def _check_methods(factory: Callable[..., Player], params: Mapping[str, Any], name: str) -> None:
@@ -233,22 +244,22 @@ def _check_pickle(
     seed: int,
     steps: int,
     seat: int,
-    duration: float,
     name: str,
 ) -> None:
     half = steps // 2
-    _, player, _ = _rollout(factory, params, seed, half, seat, duration)
+    _, player = _rollout(factory, params, seed, half, seat)
     try:
         clone = pickle.loads(pickle.dumps(player))
     except Exception as exc:
         raise AssertionError(f"{name} is not picklable: {exc}") from exc
-    # Feed both the same made-up inputs: they must answer the same.
+    # Feed both the same made-up inputs, the clock going on: they must answer the same.
     rng = np.random.default_rng(seed)
+    dt_s = 1 / 20
     for k in range(50):
         obs = rng.uniform(0, 1, 17).astype(np.float32)
         a, b = player.act(obs), clone.act(obs)
         assert _same(a, b), f"{name}: a pickled copy decides differently ({k} steps on)"
-        step = Step(duration + k * 0.05, seat, obs, ())
+        step = Step((half + 1 + k) * dt_s, seat, obs, ())
         player.observe(step)
         clone.observe(step)
 
@@ -349,7 +360,6 @@ def check_detector(
     """
     import cocreate_ma
     from cocreate_ma.session import run_session
-    from partners.baselines import RandomPlayer, Still
 
     name = getattr(detect, "__module__", repr(detect))
     for k in cycles if game is not None else ():

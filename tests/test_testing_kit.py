@@ -95,3 +95,20 @@ def test_check_detector_catches_a_miscount():
 def test_check_detector_catches_a_near_miss_that_is_found():
     with pytest.raises(AssertionError, match=r"near miss 0 was found: passing 2 cycle"):
         check_detector(passing.detect, near_misses=[passing_game(2)], seeds=())
+
+
+def test_the_kit_needs_no_content_package():
+    """A plugin author's checks run on the core package alone (no ``partners`` import)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from cocreate_ma.baseline_players import Still\n"
+        "from cocreate_ma.testing import check_player, perform\n"
+        "check_player(Still, steps=20)\n"
+        "perform([(0.5, (0.5, 0.5, 0.0), (0.5, 0.5, 0.0))])\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'partners'))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
