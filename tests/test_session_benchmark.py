@@ -1,0 +1,41 @@
+"""The session benchmark runs and accounts for all of a session's time (not its speed)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+def _load(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCHMARKS / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    bench = _load("session")
+    bench.main(["--quick"])
+    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["scenario"] for r in rows] == ["paper_condition_2", "robot_robot"]
+    assert rows[0]["seats"] == ["agent", "partner"] and rows[1]["seats"] == ["agent", "agent"]
+    for row in rows:
+        shares = {k: v for k, v in row.items() if k.endswith("_share")}
+        assert set(shares) == {f"{p}_share" for p in bench.PARTS}
+        # Disjoint parts: none negative (no time counted twice), together the whole.
+        assert all(v >= 0 for v in shares.values()), shares
+        assert math.isclose(sum(shares.values()), 1.0, abs_tol=1e-9)
+        assert row["physics_share"] > 0 and row["agent_share"] > 0 and row["record_share"] > 0
+        assert row["sim_s"] == bench.QUICK_S and row["sim_s_per_wall_s"] > 0
+        assert row["env_overhead_ratio"] > 1 and row["physics_us_per_substep"] > 0
+    assert rows[0]["partner_share"] > 0 and rows[1]["partner_share"] == 0
