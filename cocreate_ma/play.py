@@ -37,7 +37,6 @@ for tests and demonstrations: a person cannot play at any pace but 1.
 
 from __future__ import annotations
 
-import json
 import math
 import multiprocessing
 import os
@@ -469,14 +468,7 @@ def _meta(
 
 
 def _finish(trajectory: Trajectory, run_dir: Path, status: str) -> PlayResult:
-    from cocreate_ma import __version__
-
-    catalogue = games.detect(trajectory)
-    summary = run_summary.summarize(trajectory)
-    summary["cocreate_ma"] = __version__
-    summary["status"] = status
-    summary["games"] = catalogue.as_dict()
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _, catalogue = run_summary.write_summary(trajectory, run_dir, status=status)
     return PlayResult(run_dir, trajectory, status, catalogue)
 
 

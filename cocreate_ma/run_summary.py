@@ -1,8 +1,10 @@
-"""What a run reports: its first counts, its games as a table, its video."""
+"""What a run reports: its first counts and games (``summary.json``), a table, its video."""
 
 from __future__ import annotations
 
 import collections
+import json
+import os
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -45,6 +47,31 @@ def summarize(trajectory: Any) -> dict[str, Any]:
         "events": dict(sorted(counts.items())),
         "grasps_by_seat": {f"seat_{k}": v for k, v in sorted(grasps.items())},
     }
+
+
+def write_summary(
+    trajectory: Any, run_dir: str | os.PathLike[str], **extra: Any
+) -> tuple[dict[str, Any], Any]:
+    """Detect the games and write ``summary.json`` (strict JSON) into ``run_dir``.
+
+    Args:
+        trajectory: The session's record.
+        run_dir: The run directory.
+        **extra: Further keys (e.g. ``status``), after the package version.
+
+    Returns:
+        The summary (:func:`summarize`, the version, ``extra``, the games) and
+        the catalogue of games.
+    """
+    from cocreate_ma import __version__, games
+    from cocreate_ma.trajectory import strict_value
+
+    catalogue = games.detect(trajectory)
+    summary = {**summarize(trajectory), "cocreate_ma": __version__, **extra}
+    summary["games"] = catalogue.as_dict()
+    text = json.dumps(strict_value(summary), indent=2, allow_nan=False)
+    (Path(run_dir) / "summary.json").write_text(text + "\n")
+    return summary, catalogue
 
 
 class GifStream:

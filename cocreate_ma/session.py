@@ -21,7 +21,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -30,6 +30,9 @@ from cocreate_ma.environment import AGENTS, CoCreationEnv
 from cocreate_ma.interfaces import Decision, Player, Step
 from cocreate_ma.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.trajectory import Trajectory, TrajectoryWriter
+
+if TYPE_CHECKING:
+    from cocreate_ma.scenario import Scenario
 
 
 def spawn_seeds(seed: int) -> tuple[int, np.random.SeedSequence, np.random.SeedSequence]:
@@ -138,6 +141,68 @@ def run_session(
         if bar is not None:
             bar.close()
     return writer.close(wall_s=time.perf_counter() - start, steps=step)
+
+
+def run_scenario(
+    spec: Scenario,
+    seed: int,
+    players: Sequence[Player] | None = None,
+    *,
+    duration_s: float | None = None,
+    out_dir: str | os.PathLike[str] | None = None,
+    meta: Mapping[str, Any] | None = None,
+    decisions: bool = False,
+    progress: bool = False,
+    overwrite: bool = False,
+    resume: bool = False,
+) -> Trajectory:
+    """Run one session of a scenario (:func:`run_session` in the scenario's env).
+
+    The sidecar holds the scenario, then ``meta``, then ``duration_s`` (as
+    run). The env is closed, and the decision record finished, whatever
+    happens.
+
+    Args:
+        spec: The scenario.
+        seed: The session's seed.
+        players: The two seats' players (default: the scenario's).
+        duration_s: Simulated seconds (default: the scenario's).
+        out_dir: Directory to write the trajectory to, or None for memory only.
+        meta: Further sidecar content.
+        decisions: With ``out_dir``, also write each decision's snapshot
+            (:class:`~cocreate_ma.decisions.DecisionRecorder`).
+        progress: Show a progress bar on stderr.
+        overwrite: Replace a trajectory already in ``out_dir``.
+        resume: Continue the interrupted trajectory in ``out_dir``.
+    """
+    players = spec.make_players() if players is None else list(players)
+    env = spec.make_env(duration_s=duration_s)
+    recorder = None
+    if decisions and out_dir is not None:
+        from cocreate_ma.decisions import DecisionRecorder
+
+        recorder = DecisionRecorder(players, out_dir)
+    recorded = {
+        "scenario": spec.as_dict(),
+        **(meta or {}),
+        "duration_s": env.max_cycles / env.world.config.control_hz,
+    }
+    try:
+        return run_session(
+            env,
+            players,
+            seed,
+            out_dir=out_dir,
+            meta=recorded,
+            progress=progress,
+            on_step=recorder,
+            overwrite=overwrite,
+            resume=resume,
+        )
+    finally:
+        env.close()
+        if recorder is not None:
+            recorder.close()  # what was decided is kept even if the session failed
 
 
 class Interrupted(KeyboardInterrupt):

@@ -198,7 +198,8 @@ def exploration(
     agent (e.g. ``{"density_action_bandwidth": 0.1, "pool_info": True}``).
     """
     from cocreate_ma import roster, scenario
-    from cocreate_ma.session import run_session
+    from cocreate_ma.measures import decisions
+    from cocreate_ma.session import run_scenario
 
     spec = scenario.load("ball_passing")
     rows = []
@@ -209,14 +210,8 @@ def exploration(
             for seed in seeds:
                 agent = roster.build("cocreation_agent", {**(agent_params or {}), "preset": preset})
                 other = roster.build(override[0], dict(override[1]))
-                env = spec.make_env(duration_s=duration_s)
-                try:
-                    trajectory = run_session(env, [agent, other], seed)
-                finally:
-                    env.close()
-                decided = trajectory.column("seat0_decided") > 0.5
-                actions = trajectory.column("seat0_action_index")[decided].astype(int).tolist()
-                per_seed.append(exploration_stats(actions))
+                trajectory = run_scenario(spec, seed, [agent, other], duration_s=duration_s)
+                per_seed.append(exploration_stats(decisions(trajectory, 0)[1].tolist()))
             row: dict[str, Any] = {"preset": preset, "partner": partner, "n": len(per_seed)}
             for key in per_seed[0]:
                 if key.startswith("distinct"):
