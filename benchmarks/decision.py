@@ -88,7 +88,7 @@ def naive_info(mem: KernelMemory, context: np.ndarray, actions: np.ndarray) -> n
         inside = np.all((evals * h_r >= 0) & (evals * h_r <= 1), axis=1)
         log_prior = np.where(inside, math.log(w0) if w0 > 0 else -np.inf, -np.inf)
         n_a = int(sel.sum())
-        loo = mem.config.estimator == "loo"
+        loo = True
         own_k = np.zeros(len(evals))
         if loo:  # leave-one-out: remove each stored response's own kernel
             own_k[:n_a] = math.exp(-0.5 * D_R * math.log(2 * math.pi) - log_hr)
@@ -184,13 +184,6 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         dense_ms, dense_min = _times_ms(lambda: _decide(dense, traces, next(it), rng), 20)
 
     query = contexts[1]
-    exact = KernelMemory.from_samples(*data[1], dataclasses.replace(cfg, truncation=math.inf))
-    diff_exact = float(np.max(np.abs(mems[1].evaluate(query).info - exact.evaluate(query).info)))
-    c1, a1, _ = data[1]
-    log_w = -0.5 * (((c1 - query) / exact.bandwidths[0]) ** 2).sum(axis=1)
-    best = np.full(N_ACTIONS, -np.inf)
-    np.maximum.at(best, a1, log_w)
-    kept = float(np.mean(log_w > best[a1] - cfg.truncation))
     full = n <= 5000
     naive_actions = np.arange(N_ACTIONS) if full else np.arange(0, N_ACTIONS, 25)
     # The estimator itself, before pooling over actions (what naive_info
@@ -215,9 +208,6 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "naive_ms": round(naive_ms, 1),
         "speedup_vs_naive": round(naive_ms / decision_ms, 1),
         "max_abs_diff": diff,
-        "truncation": cfg.truncation,
-        "kept_fraction": round(kept, 4),
-        "max_abs_diff_exact": diff_exact,
         "dense_decision_ms": None if dense_ms is None else round(dense_ms, 4),
         "dense_decision_ms_min": None if dense_min is None else round(dense_min, 4),
         "naive_actions_evaluated": evaluated,

@@ -91,8 +91,6 @@ class Layout:
         row_of: (T,) row of every entry.
         actions: (R,) action of each row.
         segments: ``(bucket, offset, k)`` per bucket: its ``k`` rows start at ``offset``.
-        col: (T,) column of every entry within its block.
-        first_row: (len(segments),) layout row of each segment's first bucket row.
     """
 
     idx: np.ndarray
@@ -100,8 +98,6 @@ class Layout:
     row_of: np.ndarray
     actions: np.ndarray
     segments: tuple[tuple[_Bucket, int, int], ...]
-    col: np.ndarray
-    first_row: np.ndarray
 
 
 class BlockStore:
@@ -237,49 +233,14 @@ class BlockStore:
                 else np.zeros(0, np.intp)
             )
             row_of = np.repeat(np.arange(len(w)), w)
-            ks = np.asarray([k for _, _, k in segments], dtype=np.intp)
             self._layout = Layout(
                 idx=np.concatenate([np.zeros(0, np.intp), *idx]),
                 starts=starts,
                 row_of=row_of,
                 actions=np.concatenate([np.zeros(0, np.intp), *actions]),
                 segments=tuple(segments),
-                col=np.arange(len(row_of)) - starts[row_of],
-                first_row=np.concatenate([[0], np.cumsum(ks)[:-1]]).astype(np.intp)
-                if len(ks)
-                else np.zeros(0, np.intp),
             )
         return self._layout
-
-    @staticmethod
-    def gather_gram(layout: Layout, rows: np.ndarray, ci: np.ndarray, cj: np.ndarray) -> np.ndarray:
-        """Cached ``G_ij`` of layout row ``rows[k]`` at block columns ``(ci[k], cj[k])``.
-
-        ``rows`` must be ascending (so each bucket's entries are contiguous).
-        """
-        out = np.empty(len(rows))
-        bounds = np.searchsorted(rows, layout.first_row)
-        ends = np.append(bounds[1:], len(rows))
-        for (bucket, _, _), r0, lo, hi in zip(
-            layout.segments, layout.first_row, bounds, ends, strict=True
-        ):
-            if hi > lo:
-                out[lo:hi] = bucket.gram[rows[lo:hi] - r0, ci[lo:hi], cj[lo:hi]]
-        return out
-
-    @staticmethod
-    def gather_pgram(layout: Layout, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """Cached prior-point Gram columns, (len(rows), n_prior); ``rows`` ascending."""
-        n_prior = layout.segments[0][0].pgram.shape[1] if layout.segments else 0
-        out = np.empty((len(rows), n_prior))
-        bounds = np.searchsorted(rows, layout.first_row)
-        ends = np.append(bounds[1:], len(rows))
-        for (bucket, _, _), r0, lo, hi in zip(
-            layout.segments, layout.first_row, bounds, ends, strict=True
-        ):
-            if hi > lo:
-                out[lo:hi] = bucket.pgram[rows[lo:hi] - r0, :, cols[lo:hi]]
-        return out
 
     @staticmethod
     def apply_gram(layout: Layout, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

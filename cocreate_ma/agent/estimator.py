@@ -18,15 +18,7 @@ from scipy.sparse import csr_matrix
 
 from cocreate_ma.agent.actions import N_ACTIONS
 
-__all__ = [
-    "Scales",
-    "compact_gram",
-    "dense_keep",
-    "dense_stats",
-    "finish",
-    "flat_stats",
-    "normalise",
-]
+__all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise"]
 
 _TINY = 1e-300
 
@@ -40,20 +32,14 @@ class Scales:
         u_box: Uniform prior density over the response box.
         kernel_entropy: Entropy of one response kernel.
         prior_weight: Prior weight ``w0`` in sample equivalents.
-        loo: Leave-one-out scoring.
         mean_log_pmarg: Mean log marginal at the prior quadrature points.
-        truncation: ``τ`` in nats: a sample enters the sums of an action only if
-            its log weight is above that action's largest minus ``τ``
-            (``inf``: exact; see :mod:`cocreate_ma.agent.density`).
     """
 
     ck: float
     u_box: float
     kernel_entropy: float
     prior_weight: float
-    loo: bool
     mean_log_pmarg: float
-    truncation: float = math.inf
 
 
 def flat_stats(
@@ -61,35 +47,21 @@ def flat_stats(
     lw: np.ndarray,
     starts: np.ndarray,
     row_of: np.ndarray,
-    log_marg: np.ndarray,
     log_marg_loo: np.ndarray,
     u_at: np.ndarray,
     apply_gram: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
-    compact: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
-    keep: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Indices for rows of flat log weights ``lw``; each row has a finite entry.
-
-    The count and ess always use every weight. With a finite ``s.truncation``
-    the entries below their row's largest log weight minus ``τ`` (or those
-    outside ``keep``, if given) get ``π = 0``: they leave both the
-    conditional's mixture and the outer average, while the normalisation
-    (hence the prior's share) stays exact.
 
     Args:
         s: The memory's constants.
         lw: (T,) log context weights (sample equivalents), rows end to end.
         starts: (R,) offset of each row.
         row_of: (T,) row of each entry.
-        log_marg: (T,) ``log p(r)`` at each entry's response.
-        log_marg_loo: (T,) the same without the entry's own kernel.
+        log_marg_loo: (T,) ``log p(r)`` at each entry's response without its own kernel.
         u_at: (T,) prior density at each entry's response.
         apply_gram: Maps weights ``π`` (T,) to (Gram @ π per row, flat;
             prior-point Gram @ π, (R, M)).
-        compact: Like ``apply_gram`` but given ``(kept entries, π)`` and only
-            touching the kept pairs (its products at dropped entries may be
-            anything); used when few entries are kept.
-        keep: (T,) entries to keep (overrides the per-row ``τ`` rule).
     """
     m = np.maximum.reduceat(lw, starts)
     u = np.exp(lw - m[row_of])
@@ -98,18 +70,7 @@ def flat_stats(
     ess = total**2 / np.add.reduceat(u * u, starts)
     pi0, scale = normalise(s, m, log_count, total)
     pi = u * scale[row_of]
-    if keep is None and s.truncation < math.inf:
-        keep = lw > m[row_of] - s.truncation
-    if keep is not None and not np.all(keep):
-        pi[~keep] = 0.0
-        kept = np.flatnonzero(keep)
-        # The compact form pays per kept pair instead of per padded block entry.
-        if compact is not None and 2 * len(kept) < len(lw):
-            q, qp = compact(kept, pi)
-        else:
-            q, qp = apply_gram(pi)
-    else:
-        q, qp = apply_gram(pi)
+    q, qp = apply_gram(pi)
     info, entropy = finish(
         s,
         pi,
@@ -117,7 +78,7 @@ def flat_stats(
         pi0[row_of],
         q,
         qp,
-        (log_marg_loo if s.loo else log_marg),
+        log_marg_loo,
         u_at,
         lambda x: np.add.reduceat(x, starts),
     )
@@ -149,16 +110,15 @@ def finish(
     """I and H from weights ``π`` and unnormalised Gram products ``q``, ``qp``.
 
     ``pi0_at`` is ``π_0`` broadcast to ``π``'s entries, ``reduce`` sums each
-    row's entries; ``log_marg`` is the (leave-one-out, if so) marginal.
+    row's entries; ``log_marg`` is the leave-one-out marginal.
     """
     w0 = s.prior_weight
     q *= s.ck
     if w0 > 0:
         q += pi0_at * u_at
-    if s.loo:
-        # Without entry i: drop its own kernel (Gram diagonal 1) and weight.
-        q -= s.ck * pi
-        q /= np.maximum(1.0 - pi, _TINY)
+    # Without entry i: drop its own kernel (Gram diagonal 1) and weight.
+    q -= s.ck * pi
+    q /= np.maximum(1.0 - pi, _TINY)
     # A zero weight meets a zero density only where the product must be 0.
     log_q = np.log(np.maximum(q, _TINY))
     s_q = reduce(pi * log_q)
@@ -171,7 +131,7 @@ def finish(
         info += pi0 * (mean_log_qp - s.mean_log_pmarg)
         entropy -= pi0 * mean_log_qp
     # The entropy of a mixture is at least the weighted entropies of its
-    # components; the bound lifts resubstitution's in-sample optimism.
+    # components.
     h_k = s.kernel_entropy
     entropy = np.maximum(entropy, h_k + pi0 * (-math.log(s.u_box) - h_k))
     return info, entropy
@@ -195,76 +155,6 @@ def _block_margins(
     return m_b, blocks, big, rows, m_rows[rows]
 
 
-def _keep_threshold(
-    m_b: np.ndarray, blocks: np.ndarray, big: np.ndarray, rows: np.ndarray, m_rows: np.ndarray
-) -> np.ndarray:
-    """(125,) per block: the best ``log K_a[a, b] - max_a`` over actions ``a``."""
-    thr = np.full(N_ACTIONS, -np.inf)
-    thr[blocks] = np.max(big[rows] - m_rows[:, None], axis=0, initial=-np.inf) - m_b[blocks]
-    return thr
-
-
-def dense_keep(
-    ev: np.ndarray, acts: np.ndarray, log_ka: np.ndarray, truncation: float
-) -> np.ndarray:
-    """Samples significant for some action under an action kernel.
-
-    Sample ``j`` is kept iff ``log K_a[a, a_j] + ev_j > max_k (log K_a[a, a_k]
-    + ev_k) - τ`` for at least one action ``a`` (with exact matching: iff
-    ``ev_j`` is within ``τ`` of its own action's largest). O(125 B + n).
-
-    Args:
-        ev: (n,) log context weights.
-        acts: (n,) actions of the samples.
-        log_ka: (125, 125) log action kernel.
-        truncation: ``τ`` in nats.
-    """
-    thr = _keep_threshold(*_block_margins(ev, acts, log_ka))
-    out: np.ndarray = ev + thr[acts] > -truncation
-    return out
-
-
-def compact_gram(
-    row_of: np.ndarray,
-    kept: np.ndarray,
-    pi: np.ndarray,
-    col: np.ndarray,
-    gram_of: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
-    pgram_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
-    n_rows: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Gram products over the kept pairs of each row only, O(Σ_a |S_a|² + M Σ_a |S_a|).
-
-    Args:
-        row_of: (T,) row of every entry.
-        kept: (K,) kept entries, ascending (so grouped by row); every row has one.
-        pi: (T,) weights (zero off ``kept``).
-        col: (T,) column of every entry within its row's block.
-        gram_of: ``(rows, cols_i, cols_j)`` -> the cached ``G_ij`` of those pairs.
-        pgram_of: ``(rows, cols)`` -> (len, M) cached prior-point Gram columns.
-        n_rows: Number of rows R.
-
-    Returns:
-        ``(q, qp)`` as ``apply_gram`` would give them at the kept entries (other
-        entries of ``q`` are 0).
-    """
-    rk = row_of[kept]
-    cnt = np.bincount(rk, minlength=n_rows)
-    kstart = np.concatenate([[0], np.cumsum(cnt)[:-1]])
-    per_i = cnt[rk]
-    n_pairs = int(per_i.sum())
-    i_of = np.repeat(np.arange(len(kept)), per_i)
-    first = np.concatenate([[0], np.cumsum(per_i)[:-1]])
-    j_of = kstart[rk][i_of] + (np.arange(n_pairs) - first[i_of])
-    ei, ej = kept[i_of], kept[j_of]
-    g = gram_of(rk[i_of], col[ei], col[ej])
-    q = np.zeros(len(pi))
-    q[kept] = np.bincount(i_of, weights=g * pi[ej], minlength=len(kept))
-    contrib = pgram_of(rk, col[kept]) * pi[kept][:, None]
-    qp: np.ndarray = np.add.reduceat(contrib, kstart, axis=0)
-    return q, qp
-
-
 def dense_stats(
     s: Scales,
     ev: np.ndarray,
@@ -285,10 +175,6 @@ def dense_stats(
     ``SG[b, i] = Σ_{j in b} w_j G_ij``. Shifts per block (``w_j ≤ 1``) and per
     row (``A ≤ 1``) keep every weight in the log domain's range.
 
-    With a finite ``s.truncation`` the sums run over the samples of
-    :func:`dense_keep` only (O(|S|² + 125² |S|) after the O(125 B + n) count),
-    with the count, ess and normalisation from all samples.
-
     Args:
         s: The memory's constants.
         ev: (n,) log context weights of the valid samples.
@@ -297,7 +183,7 @@ def dense_stats(
         log_ka: (125, 125) log action kernel.
         gram: (≥ max slot + 1, ≥ max slot + 1) response Gram by slot.
         pgram: (M, ≥ max slot + 1) prior-point Gram by slot.
-        log_marg: (n,) the (leave-one-out, if so) log marginal of the valid samples.
+        log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
     """
     m_b, blocks, big, rows, m_rows = _block_margins(ev, acts, log_ka)
@@ -312,17 +198,6 @@ def dense_stats(
     log_count = m_rows + np.log(total)
     ess = total**2 / ((a_mat * a_mat) @ u_sq)
     pi0, scale = normalise(s, m_rows, log_count, total)
-    if s.truncation < math.inf:
-        keep = ev + _keep_threshold(m_b, blocks, big, rows, m_rows)[acts] > -s.truncation
-        if not np.all(keep):
-            # Blocks without a kept sample drop out of the products.
-            live = np.zeros(len(blocks), dtype=bool)
-            live[cols[keep]] = True
-            renum = np.cumsum(live) - 1
-            slots, cols, w = slots[keep], renum[cols[keep]], w[keep]
-            log_marg, u_at = log_marg[keep], u_at[keep]
-            a_mat = a_mat[:, live]
-            blocks = blocks[live]
     pi = (scale[:, None] * a_mat[:, cols]) * w[None, :]
     # SG = W @ G with the sparse (block x slot) weight matrix W: one pass over
     # the Gram rows of the samples used, no gathered copy of them.

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kde_reference import reference_stats
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_grid, action_index, action_kernel
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
-from cocreate_ma.agent.reference import reference_stats
 
 FIELDS = ("info", "entropy", "ess", "log_density")
 
@@ -50,12 +51,8 @@ def test_action_kernel_columns_sum_to_one() -> None:
 
 
 @pytest.mark.parametrize("action_bandwidth", [0.0, 0.15])
-@pytest.mark.parametrize(
-    ("prior_weight", "estimator"), [(0.0, "resubstitution"), (1.0, "resubstitution"), (1.0, "loo")]
-)
-def test_fast_agrees_with_reference(
-    action_bandwidth: float, prior_weight: float, estimator: str
-) -> None:
+@pytest.mark.parametrize("prior_weight", [1e-3, 1.0])
+def test_fast_agrees_with_reference(action_bandwidth: float, prior_weight: float) -> None:
     rng = np.random.default_rng(7)
     n = 30
     c, r = rng.random((n, 2)), rng.random((n, 2))
@@ -68,7 +65,6 @@ def test_fast_agrees_with_reference(
         response_bandwidth=(0.15, 0.25),
         prior_weight=prior_weight,
         action_bandwidth=action_bandwidth,
-        estimator=estimator,
     )
     mem = _fill(cfg, c, a, r)
     only = [0, 1, 2, 3, 4, 5, 6, 30, 124]
@@ -84,7 +80,6 @@ def test_fast_agrees_with_reference(
             prior_weight=prior_weight,
             action_bandwidth=action_bandwidth,
             only=only,
-            estimator=estimator,
         )
         for f in FIELDS:
             np.testing.assert_allclose(
@@ -125,38 +120,46 @@ def test_surprise_matches_explicit_conditional() -> None:
 # ---------------------------------------------------------------- exact identities
 
 
-@pytest.mark.parametrize(
-    ("prior_weight", "estimator"), [(0.0, "resubstitution"), (1.0, "resubstitution"), (1.0, "loo")]
-)
-def test_uniform_weights_give_zero_information(prior_weight: float, estimator: str) -> None:
+@pytest.mark.parametrize("prior_weight", [1e-3, 1.0])
+def test_uniform_weights_give_zero_information(prior_weight: float) -> None:
     rng = np.random.default_rng(0)
     n = 50
-    cfg = MemoryConfig(
-        context_dim=2, response_dim=2, capacity=n, prior_weight=prior_weight, estimator=estimator
-    )
+    cfg = MemoryConfig(context_dim=2, response_dim=2, capacity=n, prior_weight=prior_weight)
     mem = KernelMemory.from_samples(np.zeros((n, 2)), np.full(n, 4), rng.random((n, 2)), cfg)
     stats = mem.evaluate(np.zeros(2))
     assert stats.info[4] == pytest.approx(0.0, abs=1e-12)
     assert stats.ess[4] == pytest.approx(n)
 
 
-@pytest.mark.parametrize("n", [2, 5, 17])
-def test_far_apart_single_samples_give_log_n(n: int) -> None:
-    contexts = np.arange(n)[:, None] * 100.0 * np.ones((1, 2))
+# Small n: the box grows with n, and where the prior density is ~1e-9 of a
+# kernel's peak, removing a response's own kernel loses ~1e-9 to rounding.
+@pytest.mark.parametrize("n", [2, 3, 5])
+def test_far_apart_single_samples_give_closed_form_information(n: int) -> None:
+    # Each sample alone: at its own context the held-out conditional is the
+    # prior alone, so I = π_k log((n - 1 + w0) / w0) + π_0 log((n + w0) / (1 + w0))
+    # with π_k = 1 / (1 + w0) and π_0 = w0 / (1 + w0) (no kernel reaches the
+    # prior's quadrature points either).
+    contexts = np.arange(n)[:, None] * 40.0 * np.ones((1, 2))
     responses = np.arange(n)[:, None] * 100.0 * np.ones((1, 3))
+    w0 = 1.0
     cfg = MemoryConfig(
         context_dim=2,
         response_dim=3,
         capacity=n,
-        prior_weight=0.0,
-        estimator="resubstitution",
+        prior_weight=w0,
+        response_low=-20.5,
+        response_high=100.0 * (n - 1) + 70.5,
         context_bandwidth=1.0,
         response_bandwidth=1.0,
     )
     mem = KernelMemory.from_samples(contexts, np.zeros(n, int), responses, cfg)
+    grid = -20.5 + (np.arange(3) + 0.5) / 3 * (100.0 * (n - 1) + 91.0)
+    assert np.min(np.abs(grid[:, None] - responses[None, :, 0])) > 11.0
+    truth = (math.log((n - 1 + w0) / w0) + w0 * math.log((n + w0) / (1 + w0))) / (1 + w0)
     for k in range(n):
         stats = mem.evaluate(contexts[k])
-        assert stats.info[0] == pytest.approx(math.log(n), abs=1e-12)
+        # 1e-9: |x|² - 2x·y + |y|² at contexts hundreds of bandwidths apart.
+        assert stats.info[0] == pytest.approx(truth, abs=1e-9)
         # The far-away samples underflow in float64 without log-domain weights.
         assert stats.ess[0] == pytest.approx(1.0)
 
@@ -169,8 +172,7 @@ def test_entropy_never_below_kernel_entropy() -> None:
         cfg = MemoryConfig(
             context_dim=6,
             capacity=300,
-            prior_weight=0.0,
-            estimator="resubstitution",
+            prior_weight=1e-3,
             context_bandwidth=0.3,
             response_bandwidth=tuple(h_r),
         )
@@ -178,9 +180,6 @@ def test_entropy_never_below_kernel_entropy() -> None:
         mem = KernelMemory.from_samples(rng.random((300, 6)), rng.integers(0, 125, 300), r, cfg)
         h = mem.evaluate(rng.random(6)).entropy
         assert np.all(h[np.isfinite(h)] >= kernel_entropy - 1e-12)
-    # A lone kernel's entropy is attained exactly.
-    one = KernelMemory.from_samples(np.zeros((1, 6)), np.array([3]), np.full((1, 3), 0.5), cfg)
-    assert one.evaluate(np.zeros(6)).entropy[3] == pytest.approx(kernel_entropy, abs=1e-12)
 
 
 def test_unexperienced_actions_get_prior_values() -> None:
@@ -196,11 +195,6 @@ def test_unexperienced_actions_get_prior_values() -> None:
     assert np.all(stats.ess[1:] == 0.0) and np.all(np.isneginf(stats.log_density[1:]))
     empty = KernelMemory(MemoryConfig(capacity=10)).evaluate(np.zeros(6))
     assert np.all(empty.info == 0.0) and np.all(empty.entropy == 0.0)
-    # Without a prior, there is nothing to say about them.
-    bare_cfg = MemoryConfig(prior_weight=0.0, capacity=10, estimator="resubstitution")
-    bare = KernelMemory(bare_cfg).evaluate(np.zeros(6))
-    assert np.all(bare.info == 0.0) and np.all(np.isnan(bare.entropy))
-    assert math.isnan(KernelMemory(bare_cfg).surprise(np.zeros(6), 0, np.zeros(3)))
 
 
 def test_constant_responses_stay_finite() -> None:
@@ -218,12 +212,11 @@ def test_constant_responses_stay_finite() -> None:
 # ---------------------------------------------------------------- generating models
 
 
-RESUB = {"estimator": "resubstitution", "prior_weight": 0.0}
 # Leave-one-out needs a prior; a tiny one over a wide box barely touches the densities.
-LOO = {"estimator": "loo", "prior_weight": 1e-3, "response_low": -8.0, "response_high": 8.0}
+LOO: dict[str, Any] = {"prior_weight": 1e-3, "response_low": -8.0, "response_high": 8.0}
 
 
-def _mean_info_1d(rho: float, n: int, seed: int, est: dict[str, object]) -> float:
+def _mean_info_1d(rho: float, n: int, seed: int, est: dict[str, Any]) -> float:
     rng = np.random.default_rng(seed)
     x = rng.standard_normal(n)
     y = rho * x + math.sqrt(1 - rho**2) * rng.standard_normal(n)
@@ -238,49 +231,39 @@ def _mean_info_1d(rho: float, n: int, seed: int, est: dict[str, object]) -> floa
     return float(np.mean([mem.evaluate(x[i : i + 1]).info[0] for i in range(0, n, 5)]))
 
 
-@pytest.mark.parametrize("est", [RESUB, LOO], ids=["resub", "loo"])
 @pytest.mark.parametrize("seed", [0, 1])
-def test_bivariate_gaussian_mutual_information(seed: int, est: dict[str, object]) -> None:
+def test_bivariate_gaussian_mutual_information(seed: int) -> None:
     # MI of a bivariate normal with rho = 0.5 is -log(1 - rho^2) / 2 = 0.1438 nats.
     # Averaging I(c) over the sample's contexts estimates it; at N = 1000 with
-    # Scott bandwidths the estimate is within 0.05 nats (smoothing pulls it down,
-    # resubstitution pushes it up, neither by more).
+    # Scott bandwidths the estimate is within 0.05 nats.
     truth = -0.5 * math.log(1 - 0.25)
-    assert abs(_mean_info_1d(0.5, 1000, seed, est) - truth) < 0.05
+    assert abs(_mean_info_1d(0.5, 1000, seed, LOO) - truth) < 0.05
 
 
 def test_independent_response_information_near_zero() -> None:
     # Stated tolerance: at N = 1000, 1-D, the mean I of an independent response
-    # is in [0, 0.03) nats for resubstitution (its bias is positive) and within
-    # 0.03 of 0 for leave-one-out (whose bias is slightly negative).
-    assert 0.0 <= _mean_info_1d(0.0, 1000, 3, RESUB) < 0.03
+    # is within 0.03 of 0 (leave-one-out's bias is slightly negative).
     assert abs(_mean_info_1d(0.0, 1000, 3, LOO)) < 0.03
 
 
 def test_small_sample_bias_at_default_bandwidths() -> None:
     # 6-D contexts, 125 actions, independent responses, N = 1000, default (twice
     # Scott) bandwidths: ess per experienced action ~3. Measured mean I over the
-    # experienced actions (seeds 0-2): resubstitution 0.66 nats of pure bias,
-    # leave-one-out -0.22. Stated tolerances: resubstitution in (0.3, 1.2),
-    # leave-one-out within 0.35 of 0.
+    # experienced actions (seeds 0-2): -0.22 nats. Stated tolerance: within
+    # 0.35 of 0 (scoring each response with its own kernel would give +0.66).
     rng = np.random.default_rng(0)
     n = 1000
     c, a, r = rng.random((n, 6)), rng.integers(0, 125, n), rng.random((n, 3))
-    means = {}
-    for est in ("resubstitution", "loo"):
-        cfg = MemoryConfig(capacity=n, estimator=est, prior_weight=1e-3)
-        mem = KernelMemory.from_samples(c, a, r, cfg)
-        vals = []
-        for q in c[:10]:
-            stats = mem.evaluate(q)
-            vals.extend(stats.info[np.exp(stats.log_count) >= 0.5])
-        means[est] = float(np.mean(vals))
-    assert 0.3 < means["resubstitution"] < 1.2
-    assert abs(means["loo"]) < 0.35
+    cfg = MemoryConfig(capacity=n, prior_weight=1e-3, density_action_bandwidth=0.0)
+    mem = KernelMemory.from_samples(c, a, r, cfg)
+    vals = []
+    for q in c[:10]:
+        stats = mem.evaluate(q)
+        vals.extend(stats.info[np.exp(stats.log_count) >= 0.5])
+    assert abs(float(np.mean(vals))) < 0.35
 
 
-@pytest.mark.parametrize("est", [RESUB, LOO], ids=["resub", "loo"])
-def test_deterministic_response_gives_large_information(est: dict[str, object]) -> None:
+def test_deterministic_response_gives_large_information() -> None:
     rng = np.random.default_rng(4)
     n = 1000
     x = rng.uniform(0, 1, n)
@@ -289,7 +272,7 @@ def test_deterministic_response_gives_large_information(est: dict[str, object]) 
         response_dim=1,
         capacity=n,
         bandwidth_scale=1.0,
-        **est,  # type: ignore[arg-type]
+        **LOO,  # type: ignore[arg-type]
     )
     infos = []
     for y in (x, rng.permutation(x)):
@@ -313,10 +296,9 @@ def test_kl_between_gaussians() -> None:
         context_dim=1,
         response_dim=1,
         capacity=n1 + n0,
-        prior_weight=0.0,
-        estimator="resubstitution",
         context_bandwidth=1.0,
         response_bandwidth=h,
+        **LOO,  # type: ignore[arg-type]
     )
     mem = KernelMemory.from_samples(np.zeros((n1 + n0, 1)), a, r[:, None], cfg)
     grid = np.linspace(-8, 8, 20001)
@@ -420,7 +402,7 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     # kernel, while I, H and ess stay those of exact matching.
     rng = np.random.default_rng(12)
     c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
-    base = dict(capacity=200, truncation=math.inf)
+    base: dict[str, Any] = dict(capacity=200)
     hybrid = _fill(MemoryConfig(**base, density_action_bandwidth=0.1), c, a, r)
     exact = _fill(MemoryConfig(**base), c, a, r)
     dense = _fill(MemoryConfig(**base, action_bandwidth=0.1), c, a, r)
@@ -473,111 +455,9 @@ def test_config_validation() -> None:
         MemoryConfig(density_action_bandwidth=-1.0)
     with pytest.raises(ValueError, match="capacity"):
         MemoryConfig(action_bandwidth=0.1, capacity=10_000)
-    with pytest.raises(ValueError, match="needs prior_weight"):
+    with pytest.raises(ValueError, match="prior_weight must be"):
         MemoryConfig(prior_weight=0.0)
-    with pytest.raises(ValueError, match="estimator"):
-        MemoryConfig(estimator="unscented")
     with pytest.raises(ValueError, match="response_high"):
         MemoryConfig(response_low=1.0, response_high=0.0)
     with pytest.raises(ValueError, match="action must be"):
         KernelMemory().add(np.zeros(6), 125, np.zeros(3))
-
-
-# ---------------------------------------------------------------- truncation
-
-
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.15])
-@pytest.mark.parametrize("estimator", ["resubstitution", "loo"])
-@pytest.mark.parametrize("truncation", [0.7, 3.0])
-def test_truncated_sums_agree_with_reference(
-    action_bandwidth: float, estimator: str, truncation: float
-) -> None:
-    """A small τ drops many samples; fast and plain forms drop the same ones."""
-    rng = np.random.default_rng(11)
-    n = 40
-    c, r = rng.random((n, 2)), rng.random((n, 2))
-    a = rng.integers(0, 4, n)
-    cfg = MemoryConfig(
-        context_dim=2,
-        response_dim=2,
-        capacity=64,
-        context_bandwidth=(0.15, 0.1),
-        response_bandwidth=(0.15, 0.25),
-        action_bandwidth=action_bandwidth,
-        estimator=estimator,
-        truncation=truncation,
-    )
-    mem = _fill(cfg, c, a, r)
-    only = [0, 1, 2, 3, 5, 30]
-    for query in rng.random((3, 2)):
-        got = mem.evaluate(query)
-        ref = reference_stats(
-            c,
-            a,
-            r,
-            query,
-            np.array([0.15, 0.1]),
-            np.array([0.15, 0.25]),
-            action_bandwidth=action_bandwidth,
-            only=only,
-            estimator=estimator,
-            truncation=truncation,
-        )
-        for f in FIELDS:
-            np.testing.assert_allclose(
-                getattr(got, f)[only], ref[f][only], rtol=0, atol=1e-9, err_msg=f
-            )
-        for act in only:
-            one = mem.evaluate_action(query, act)
-            want = (got.info[act], got.entropy[act], got.ess[act])
-            np.testing.assert_allclose(one, want, rtol=1e-12, atol=1e-12)
-
-
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.1])
-def test_exact_path_is_unchanged_by_infinite_truncation(action_bandwidth: float) -> None:
-    c, a, r = _random_samples(12, 300)
-    cfg = MemoryConfig(capacity=400, action_bandwidth=action_bandwidth, truncation=math.inf)
-    exact = KernelMemory.from_samples(c, a, r, cfg)
-    ref_cfg = dataclasses.replace(cfg, truncation=1e300)
-    huge = KernelMemory.from_samples(c, a, r, ref_cfg)
-    for query in np.random.default_rng(13).random((3, 6)):
-        _assert_stats_close(exact.evaluate(query), huge.evaluate(query), 1e-12)
-
-
-#: Largest |I_τ - I_exact| (nats) allowed at the default τ, on any data tried.
-DEFAULT_TRUNCATION_TOL = 1e-7
-
-
-def _clustered(seed: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Contexts on a few tight clusters (postures on the grid), responses contingent."""
-    rng = np.random.default_rng(seed)
-    centres = rng.random((8, 6))
-    c = centres[rng.integers(0, 8, n)] + 0.01 * rng.standard_normal((n, 6))
-    a = rng.integers(0, N_ACTIONS, n)
-    r = np.clip(action_grid()[a] + 0.05 * rng.standard_normal((n, 3)), 0, 1)
-    return c, a, r
-
-
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.1])
-@pytest.mark.parametrize("kind", ["uniform", "clustered"])
-def test_default_truncation_error_is_tiny(action_bandwidth: float, kind: str) -> None:
-    n = 2000
-    if kind == "uniform":
-        rng = np.random.default_rng(14)
-        c, a, r = rng.random((n, 6)), rng.integers(0, N_ACTIONS, n), rng.random((n, 3))
-    else:
-        c, a, r = _clustered(15, n)
-    cfg = MemoryConfig(capacity=n, action_bandwidth=action_bandwidth)
-    assert cfg.truncation < math.inf
-    cut = KernelMemory.from_samples(c, a, r, cfg)
-    exact = KernelMemory.from_samples(c, a, r, dataclasses.replace(cfg, truncation=math.inf))
-    rng = np.random.default_rng(16)
-    queries = np.vstack([rng.random((4, 6)), c[rng.integers(0, n, 4)]])
-    for query in queries:
-        x, y = cut.evaluate(query), exact.evaluate(query)
-        np.testing.assert_array_equal(x.ess, y.ess)
-        np.testing.assert_array_equal(x.log_count, y.log_count)
-        for f in ("info", "entropy"):
-            np.testing.assert_allclose(
-                getattr(x, f), getattr(y, f), rtol=0, atol=DEFAULT_TRUNCATION_TOL, err_msg=f
-            )

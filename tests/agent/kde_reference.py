@@ -1,8 +1,9 @@
-"""Plain, loop-by-loop reference for the kernel memory's estimates (tests only).
+"""Plain, loop-by-loop reference for the kernel memory's estimates (tests and benchmarks).
 
 Every quantity is written literally from the paper's eq. (3) with normalised
-Gaussian kernels and the prior of :mod:`cocreate_ma.agent.density`, one Python
-loop per sum. It is slow (O(125 N²) Python steps) and meant for small N.
+Gaussian kernels, the prior and the leave-one-out scoring of
+:mod:`cocreate_ma.agent.density`, one Python loop per sum. It is slow
+(O(125 N²) Python steps) and meant for small N.
 """
 
 from __future__ import annotations
@@ -40,12 +41,12 @@ def reference_stats(
     prior_points_per_dim: int = 3,
     action_bandwidth: float = 0.0,
     only: Sequence[int] | None = None,
-    estimator: str = "resubstitution",
-    truncation: float = math.inf,
+    pool_bandwidth: float = 0.0,
 ) -> dict[str, np.ndarray]:
-    """Return info, entropy, ess and log_density per action, computed naively.
+    """Return info, entropy, ess, log_count and log_density per action, computed naively.
 
-    The entropy is the resubstitution estimate raised to the mixture bound
+    Each remembered response is scored by the conditional and the marginal
+    without itself (leave-one-out). The entropy is raised to the mixture bound
     ``Σ_j π_j H(K_j) + π_0 H(u)`` where it falls below it.
 
     Args:
@@ -60,13 +61,13 @@ def reference_stats(
         high: Response box upper bound.
         prior_points_per_dim: Midpoint-grid points per response dimension.
         action_bandwidth: Action kernel bandwidth (0: exact match).
-        only: Compute these actions only (the others are left at 0).
-        estimator: ``"resubstitution"`` or ``"loo"`` (each remembered response
-            scored by the conditional and marginal without itself).
-        truncation: ``τ``: the conditional's mixture and the average over
-            remembered responses use only the samples whose weight, for some
-            action, exceeds ``exp(-τ)`` times that action's largest (the count,
-            ess, normalisation and marginal use all).
+        only: Compute these actions only (the others are left at 0); not
+            with ``pool_bandwidth``, which needs every action.
+        pool_bandwidth: With an exact-match conditional (``action_bandwidth``
+            0), the pooled variant's action kernel: ``log_count`` and
+            ``log_density`` become ``log Σ_b K[a, b] count_b`` and its density,
+            and I the average of the actions' I weighted by
+            ``K[a, b] (count_b + w0)``.
     """
     n, d_r = responses.shape
     ka = action_kernel(action_bandwidth)
@@ -86,16 +87,11 @@ def reference_stats(
         return float((total + w0 * u(r)) / (n - (skip >= 0) + w0))
 
     kc = [_gauss(context, contexts[j], h_c) for j in range(n)]
-    keep = [truncation == math.inf] * n
-    for a in range(N_ACTIONS):
-        row = [ka[a, actions[j]] * kc[j] for j in range(n)]
-        cut = max(row, default=0.0) * math.exp(-truncation)
-        for j in range(n):
-            keep[j] = keep[j] or (row[j] > 0 and row[j] > cut)
-    out = {k: np.zeros(N_ACTIONS) for k in ("info", "entropy", "ess", "log_density")}
+    fields = ("info", "entropy", "ess", "log_count", "log_density")
+    out = {k: np.zeros(N_ACTIONS) for k in fields}
+    counts = np.zeros(N_ACTIONS)
     for a in range(N_ACTIONS) if only is None else only:
         kca = [ka[a, actions[j]] * kc[j] for j in range(n)]
-        kept = [kca[j] if keep[j] else 0.0 for j in range(n)]
         p_ca = sum(kca) / n
         count = n * p_ca * v_c
         weights = [w * v_c for w in kca]
@@ -104,20 +100,18 @@ def reference_stats(
             r: np.ndarray,
             skip: int = -1,
             kca: list[float] = kca,
-            kept: list[float] = kept,
             count: float = count,
         ) -> float:
-            p_car = sum(kept[j] * _gauss(r, responses[j], h_r) for j in range(n) if j != skip) / n
+            p_car = sum(kca[j] * _gauss(r, responses[j], h_r) for j in range(n) if j != skip) / n
             own = kca[skip] * v_c if skip >= 0 else 0.0
             return float(n * p_car * v_c + w0 * u(r)) / (count - own + w0)
 
         info = entropy = 0.0
         for j in range(n):
             pi = weights[j] / (count + w0) if count + w0 > 0 else 0.0
-            if pi > 0 and keep[j]:
-                skip = j if estimator == "loo" else -1
-                cond = conditional(responses[j], skip)
-                info += pi * math.log(cond / marginal(responses[j], skip))
+            if pi > 0:
+                cond = conditional(responses[j], j)
+                info += pi * math.log(cond / marginal(responses[j], j))
                 entropy -= pi * math.log(cond)
         if w0 > 0:
             pi0 = w0 / (count + w0) / len(prior_pts)
@@ -132,4 +126,15 @@ def reference_stats(
         out["entropy"][a] = entropy if (w0 > 0 or count > 0) else math.nan
         out["ess"][a] = sum(weights) ** 2 / sum(w * w for w in weights) if count > 0 else 0.0
         out["log_density"][a] = math.log(p_ca) if p_ca > 0 else -math.inf
+        counts[a] = count
+    with np.errstate(divide="ignore"):
+        out["log_count"] = np.log(counts)
+    if pool_bandwidth:
+        kp = action_kernel(pool_bandwidth)
+        smoothed = kp @ counts
+        pool_w = kp * (counts + w0)[None, :]
+        out["info"] = (pool_w @ out["info"]) / pool_w.sum(axis=1)
+        with np.errstate(divide="ignore"):
+            out["log_count"] = np.log(smoothed)
+            out["log_density"] = np.log(smoothed / (n * v_c))
     return out
