@@ -146,7 +146,7 @@ import numpy as np
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
 from cocreate_ma.agent.blocks import BlockStore, Layout, gram_rows
-from cocreate_ma.agent.estimator import Scales, compact_gram, dense_keep, dense_stats, flat_stats
+from cocreate_ma.agent.estimator import Scales, dense_stats, flat_stats
 
 __all__ = ["ActionStats", "KernelMemory", "MemoryConfig"]
 
@@ -187,11 +187,6 @@ class MemoryConfig:
         min_samples_for_bandwidth: Samples needed before bandwidths are estimated.
         rebuild_growth: Bandwidths are re-estimated when N has grown by this
             factor since the last estimate.
-        estimator: ``"resubstitution"`` or ``"loo"`` (leave-one-out: each
-            remembered response is scored by the densities without itself).
-        truncation: ``τ`` in nats: a sample enters the sums of I and H for an
-            action only if its log weight is above that action's largest minus
-            ``τ`` (``math.inf``: exact; see the module doc).
     """
 
     context_dim: int = 6
@@ -211,16 +206,13 @@ class MemoryConfig:
     initial_bandwidth: float = 0.1
     min_samples_for_bandwidth: int = 20
     rebuild_growth: float = 1.5
-    estimator: str = "loo"
-    truncation: float = 25.0
 
     def __post_init__(self) -> None:
-        if not self.truncation > 0:
-            raise ValueError("truncation must be positive (math.inf for exact sums)")
-        if self.estimator not in ("resubstitution", "loo"):
-            raise ValueError(f"estimator must be 'resubstitution' or 'loo', got {self.estimator!r}")
-        if self.estimator == "loo" and self.prior_weight <= 0:
-            raise ValueError("estimator 'loo' needs prior_weight > 0")
+        if not (math.isfinite(self.prior_weight) and self.prior_weight > 0):
+            raise ValueError(
+                "prior_weight must be finite and > 0 (leave-one-out needs it),"
+                f" got {self.prior_weight}"
+            )
         if self.context_dim < 1 or self.response_dim < 1:
             raise ValueError("context_dim and response_dim must be at least 1")
         if self.capacity < 1:
@@ -324,9 +316,7 @@ class KernelMemory:
         self._gsum = np.zeros(cap + 1)
         self._u_at = np.zeros(cap + 1)
         self._e = np.full(cap + 1, -np.inf)
-        self._log_marg = np.zeros(cap + 1)
         self._log_marg_loo = np.zeros(cap + 1)
-        self._loo = cfg.estimator == "loo"
         self._hi = 0
         self._n = 0
         self._next_seq = 0
@@ -345,7 +335,7 @@ class KernelMemory:
         self._mean_log_pmarg = 0.0
         self._marg_dirty = True
         self._blocks = BlockStore(cap, len(self._prior_pts))
-        self._flat: tuple[Layout, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._flat: tuple[Layout, np.ndarray, np.ndarray] | None = None
         self._dense = cfg.action_bandwidth > 0
         # Smoothing of the per-action counts alone: a (125, 125) product per decision.
         self._count_ka = (
@@ -589,12 +579,9 @@ class KernelMemory:
         hi, w0 = self._hi, self.config.prior_weight
         log_norm = math.log(self._n + w0) if self._n + w0 > 0 else 0.0
         with np.errstate(divide="ignore"):
-            self._log_marg[:hi] = np.log(self._ck * self._gsum[:hi] + w0 * self._u_at[:hi])
             self._log_pmarg = np.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
         self._mean_log_pmarg = float(self._log_pmarg.mean())
-        self._log_marg[:hi] -= log_norm
-        self._log_marg[:hi][~self._valid[:hi]] = 0.0
-        if self._loo and self._n:
+        if self._n:
             n_loo = self._n - 1 + w0
             self._log_marg_loo[:hi] = np.log(
                 np.maximum(self._ck * (self._gsum[:hi] - 1.0) + w0 * self._u_at[:hi], _TINY)
@@ -634,31 +621,21 @@ class KernelMemory:
                 self._log_ka,
                 self._gram_full[:, : self._hi],
                 self._pgram_full,
-                (self._log_marg_loo if self._loo else self._log_marg)[slots],
+                self._log_marg_loo[slots],
                 self._u_at[slots],
             )
             res = tuple(parts)
         elif self._n:
-            layout, log_marg, log_marg_loo, u_at = self._flat_layout()
+            layout, log_marg_loo, u_at = self._flat_layout()
             rows = layout.actions
             res = flat_stats(
                 self._scales(),
                 e[layout.idx],
                 layout.starts,
                 layout.row_of,
-                log_marg,
                 log_marg_loo,
                 u_at,
                 lambda pi: BlockStore.apply_gram(layout, pi),
-                lambda kept, pi: compact_gram(
-                    layout.row_of,
-                    kept,
-                    pi,
-                    layout.col,
-                    lambda r, i, j: BlockStore.gather_gram(layout, r, i, j),
-                    lambda r, c: BlockStore.gather_pgram(layout, r, c),
-                    len(rows),
-                ),
             )
         if self._n:
             for dst, src in zip(out, res, strict=True):
@@ -713,15 +690,10 @@ class KernelMemory:
         """
         self._refresh_marginal()
         e = self._context_log_weights(context)
-        keep = None
         if self._dense:
             slots = np.arange(self._hi)
             lw = self._log_ka[action, self._a[: self._hi]] + e[: self._hi]
             gram, pgram = self._gram_full[: self._hi, : self._hi], self._pgram_full[:, : self._hi]
-            if self.config.truncation < math.inf:
-                keep = dense_keep(
-                    e[: self._hi], self._a[: self._hi], self._log_ka, self.config.truncation
-                )
         elif self._blocks.n[action]:
             slots = self._blocks.members(action)
             lw = e[slots]
@@ -737,11 +709,9 @@ class KernelMemory:
             lw,
             np.zeros(1, dtype=np.intp),
             np.zeros(len(lw), dtype=np.intp),
-            self._log_marg[slots],
             self._log_marg_loo[slots],
             self._u_at[slots],
             lambda pi: (gram @ pi, (pgram @ pi)[None, :]),
-            keep=keep,
         )
         return float(res[0][0]), float(res[1][0]), float(res[2][0])
 
@@ -751,17 +721,15 @@ class KernelMemory:
             u_box=self._u_box,
             kernel_entropy=self._kernel_entropy,
             prior_weight=self.config.prior_weight,
-            loo=self._loo,
             mean_log_pmarg=self._mean_log_pmarg,
-            truncation=self.config.truncation,
         )
 
-    def _flat_layout(self) -> tuple[Layout, np.ndarray, np.ndarray, np.ndarray]:
-        """The blocks' flat layout with the marginals and prior density gathered on it."""
+    def _flat_layout(self) -> tuple[Layout, np.ndarray, np.ndarray]:
+        """The blocks' flat layout with the marginal and prior density gathered on it."""
         if self._flat is None:
             layout = self._blocks.layout()
             idx = layout.idx
-            self._flat = (layout, self._log_marg[idx], self._log_marg_loo[idx], self._u_at[idx])
+            self._flat = (layout, self._log_marg_loo[idx], self._u_at[idx])
         return self._flat
 
     def _empty_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
