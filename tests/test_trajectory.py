@@ -11,13 +11,15 @@ import textwrap
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import pytest
 
 import cocreate_ma
 from cocreate_ma.events import detect_events
 from cocreate_ma.interfaces import Decision
 from cocreate_ma.session import run_session
-from cocreate_ma.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory
+from cocreate_ma.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, to_json
+from cocreate_ma.trajectory_writer import TrajectoryWriter
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 
@@ -112,7 +114,10 @@ def test_a_killed_process_leaves_a_readable_file(tmp_path):
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, timeout=120)
     assert proc.returncode == -signal.SIGKILL
     partial = Trajectory.load(tmp_path / "run")
-    assert 81 <= len(partial) <= 101  # flushed at least once per simulated second
+    # The first part comes after one simulated second; a fast session writes
+    # the next about a wall second later, so the kill may come before it.
+    assert 20 <= len(partial) <= 101
+    assert list(partial.column("step")) == list(range(len(partial)))
     assert json.loads((tmp_path / "run" / META_FILE).read_text())["status"] == "running"
     assert partial.meta["status"] == "interrupted"  # the writer is gone
     assert not any(p.suffix == ".tmp" for p in (tmp_path / "run" / PARTS_DIR).iterdir())
@@ -173,3 +178,98 @@ def test_info_fields_may_not_shadow_the_trajectorys_columns():
     env = cocreate_ma.parallel_env(duration_s=1)
     with pytest.raises(ValueError, match="overwrite the trajectory's own columns"):
         run_session(env, [Shadow(), RandomPlayer()], 0)
+
+
+def _states(n):
+    """``n`` real states of a random session, with its actions."""
+    env = cocreate_ma.parallel_env(duration_s=n / 20, ball_start="seat_0")
+    env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    out = [(env.state_now, None)]
+    while env.agents:
+        actions = rng.uniform(0, 1, (2, 3))
+        env.step(dict(zip(env.agents, actions, strict=True)))
+        out.append((env.state_now, actions))
+    env.close()
+    return out
+
+
+def _parts(directory):
+    return sorted((directory / PARTS_DIR).glob("part-*.parquet"))
+
+
+def test_parts_wait_for_the_wall_clock_but_not_the_first_and_not_beyond_a_size(tmp_path):
+    rows = _states(30)
+    writer = TrajectoryWriter(
+        {}, directory=tmp_path / "fast", flush_every=4, flush_wall_s=3600, max_part_rows=10
+    )
+    for step, (state, actions) in enumerate(rows):
+        writer.append(step, state, actions, ({}, {}), ())
+    sizes = [len(pd.read_parquet(p)) for p in _parts(tmp_path / "fast")]
+    assert sizes == [4, 10, 10]  # the first at once, then only when too many wait
+    # In real time (every wall interval gone by) a part holds flush_every rows.
+    writer = TrajectoryWriter({}, directory=tmp_path / "slow", flush_every=4, flush_wall_s=0)
+    for step, (state, actions) in enumerate(rows):
+        writer.append(step, state, actions, ({}, {}), ())
+    assert [len(pd.read_parquet(p)) for p in _parts(tmp_path / "slow")] == [4] * 7
+
+
+def test_the_final_file_grows_by_row_groups_and_equals_the_rows(tmp_path):
+    rows = _states(50)
+    memory = TrajectoryWriter({})
+    writer = TrajectoryWriter(
+        {}, directory=tmp_path / "run", flush_every=4, flush_wall_s=0, row_group_rows=12
+    )
+    for step, (state, actions) in enumerate(rows):
+        for w in (memory, writer):
+            w.append(step, state, actions, ({"step": step}, {}), ())
+    assert (tmp_path / "run" / (DATA_FILE + ".tmp")).exists()  # row groups written already
+    closed = writer.close()
+    assert closed == memory.close() and len(closed) == 51
+    assert not (tmp_path / "run" / PARTS_DIR).exists()
+    assert Trajectory.load(tmp_path / "run") == closed
+    assert pq.read_metadata(tmp_path / "run" / DATA_FILE).num_row_groups == 5  # 4 x 12, then 3
+
+
+def test_an_abort_after_row_groups_keeps_the_parts_and_drops_the_half_file(tmp_path):
+    rows = _states(50)
+    writer = TrajectoryWriter(
+        {}, directory=tmp_path / "run", flush_every=4, flush_wall_s=0, row_group_rows=12
+    )
+    for step, (state, actions) in enumerate(rows[:40]):
+        writer.append(step, state, actions, ({}, {}), ())
+    assert (tmp_path / "run" / (DATA_FILE + ".tmp")).exists()
+    writer.abort("test")
+    assert not (tmp_path / "run" / (DATA_FILE + ".tmp")).exists()
+    partial = Trajectory.load(tmp_path / "run")
+    assert list(partial.column("step")) == list(range(40))
+    assert partial.meta["status"] == "aborted" and partial.meta["rows"] == 40
+
+
+def test_a_repeated_info_is_written_as_its_own_json():
+    nan = float("nan")
+    listed = [1.0]
+    infos = [
+        {"a": 0.0},
+        {"a": -0.0},
+        {"a": -0.0},
+        {"a": 1},
+        {"a": 1.0},
+        {"a": True},
+        {"a": nan},
+        {"a": nan},
+        {"a": "x"},
+        {"a": "x", "b": None},
+        {"b": None, "a": "x"},
+        {"a": listed},
+    ]
+    rows = _states(len(infos) + 1)
+    writer = TrajectoryWriter({})
+    texts = []
+    for step, ((state, actions), info) in enumerate(zip(rows, [{}, *infos], strict=False)):
+        writer.append(step, state, actions, (info, {}), ())
+        texts.append(to_json(info))
+    listed.append(2.0)  # changed in place after it was written: the record keeps [1.0]
+    writer.append(len(infos) + 1, *rows[-1], ({"a": listed}, {}), ())
+    texts.append(to_json({"a": listed}))
+    assert writer.close().table.column("seat0_info").to_pylist() == texts
