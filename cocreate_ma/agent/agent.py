@@ -201,15 +201,12 @@ class AgentConfig:
     habit_bandwidth_scale: float = 1.0
     excitement_samples: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
-    # The action kernel sits in the conditional as well as in p(c, a), as the
-    # paper's kernels sit in the joint (c, a, r) space. Exact matching in the
-    # conditional (``density_action_bandwidth=0.1``) decides 20-75x faster at
-    # N = 1000-4000 but made passing emerge about half as often (7 vs 14 of 40
-    # sessions, seeds 20-59); pooling I over neighbouring actions as well
-    # (``pool_info=True``) brings it to 13 of 40, and over seeds 0-59 and all
-    # five games it is level with the dense path (see the density module doc).
+    # The pooled memory: exact action match in the conditional, the action
+    # kernel on p(c, a) alone and I pooled over it (see the density module doc).
     memory: MemoryConfig = field(
-        default_factory=lambda: MemoryConfig(capacity=4000, action_bandwidth=0.1)
+        default_factory=lambda: MemoryConfig(
+            action_bandwidth=0.0, density_action_bandwidth=0.1, pool_info=True
+        )
     )
 
     def __post_init__(self) -> None:

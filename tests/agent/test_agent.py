@@ -54,14 +54,16 @@ def test_same_seed_same_session() -> None:
 
 
 def test_exploration_comes_from_the_model() -> None:
-    # Measured on this toy (120 decisions, seeds 0-1): the default (action kernel
-    # 0.1) and the fast variant (that kernel on p(c, a) only) try dozens of
-    # actions and find the contingent ones; exact action matching everywhere
-    # gives untried actions zero trust and locks onto a handful.
+    # On this toy (120 decisions, seeds 0-1) the default (pooled: the action
+    # kernel on p(c, a) only) and the dense variant (that kernel in the
+    # conditional too) try dozens of actions and find the contingent ones;
+    # exact action matching everywhere gives untried actions zero trust and
+    # locks onto a handful.
+    dense = AgentConfig(memory=MemoryConfig(capacity=4000, action_bandwidth=0.1))
     for seed in (0, 1):
-        smooth = _toy_session(CoCreationAgent(), seed)
-        exact = _toy_session(CoCreationAgent(action_bandwidth=0.0), seed)
-        split = _toy_session(CoCreationAgent(density_action_bandwidth=0.1, pool_info=True), seed)
+        smooth = _toy_session(CoCreationAgent(dense), seed)
+        exact = _toy_session(CoCreationAgent(AgentConfig(memory=MemoryConfig())), seed)
+        split = _toy_session(CoCreationAgent(), seed)
         assert split.distinct_actions() >= 40
         assert split._rules[0].memory.config.action_bandwidth == 0.0
         assert set(CONTINGENT) & set(split.action_history)
@@ -75,10 +77,13 @@ def test_memory_keywords_and_capacity() -> None:
     def memory(agent: CoCreationAgent) -> MemoryConfig:
         return agent.config.memory
 
-    assert (memory(CoCreationAgent()).action_bandwidth, memory(CoCreationAgent()).capacity) == (
+    default = memory(CoCreationAgent())
+    assert (default.action_bandwidth, default.density_action_bandwidth, default.pool_info) == (
+        0.0,
         0.1,
-        4000,
+        True,
     )
+    assert default.capacity == MemoryConfig().capacity
     # Exact matching in the conditional, by either spelling, holds more samples.
     for agent in (
         CoCreationAgent(action_bandwidth=0.0),
@@ -90,12 +95,12 @@ def test_memory_keywords_and_capacity() -> None:
     own = AgentConfig(memory=MemoryConfig(capacity=1000, action_bandwidth=0.1))
     assert memory(CoCreationAgent(own, density_action_bandwidth=0.1)).capacity == 1000
     with pytest.raises(ValueError, match="exact-match conditional"):
-        CoCreationAgent(action_bandwidth=0.1, density_action_bandwidth=0.1)
+        CoCreationAgent(own, action_bandwidth=0.1, density_action_bandwidth=0.1)
     for bad in (float("nan"), -0.1, float("inf")):
         with pytest.raises(ValueError, match="density_action_bandwidth must be finite"):
             CoCreationAgent(density_action_bandwidth=bad)
         with pytest.raises(ValueError, match="action_bandwidth must be finite"):
-            CoCreationAgent(action_bandwidth=bad)
+            CoCreationAgent(own, action_bandwidth=bad)
 
 
 def test_habit_bandwidth_follows_the_memory_scaled() -> None:

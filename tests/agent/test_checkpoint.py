@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from cocreate_ma.agent import CoCreationAgent
+from cocreate_ma.agent import AgentConfig, CoCreationAgent, MemoryConfig
 from cocreate_ma.agent.indices import HabitTrace
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS
@@ -88,7 +88,7 @@ def test_round_trip_keeps_non_default_config_and_rng(tmp_path: Path) -> None:
 def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> None:
     # A checkpoint written before MemoryConfig had density_action_bandwidth
     # (format 1 all the same): the missing setting counts as its default.
-    agent = CoCreationAgent()
+    agent = CoCreationAgent(AgentConfig(memory=MemoryConfig(capacity=4000, action_bandwidth=0.1)))
     agent.reset(5)
     obs = np.full(len(FIELDS), 0.5, np.float32)
     for k in range(60):
