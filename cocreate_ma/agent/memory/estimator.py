@@ -1,10 +1,11 @@
-"""The estimator arithmetic of :class:`~cocreate_ma.agent.density.KernelMemory`.
+"""The estimator arithmetic of the kernel memory's back-ends.
 
 Pure numpy functions from context log weights and cached Gram products to the
 per-action estimates (I, H, ess, log count); the definitions are in
 :mod:`cocreate_ma.agent.density`. Two layouts feed them: the exact-match blocks
-(rows of padded per-action entries laid end to end, summed by segment) and the
-dense action-kernel form (a 2-D array of all actions by all samples).
+of the pooled variant (rows of padded per-action entries laid end to end,
+summed by segment) and the joint variant's dense form (a 2-D array of all
+actions by all samples).
 """
 
 from __future__ import annotations

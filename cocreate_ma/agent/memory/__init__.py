@@ -1,0 +1,13 @@
+"""Back-ends of the kernel memory (definitions in :mod:`cocreate_ma.agent.density`).
+
+``store`` holds the samples and what the back-ends share; ``pooled`` (the
+exact-match conditional, its per-action ``blocks``) and ``joint`` (the dense
+joint action kernel) compute the estimates with ``estimator``'s arithmetic.
+"""
+
+from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
+from cocreate_ma.agent.memory.joint import JointMemory
+from cocreate_ma.agent.memory.pooled import PooledMemory
+from cocreate_ma.agent.memory.store import KernelMemory
+
+__all__ = ["ActionStats", "JointMemory", "KernelMemory", "MemoryConfig", "PooledMemory"]

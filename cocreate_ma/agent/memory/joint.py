@@ -1,0 +1,136 @@
+"""The joint variant: one action kernel in the joint (c, a, r) space, as in the paper.
+
+A Gaussian over the actions' grid postures (``action_bandwidth > 0``) weights
+every sample for every action, in the conditional p(r|c, a) as well as in
+p(c, a): an action near a contingent one inherits some of its I. The response
+Gram matrix of all samples is dense and cached (O(N²) memory, hence
+``capacity <= 4096``), and a decision uses the factorisation of
+:func:`~cocreate_ma.agent.memory.estimator.dense_stats`: O(N² + 125² N).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cocreate_ma.agent.actions import action_kernel
+from cocreate_ma.agent.memory.blocks import gram_rows
+from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
+from cocreate_ma.agent.memory.estimator import dense_stats, flat_stats
+from cocreate_ma.agent.memory.store import KernelMemory
+
+__all__ = ["JointMemory"]
+
+
+class JointMemory(KernelMemory):
+    """Kernel memory with the action kernel in the conditional (see the module doc).
+
+    Args:
+        config: Settings with ``action_bandwidth > 0``.
+    """
+
+    def __init__(self, config: MemoryConfig | None = None) -> None:
+        super().__init__(config)
+        if not self.config.action_bandwidth > 0:
+            raise ValueError("JointMemory needs action_bandwidth > 0")
+        with np.errstate(divide="ignore"):
+            self._log_ka = np.log(action_kernel(self.config.action_bandwidth))
+        # Grown on demand (see _reserve): a full-capacity Gram is large.
+        self._gram = np.zeros((0, 0))
+        self._pgram = np.zeros((len(self._prior_pts), 0))
+
+    def _reserve(self, hi: int) -> None:
+        size = len(self._gram)
+        if hi <= size:
+            return
+        new = min(self.config.capacity, max(2 * size, hi, 64))
+        gram = np.zeros((new, new))
+        gram[:size, :size] = self._gram
+        pgram = np.zeros((len(self._prior_pts), new))
+        pgram[:, :size] = self._pgram
+        self._gram, self._pgram = gram, pgram
+
+    # ------------------------------------------------------------------ hooks
+
+    def _added(self, slot: int, prior_row: np.ndarray) -> None:
+        hi = self._hi
+        self._reserve(hi)
+        row = gram_rows(self._zr[:hi], self._zr[slot : slot + 1])[0]
+        row[~self._valid[:hi]] = 0.0
+        self._gram[slot, :hi] = row
+        self._gram[:hi, slot] = row
+        self._pgram[:, slot] = prior_row
+
+    def _removed(self, slot: int) -> None:
+        self._gram[slot, :] = 0.0
+        self._gram[:, slot] = 0.0
+        self._pgram[:, slot] = 0.0
+
+    def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
+        self._reserve(self._hi)
+        self._gram[start:stop, : self._hi] = rows
+
+    def _refill(self, prior_gram: np.ndarray) -> None:
+        hi, valid = self._hi, self._valid[: self._hi]
+        self._reserve(hi)
+        self._gram[:hi, :hi][:, ~valid] = 0.0
+        self._gram[:hi, :hi][~valid, :] = 0.0
+        self._pgram[:, :hi] = prior_gram
+
+    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
+        hi = self._hi
+        return np.arange(hi), self._log_ka[action, self._a[:hi]] + e[:hi]
+
+    def _load_backend(self, state: dict[str, np.ndarray]) -> None:
+        self.rebuild(refit=False)
+
+    # ------------------------------------------------------------------ estimates
+
+    def evaluate(self, context: np.ndarray) -> ActionStats:
+        """Estimate I, H, ess and p(c, a) for every action at ``context``.
+
+        Args:
+            context: Context ``c``, shape (context_dim,).
+
+        Returns:
+            The per-action estimates.
+        """
+        self._refresh_marginal()
+        e = self._context_log_weights(context)
+        info, entropy, ess, log_count = self._empty_stats()
+        if self._n:
+            slots = np.flatnonzero(self._valid[: self._hi])
+            rows, *parts = dense_stats(
+                self._scales(),
+                e[slots],
+                slots,
+                self._a[slots],
+                self._log_ka,
+                self._gram[:, : self._hi],
+                self._pgram,
+                self._log_marg_loo[slots],
+                self._u_at[slots],
+            )
+            for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
+                dst[rows] = src
+        return self._stats(info, entropy, ess, log_count)
+
+    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
+        """Return ``(I, H, ess)`` of one action at ``context`` in O(N²), as :meth:`evaluate`."""
+        self._refresh_marginal()
+        e = self._context_log_weights(context)
+        slots, lw = self._conditional_weights(e, action)
+        if not lw.size or not np.any(lw > -np.inf):
+            info, entropy, _, _ = self._empty_stats()
+            return float(info[0]), float(entropy[0]), 0.0
+        hi = self._hi
+        gram, pgram = self._gram[:hi, :hi], self._pgram[:, :hi]
+        res = flat_stats(
+            self._scales(),
+            lw,
+            np.zeros(1, dtype=np.intp),
+            np.zeros(len(lw), dtype=np.intp),
+            self._log_marg_loo[slots],
+            self._u_at[slots],
+            lambda pi: (gram @ pi, (pgram @ pi)[None, :]),
+        )
+        return float(res[0][0]), float(res[1][0]), float(res[2][0])

@@ -1,0 +1,483 @@
+"""The samples of a kernel memory and what every back-end shares.
+
+:class:`KernelMemory` holds the remembered (c, a, r) samples in slots, their
+whitened coordinates, the bandwidths and the response marginal (the cached
+per-sample sums of the response Gram matrix, updated in O(N) per sample), and
+scores an observation (``-log p(r|c, a)``). How the conditional's action
+kernel is computed is a back-end's: ``KernelMemory(config)`` returns the one
+the config names (:mod:`cocreate_ma.agent.memory.pooled` or
+:mod:`cocreate_ma.agent.memory.joint`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from cocreate_ma.agent.actions import N_ACTIONS
+from cocreate_ma.agent.memory.blocks import gram_rows
+from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig, saved_config
+from cocreate_ma.agent.memory.estimator import Scales
+
+__all__ = ["KernelMemory"]
+
+_TINY = 1e-300
+_LOG_2PI = math.log(2.0 * math.pi)
+_CHUNK = 512
+
+
+def _as_vector(value: float | tuple[float, ...], dim: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(value, dtype=float), (dim,)).copy()
+
+
+def _backend(config: MemoryConfig) -> type[KernelMemory]:
+    """The back-end class a config names."""
+    # Imported here: the back-ends subclass this module's KernelMemory.
+    if config.action_bandwidth > 0:
+        from cocreate_ma.agent.memory.joint import JointMemory
+
+        return JointMemory
+    from cocreate_ma.agent.memory.pooled import PooledMemory
+
+    return PooledMemory
+
+
+class KernelMemory:
+    """Gaussian product-kernel memory over (c, a, r) samples of one rule type.
+
+    ``KernelMemory(config)`` returns the back-end the config names: the joint
+    action kernel (:class:`~cocreate_ma.agent.memory.joint.JointMemory`) for
+    ``action_bandwidth > 0``, otherwise the exact-match conditional
+    (:class:`~cocreate_ma.agent.memory.pooled.PooledMemory`).
+
+    Args:
+        config: Settings; defaults to :class:`MemoryConfig()`.
+    """
+
+    def __new__(cls, config: MemoryConfig | None = None) -> KernelMemory:
+        """Return an instance of the back-end ``config`` names (``cls`` itself if a back-end)."""
+        if cls is KernelMemory:
+            cls = _backend(config or MemoryConfig())
+        return super().__new__(cls)
+
+    def __init__(self, config: MemoryConfig | None = None) -> None:
+        cfg = config or MemoryConfig()
+        self.config = cfg
+        cap, dc, dr = cfg.capacity, cfg.context_dim, cfg.response_dim
+        # Slot ``cap`` is a padding dummy (never valid).
+        self._c = np.zeros((cap + 1, dc))
+        self._r = np.zeros((cap + 1, dr))
+        self._zc = np.zeros((cap + 1, dc))
+        self._zr = np.zeros((cap + 1, dr))
+        self._zc_sq = np.zeros(cap + 1)
+        self._zr_sq = np.zeros(cap + 1)
+        self._c0 = np.zeros(dc)
+        self._r0 = np.zeros(dr)
+        self._a = np.zeros(cap + 1, dtype=np.intp)
+        self._seq = np.full(cap + 1, -1, dtype=np.int64)
+        self._valid = np.zeros(cap + 1, dtype=bool)
+        self._gsum = np.zeros(cap + 1)
+        self._u_at = np.zeros(cap + 1)
+        self._e = np.full(cap + 1, -np.inf)
+        self._log_marg_loo = np.zeros(cap + 1)
+        self._hi = 0
+        self._n = 0
+        self._next_seq = 0
+        self._free: list[int] = list(range(cap - 1, -1, -1))
+        self._order: deque[int] = deque()
+        self._low = _as_vector(cfg.response_low, dr)
+        self._high = _as_vector(cfg.response_high, dr)
+        self._u_box = float(np.exp(-np.log(self._high - self._low).sum()))
+        m = cfg.prior_points_per_dim
+        grid = (np.arange(m) + 0.5) / m
+        mesh = np.meshgrid(*([grid] * dr), indexing="ij")
+        unit = np.stack([g.ravel() for g in mesh], axis=1)
+        self._prior_pts = self._low + unit * (self._high - self._low)
+        self._pgsum = np.zeros(len(self._prior_pts))
+        self._log_pmarg = np.zeros(len(self._prior_pts))
+        self._mean_log_pmarg = 0.0
+        self._marg_dirty = True
+        self._auto_c = cfg.context_bandwidth is None
+        self._auto_r = cfg.response_bandwidth is None
+        init = max(cfg.initial_bandwidth, cfg.bandwidth_floor)
+        self._h_c = (
+            np.full(dc, init) if self._auto_c else _as_vector(cfg.context_bandwidth or 0.0, dc)
+        )
+        self._h_r = (
+            np.full(dr, init) if self._auto_r else _as_vector(cfg.response_bandwidth or 0.0, dr)
+        )
+        if np.any(self._h_c <= 0) or np.any(self._h_r <= 0):
+            raise ValueError("bandwidths must be positive")
+        self._n_at_build = 0
+        self._set_constants()
+
+    # ------------------------------------------------------------------ back-end hooks
+
+    def _added(self, slot: int, prior_row: np.ndarray) -> None:
+        """Cache what the back-end needs of the sample just put in ``slot``."""
+        raise NotImplementedError
+
+    def _removed(self, slot: int) -> None:
+        """Forget the back-end's caches of ``slot`` (still valid when called)."""
+        raise NotImplementedError
+
+    def _placed(self, slots: np.ndarray) -> None:
+        """Register a batch of samples whose caches :meth:`rebuild` will fill."""
+
+    def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
+        """See rows ``start:stop`` of the response Gram matrix during :meth:`rebuild`."""
+
+    def _refill(self, prior_gram: np.ndarray) -> None:
+        """Recompute the back-end's caches at the end of :meth:`rebuild`."""
+        raise NotImplementedError
+
+    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
+        """Slots and log weights of the samples in ``action``'s conditional."""
+        raise NotImplementedError
+
+    def _backend_state(self) -> dict[str, np.ndarray]:
+        """The back-end's own part of :meth:`state_dict`."""
+        return {}
+
+    def _load_backend(self, state: dict[str, np.ndarray]) -> None:
+        """Restore the back-end's caches after the samples of ``state`` are in place."""
+        raise NotImplementedError
+
+    def evaluate(self, context: np.ndarray) -> ActionStats:
+        """Estimate I, H, ess and p(c, a) for every action at ``context``.
+
+        Args:
+            context: Context ``c``, shape (context_dim,).
+
+        Returns:
+            The per-action estimates.
+        """
+        raise NotImplementedError
+
+    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
+        """Return ``(I, H, ess)`` of one action at ``context``, as :meth:`evaluate` would.
+
+        I is the action's own (not pooled over neighbours).
+        """
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ basics
+
+    def __len__(self) -> int:
+        return self._n
+
+    @property
+    def bandwidths(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return copies of the current (context, response) bandwidths."""
+        return self._h_c.copy(), self._h_r.copy()
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the remembered (contexts, actions, responses), oldest first."""
+        s = np.fromiter(self._order, dtype=np.intp, count=len(self._order))
+        return self._c[s].copy(), self._a[s].copy(), self._r[s].copy()
+
+    def _set_constants(self) -> None:
+        dc, dr = self.config.context_dim, self.config.response_dim
+        self._log_vc = 0.5 * dc * _LOG_2PI + float(np.log(self._h_c).sum())
+        self._log_ck = -(0.5 * dr * _LOG_2PI + float(np.log(self._h_r).sum()))
+        self._ck = math.exp(self._log_ck)
+        self._kernel_entropy = 0.5 * dr - self._log_ck
+        self._zp = (self._prior_pts - self._r0) / self._h_r
+
+    def _whiten(self, lo: int, hi: int) -> None:
+        self._zc[lo:hi] = (self._c[lo:hi] - self._c0) / self._h_c
+        self._zr[lo:hi] = (self._r[lo:hi] - self._r0) / self._h_r
+        self._zc_sq[lo:hi] = (self._zc[lo:hi] ** 2).sum(axis=1)
+        self._zr_sq[lo:hi] = (self._zr[lo:hi] ** 2).sum(axis=1)
+
+    def _scales(self) -> Scales:
+        return Scales(
+            ck=self._ck,
+            u_box=self._u_box,
+            kernel_entropy=self._kernel_entropy,
+            prior_weight=self.config.prior_weight,
+            mean_log_pmarg=self._mean_log_pmarg,
+        )
+
+    @classmethod
+    def from_samples(
+        cls,
+        contexts: np.ndarray,
+        actions: np.ndarray,
+        responses: np.ndarray,
+        config: MemoryConfig | None = None,
+    ) -> KernelMemory:
+        """Build a memory from samples in one batch (oldest first), in O(N²).
+
+        Equivalent to adding them one by one with the bandwidths frozen at the
+        batch estimate (or the fixed ones); beyond ``capacity`` the oldest are
+        dropped.
+        """
+        mem = cls(config)
+        cap = mem.config.capacity
+        contexts, responses = np.atleast_2d(contexts)[-cap:], np.atleast_2d(responses)[-cap:]
+        actions = np.asarray(actions, dtype=np.intp)[-cap:]
+        if np.any((actions < 0) | (actions >= N_ACTIONS)):
+            raise ValueError(f"actions must be in [0, {N_ACTIONS})")
+        n = len(actions)
+        mem._c[:n], mem._r[:n], mem._a[:n] = contexts, responses, actions
+        mem._seq[:n] = np.arange(n)
+        mem._valid[:n] = True
+        mem._n, mem._next_seq, mem._hi = n, n, n
+        mem._free = list(range(cap - 1, n - 1, -1))
+        mem._order = deque(range(n))
+        for slot in range(n):
+            mem._u_at[slot] = mem._prior_density(mem._r[slot])
+        mem._placed(np.arange(n))
+        refit = (mem._auto_c or mem._auto_r) and n >= mem.config.min_samples_for_bandwidth
+        mem.rebuild(refit=refit)
+        return mem
+
+    # ------------------------------------------------------------------ adding
+
+    def add(self, context: np.ndarray, action: int, response: np.ndarray) -> None:
+        """Remember one sample in O(N); drops the oldest sample when full.
+
+        Args:
+            context: Context ``c``, shape (context_dim,).
+            action: Action index in [0, 125).
+            response: Response ``r``, shape (response_dim,).
+        """
+        if not 0 <= action < N_ACTIONS:
+            raise ValueError(f"action must be in [0, {N_ACTIONS}), got {action}")
+        if self._n == self.config.capacity:
+            self._evict(self._order[0])
+        slot = self._free.pop()
+        self._c[slot] = context
+        self._r[slot] = response
+        self._a[slot] = action
+        self._whiten(slot, slot + 1)
+        self._u_at[slot] = self._prior_density(self._r[slot])
+        self._seq[slot] = self._next_seq
+        self._next_seq += 1
+        self._hi = max(self._hi, slot + 1)
+        g = self._response_gram(slot)
+        self._gsum[: self._hi] += g
+        self._gsum[slot] = 1.0 + g.sum()
+        gp = gram_rows(self._zp, self._zr[slot : slot + 1])[0]
+        self._pgsum += gp
+        self._valid[slot] = True
+        self._order.append(slot)
+        self._n += 1
+        self._added(slot, gp)
+        self._marg_dirty = True
+        if self._due_for_refit():
+            self.rebuild(refit=True)
+
+    def _prior_density(self, r: np.ndarray) -> float:
+        inside = bool(np.all((r >= self._low) & (r <= self._high)))
+        return self._u_box if inside else 0.0
+
+    def _response_gram(self, slot: int) -> np.ndarray:
+        """Unnormalised response kernel between ``slot`` and every other valid slot.
+
+        Uses ``|x|² - 2 x·y + |y|²`` (one matrix-vector product); only the cached
+        marginal sums are built from it.
+        """
+        hi = self._hi
+        z = self._zr[slot]
+        d2 = self._zr_sq[:hi] - 2.0 * (self._zr[:hi] @ z) + self._zr_sq[slot]
+        g: np.ndarray = np.exp(-0.5 * np.maximum(d2, 0.0))
+        g[~self._valid[:hi]] = 0.0
+        g[slot] = 0.0
+        return g
+
+    def _evict(self, slot: int) -> None:
+        g = self._response_gram(slot)
+        self._gsum[: self._hi] -= g
+        self._gsum[slot] = 0.0
+        self._pgsum -= gram_rows(self._zp, self._zr[slot : slot + 1])[0]
+        self._removed(slot)
+        self._valid[slot] = False
+        self._seq[slot] = -1
+        self._order.popleft()
+        self._free.append(slot)
+        self._n -= 1
+        self._marg_dirty = True
+
+    # ------------------------------------------------------------------ bandwidths
+
+    def _due_for_refit(self) -> bool:
+        if not (self._auto_c or self._auto_r):
+            return False
+        if self._n < self.config.min_samples_for_bandwidth:
+            return False
+        return self._n_at_build == 0 or self._n >= self.config.rebuild_growth * self._n_at_build
+
+    def _estimate_bandwidths(self) -> None:
+        cfg = self.config
+        s = np.fromiter(self._order, dtype=np.intp, count=len(self._order))
+        factor = cfg.bandwidth_scale * len(s) ** (-1.0 / (cfg.context_dim + cfg.response_dim + 4))
+        if self._auto_c:
+            self._h_c = np.maximum(self._c[s].std(axis=0) * factor, cfg.bandwidth_floor)
+        if self._auto_r:
+            self._h_r = np.maximum(self._r[s].std(axis=0) * factor, cfg.bandwidth_floor)
+        # Centring keeps |x|² - 2x·y + |y|² accurate for data far from the origin.
+        self._c0 = self._c[s].mean(axis=0)
+        self._r0 = self._r[s].mean(axis=0)
+        self._n_at_build = len(s)
+
+    def rebuild(self, refit: bool = False) -> None:
+        """Recompute every cached quantity from the raw samples, in O(N²).
+
+        Args:
+            refit: Re-estimate the automatic bandwidths first (fixed ones stay).
+        """
+        if refit:
+            self._estimate_bandwidths()
+        self._set_constants()
+        hi, valid = self._hi, self._valid[: self._hi]
+        self._whiten(0, hi)
+        zr = self._zr[:hi]
+        for start in range(0, hi, _CHUNK):
+            stop = min(start + _CHUNK, hi)
+            block = gram_rows(zr, zr[start:stop])
+            block[:, ~valid] = 0.0
+            self._gsum[start:stop] = block.sum(axis=1)
+            self._gram_chunk(start, stop, block)
+        self._gsum[:hi][~valid] = 0.0
+        pg = gram_rows(zr, self._zp)
+        pg[:, ~valid] = 0.0
+        self._pgsum = pg.sum(axis=1)
+        self._refill(pg)
+        self._marg_dirty = True
+
+    # ------------------------------------------------------------------ estimates
+
+    def _refresh_marginal(self) -> None:
+        if not self._marg_dirty:
+            return
+        hi, w0 = self._hi, self.config.prior_weight
+        log_norm = math.log(self._n + w0)
+        self._log_pmarg = np.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
+        self._mean_log_pmarg = float(self._log_pmarg.mean())
+        if self._n:
+            n_loo = self._n - 1 + w0
+            self._log_marg_loo[:hi] = np.log(
+                np.maximum(self._ck * (self._gsum[:hi] - 1.0) + w0 * self._u_at[:hi], _TINY)
+            ) - math.log(n_loo)
+            self._log_marg_loo[:hi][~self._valid[:hi]] = 0.0
+        self._marg_dirty = False
+
+    def _context_log_weights(self, context: np.ndarray) -> np.ndarray:
+        hi = self._hi
+        z = (np.asarray(context, dtype=float) - self._c0) / self._h_c
+        e = self._e
+        d2 = self._zc_sq[:hi] - 2.0 * (self._zc[:hi] @ z) + float(z @ z)
+        np.multiply(np.maximum(d2, 0.0), -0.5, out=e[:hi])
+        e[:hi][~self._valid[:hi]] = -np.inf
+        return e
+
+    def _empty_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Values for actions without any sample: the prior alone."""
+        info0 = float(np.mean(math.log(self._u_box) - self._log_pmarg))
+        h0 = -math.log(self._u_box)
+        return (
+            np.full(N_ACTIONS, info0),
+            np.full(N_ACTIONS, h0),
+            np.zeros(N_ACTIONS),
+            np.full(N_ACTIONS, -np.inf),
+        )
+
+    def _stats(
+        self, info: np.ndarray, entropy: np.ndarray, ess: np.ndarray, log_count: np.ndarray
+    ) -> ActionStats:
+        with np.errstate(divide="ignore"):
+            log_n = math.log(self._n) if self._n else np.inf
+        return ActionStats(
+            info=info,
+            entropy=entropy,
+            ess=ess,
+            log_count=log_count,
+            log_density=log_count - log_n - self._log_vc,
+            n_total=self._n,
+        )
+
+    def log_conditional(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
+        """Return ``log p(r|c, a)``.
+
+        Compute it before :meth:`add`-ing the observation it scores.
+        """
+        e = self._context_log_weights(context)
+        slots, lw = self._conditional_weights(e, action)
+        w0 = self.config.prior_weight
+        r = np.asarray(response, dtype=float)
+        m = float(lw.max()) if lw.size else -np.inf
+        zr = (r - self._r0) / self._h_r
+        log_kr = self._log_ck - 0.5 * ((self._zr[slots] - zr) ** 2).sum(axis=1)
+        u = self._prior_density(r)
+        if not np.isfinite(m):
+            return math.log(u) if u > 0 else -math.inf
+        log_count = m + math.log(float(np.exp(lw - m).sum()))
+        terms = [float(np.logaddexp.reduce(lw + log_kr))]
+        if u > 0:
+            terms.append(math.log(w0 * u))
+        log_z = float(np.logaddexp(log_count, math.log(w0)))
+        return float(np.logaddexp.reduce(np.asarray(terms))) - log_z
+
+    def surprise(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
+        """Return ``-log p(r|c, a)`` for an observed response, before adding it."""
+        return -self.log_conditional(context, action, response)
+
+    # ------------------------------------------------------------------ state
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Return the full state as a dict of numpy arrays (copies)."""
+        hi = self._hi
+        return {
+            "config": np.asarray(repr(self.config)),
+            "context": self._c[:hi].copy(),
+            "response": self._r[:hi].copy(),
+            "action": self._a[:hi].copy(),
+            "seq": self._seq[:hi].copy(),
+            "valid": self._valid[:hi].copy(),
+            "gram_sum": self._gsum[:hi].copy(),
+            "prior_gram_sum": self._pgsum.copy(),
+            "order": np.fromiter(self._order, dtype=np.intp, count=len(self._order)),
+            "free": np.asarray(self._free, dtype=np.intp),
+            **self._backend_state(),
+            "bandwidths": np.concatenate([self._h_c, self._h_r]),
+            "offsets": np.concatenate([self._c0, self._r0]),
+            "counters": np.asarray([self._n, self._next_seq, self._n_at_build, hi], np.int64),
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, np.ndarray], config: MemoryConfig) -> KernelMemory:
+        """Rebuild a memory saved by :meth:`state_dict` (same config required).
+
+        A setting the saved config does not name (saved before it existed)
+        counts as its default; one it names that no longer exists is ignored.
+        """
+        if saved_config(str(state["config"])) != config:
+            raise ValueError("state was saved with a different MemoryConfig")
+        mem = cls(config)
+        n, next_seq, n_at_build, hi = (int(x) for x in state["counters"])
+        dc = config.context_dim
+        mem._h_c = state["bandwidths"][:dc].copy()
+        mem._h_r = state["bandwidths"][dc:].copy()
+        mem._n, mem._next_seq, mem._n_at_build, mem._hi = n, next_seq, n_at_build, hi
+        mem._c[:hi], mem._r[:hi] = state["context"], state["response"]
+        mem._a[:hi], mem._seq[:hi], mem._valid[:hi] = state["action"], state["seq"], state["valid"]
+        mem._gsum[:hi] = state["gram_sum"]
+        mem._pgsum = state["prior_gram_sum"].copy()
+        mem._order = deque(int(s) for s in state["order"])
+        mem._free = [int(s) for s in state["free"]]
+        mem._c0 = state["offsets"][:dc].copy()
+        mem._r0 = state["offsets"][dc:].copy()
+        mem._set_constants()
+        mem._whiten(0, hi)
+        for s in range(hi):
+            mem._u_at[s] = mem._prior_density(mem._r[s]) if mem._valid[s] else 0.0
+        mem._load_backend(state)
+        # The saved sums, not recomputed ones: a resumed memory continues bitwise.
+        mem._gsum[:hi] = state["gram_sum"]
+        mem._pgsum = state["prior_gram_sum"].copy()
+        mem._marg_dirty = True
+        return mem
