@@ -323,29 +323,34 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         cfg = self._world.config
         d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
         hr = cfg.height_range_m
-        bx, bz = state.ball_pos_m
-        bvx, bvz = state.ball_vel_m_s
-        rows = []
-        for seat in (0, 1):
-            other = 1 - seat
-            sign = 1.0 if seat == 0 else -1.0
-            rows.append(
-                [
-                    *state.posture[seat],
-                    *state.posture_vel[seat],
-                    *state.posture[other],
-                    *state.posture_vel[other],
-                    (sign * bx + d - r0) / rr,
-                    (bz - cfg.rest_z(float(bx))) / hr,
-                    sign * bvx / rr,
-                    bvz / hr,
-                    float(state.holder == seat),
-                    float(state.holder == other),
-                    (sign * state.hand_pos_m[other, 0] + d - r0) / rr,
-                ]
-            )
-        vecs = np.minimum(np.maximum(np.array(rows), self._obs_low), self._obs_high)
-        vecs = vecs.astype(np.float32)
+        bx, bz = state.ball_pos_m.tolist()
+        bvx, bvz = state.ball_vel_m_s.tolist()
+        hand_x = state.hand_pos_m[:, 0].tolist()
+        height = (bz - cfg.rest_z(bx)) / hr
+        extra = [
+            [
+                (bx + d - r0) / rr,
+                height,
+                bvx / rr,
+                bvz / hr,
+                float(state.holder == 0),
+                float(state.holder == 1),
+                (hand_x[1] + d - r0) / rr,
+            ],
+            [
+                (-bx + d - r0) / rr,
+                height,
+                -bvx / rr,
+                bvz / hr,
+                float(state.holder == 1),
+                float(state.holder == 0),
+                (-hand_x[0] + d - r0) / rr,
+            ],
+        ]
+        # Each row: own posture and rates, the other's, then the ball and holder.
+        own = np.hstack([state.posture, state.posture_vel])
+        vecs = np.hstack([own, own[::-1], extra])
+        vecs = np.minimum(np.maximum(vecs, self._obs_low), self._obs_high).astype(np.float32)
         return {AGENTS[0]: vecs[0], AGENTS[1]: vecs[1]}
 
     def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:

@@ -168,8 +168,8 @@ class EventDetector:
             return []
         out: list[Event] = []
         t = state.t_s
-        bx, bz = float(state.ball_pos_m[0]), float(state.ball_pos_m[1])
-        bvx, bvz = float(state.ball_vel_m_s[0]), float(state.ball_vel_m_s[1])
+        bx, bz = state.ball_pos_m.tolist()
+        bvx, bvz = state.ball_vel_m_s.tolist()
 
         def ball(kind: str, seat: int | None) -> None:
             out.append(Event(t, kind, "ball", seat, bx, bz, bvx, bvz))
@@ -187,20 +187,26 @@ class EventDetector:
         if side != self._side:
             self._side = side
             ball("cross", side)
-        self._ball_floor(prev, state, ball)
+        self._ball_floor(prev, state, bvx, bvz, ball)
+        hands, hand_vel = state.hand_pos_m.tolist(), state.hand_vel_m_s.tolist()
+        reach_rates = state.posture_vel[:, 0].tolist()
         for seat in (0, 1):
-            self._hand(seat, state, out)
+            self._hand(seat, t, hands[seat], hand_vel[seat], reach_rates[seat], out)
         kind = self._ball.update(bvx, bvz)
         if kind:
             ball(kind, None)
         return out
 
     def _ball_floor(
-        self, prev: WorldState, state: WorldState, ball: Callable[[str, int | None], None]
+        self,
+        prev: WorldState,
+        state: WorldState,
+        bvx: float,
+        bvz: float,
+        ball: Callable[[str, int | None], None],
     ) -> None:
         c = self.config
         free = state.holder < 0 and prev.holder < 0
-        bvx, bvz = float(state.ball_vel_m_s[0]), float(state.ball_vel_m_s[1])
         if not free:
             self._airborne = not state.ball_on_floor
             if self._rolling:
@@ -226,15 +232,22 @@ class EventDetector:
             self._rolling = rolls
             ball("roll_start" if rolls else "roll_stop", None)
 
-    def _hand(self, seat: int, state: WorldState, out: list[Event]) -> None:
+    def _hand(
+        self,
+        seat: int,
+        t_s: float,
+        xz: list[float],
+        vel: list[float],
+        rate: float,
+        out: list[Event],
+    ) -> None:
         c = self.config
-        x, z = float(state.hand_pos_m[seat, 0]), float(state.hand_pos_m[seat, 1])
-        vx, vz = float(state.hand_vel_m_s[seat, 0]), float(state.hand_vel_m_s[seat, 1])
+        x, z = xz
+        vx, vz = vel
 
         def hand(kind: str) -> None:
-            out.append(Event(state.t_s, kind, f"seat_{seat}", seat, x, z, vx, vz))
+            out.append(Event(t_s, kind, f"seat_{seat}", seat, x, z, vx, vz))
 
-        rate = float(state.posture_vel[seat, 0])
         extending = rate >= (c.extend_off_per_s if self._extending[seat] else c.extend_on_per_s)
         retracting = -rate >= (c.extend_off_per_s if self._retracting[seat] else c.extend_on_per_s)
         if self._extending[seat] and not extending:

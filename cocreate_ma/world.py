@@ -107,7 +107,12 @@ class World:
         self._colour_state = ["", ""]
         self._t_s = 0.0
         self._steps = 0
-        self._step_start_x: np.ndarray | None = None
+        self._step_start_x: tuple[float, float] | None = None
+        self._hand_ids = (-1, -1)
+        self._ball_id = -1
+        self._gradient = self.config.floor_gradient
+        # A resting ball's centre above the floor beneath it (see WorldConfig.rest_z).
+        self._rest_lift = self.config.ball_radius_m * math.sqrt(1.0 + self._gradient**2)
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -179,6 +184,10 @@ class World:
         else:
             start = np.asarray(ball_pos_m, dtype=float)
         self._build_ball(start)
+        self._hand_ids = (self.bodies["hand_0"], self.bodies["hand_1"])
+        self._ball_id = self.bodies["ball"]
+        self._gradient = cfg.floor_gradient
+        self._rest_lift = cfg.ball_radius_m * math.sqrt(1.0 + self._gradient**2)
         if ball_holder in (0, 1):
             self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
             self._grasp_target[ball_holder] = self._grasp[ball_holder]
@@ -322,18 +331,23 @@ class World:
         cfg, p = self.config, self.client
         dt = cfg.control_dt_s
         last = self.state() if self._last is None else self._last
-        self._step_start_x = last.hand_pos_m[:, 0].copy()
+        hands = last.hand_pos_m.tolist()
+        posture = last.posture.tolist()
+        target = self._target.tolist()
+        self._step_start_x = (hands[0][0], hands[1][0])
         step_g = cfg.grasp_rate_per_s * dt
         for seat in (0, 1):
             change = float(self._grasp_target[seat] - self._grasp[seat])
             self._grasp[seat] += min(max(change, -step_g), step_g)
-        self._update_grasp(last.hand_pos_m, last.ball_pos_m)
+        ball = last.ball_pos_m.tolist()
+        self._update_grasp(hands, ball[0], ball[1])
         vmax = cfg.hand_speed_limit_per_s
         gain = 1.0 / max(cfg.hand_tau_s, dt)
+        g = self._gradient
         for seat in (0, 1):
             world_vel = [0.0, 0.0]
             for dim, scale in ((0, cfg.reach_range_m), (1, cfg.height_range_m)):
-                err = float(self._target[seat, dim] - last.posture[seat, dim])
+                err = target[seat][dim] - posture[seat][dim]
                 vel = min(max(err * gain, -vmax), vmax)
                 if abs(vel * dt) > abs(err):  # never overshoot within one control step
                     vel = err / dt
@@ -342,17 +356,18 @@ class World:
                 world_vel[0] = -world_vel[0]
             # Heights are above the floor beneath the hand: follow its rise over
             # this step (exact across the valley's crease, unlike the local slope).
-            x_now = float(last.hand_pos_m[seat, 0])
-            world_vel[1] += (cfg.floor_z(x_now + world_vel[0] * dt) - cfg.floor_z(x_now)) / dt
+            x_now = hands[seat][0]
+            world_vel[1] += (abs(x_now + world_vel[0] * dt) * g - abs(x_now) * g) / dt
             p.setJointMotorControlArray(
-                self.bodies[f"hand_{seat}"],
+                self._hand_ids[seat],
                 [0, 1],
                 pybullet.VELOCITY_CONTROL,
                 targetVelocities=world_vel,
                 forces=[500.0, 500.0],
             )
+        step = p.stepSimulation
         for _ in range(cfg.substeps):
-            p.stepSimulation()
+            step()
         self._steps += 1
         self._t_s = self._steps / cfg.control_hz  # not a running sum: no drift
         return self.state()
@@ -363,12 +378,11 @@ class World:
         for _ in range(n):
             p.stepSimulation()
 
-    def _update_grasp(self, hands: np.ndarray, ball_xz: np.ndarray) -> None:
+    def _update_grasp(self, hands: list[list[float]], bx: float, bz: float) -> None:
         closed = self._grasp > 0.5
         if self._holder >= 0 and not closed[self._holder]:
             self._detach()
-        bx, bz = float(ball_xz[0]), float(ball_xz[1])
-        dist = [math.hypot(hands[s, 0] - bx, hands[s, 1] - bz) for s in (0, 1)]
+        dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
         if self._holder < 0 and (closed[0] or closed[1]):
             cfg = self.config
             reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
@@ -427,49 +441,43 @@ class World:
     def state(self) -> WorldState:
         """Read a snapshot of the world now (and keep it for the next step)."""
         cfg, p = self.config, self.client
-        h0 = p.getJointStates(self.bodies["hand_0"], [0, 1])
-        h1 = p.getJointStates(self.bodies["hand_1"], [0, 1])
-        b = p.getJointStates(self.bodies["ball"], [0, 1, 2])
-        hands = np.array([[h0[0][0], h0[1][0]], [h1[0][0], h1[1][0]]])
-        hand_vel = np.array([[h0[0][1], h0[1][1]], [h1[0][1], h1[1][1]]])
-        ball_xz = np.array([b[0][0], b[1][0]])
-        ball_v = np.array([b[0][1], b[1][1]])
-        spin = float(b[2][1])
+        (hx0, hvx0, *_), (hz0, hvz0, *_) = p.getJointStates(self._hand_ids[0], [0, 1])
+        (hx1, hvx1, *_), (hz1, hvz1, *_) = p.getJointStates(self._hand_ids[1], [0, 1])
+        (bx, bvx, *_), (bz, bvz, *_), (_, spin, *_) = p.getJointStates(self._ball_id, [0, 1, 2])
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
-        z0 = [cfg.rest_z(float(hands[s, 0])) for s in (0, 1)]
-        posture = np.array(
-            [
-                [(hands[0, 0] + d - r0) / rr, (hands[0, 1] - z0[0]) / hr, self._grasp[0]],
-                [(-hands[1, 0] + d - r0) / rr, (hands[1, 1] - z0[1]) / hr, self._grasp[1]],
-            ]
-        )
-        rise = [self._floor_rise(s, hands, hand_vel) for s in (0, 1)]
-        posture_vel = (hand_vel - np.array([[0.0, rise[0]], [0.0, rise[1]]])) / (rr, hr)
-        posture_vel[1, 0] = -posture_vel[1, 0]
+        g, lift = self._gradient, self._rest_lift
+        grasp = self._grasp.tolist()
+        rise = [self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)]
         self._last = WorldState(
             t_s=self._t_s,
-            hand_pos_m=hands,
-            hand_vel_m_s=hand_vel,
-            posture=posture,
-            posture_vel=posture_vel,
-            ball_pos_m=ball_xz,
-            ball_vel_m_s=ball_v,
-            ball_spin_rad_s=spin,
+            hand_pos_m=np.array([[hx0, hz0], [hx1, hz1]]),
+            hand_vel_m_s=np.array([[hvx0, hvz0], [hvx1, hvz1]]),
+            posture=np.array(
+                [
+                    [(hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr, grasp[0]],
+                    [(-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr, grasp[1]],
+                ]
+            ),
+            posture_vel=np.array(
+                [[hvx0 / rr, (hvz0 - rise[0]) / hr], [-(hvx1 / rr), (hvz1 - rise[1]) / hr]]
+            ),
+            ball_pos_m=np.array([bx, bz]),
+            ball_vel_m_s=np.array([bvx, bvz]),
+            ball_spin_rad_s=float(spin),
             holder=self._holder,
             # Touching the floor: within 2 mm of a ball resting there.
-            ball_on_floor=bool(ball_xz[1] <= cfg.rest_z(float(ball_xz[0])) + 0.002),
+            ball_on_floor=bool(bz <= abs(bx) * g + lift + 0.002),
         )
         return self._last
 
-    def _floor_rise(self, seat: int, hands: np.ndarray, hand_vel: np.ndarray) -> float:
+    def _floor_rise(self, seat: int, x: float, vx: float) -> float:
         """Rate at which the floor beneath a hand rises as the hand moves."""
         cfg = self.config
-        x = float(hands[seat, 0])
         if self._step_start_x is not None:
             # Over the step just taken: exact across the crease in the middle.
-            x_prev = float(self._step_start_x[seat])
-            return (cfg.floor_z(x) - cfg.floor_z(x_prev)) * cfg.control_hz
-        return cfg.floor_dz_dx(x) * float(hand_vel[seat, 0])
+            x_prev = self._step_start_x[seat]
+            return (abs(x) * self._gradient - abs(x_prev) * self._gradient) * cfg.control_hz
+        return cfg.floor_dz_dx(x) * vx
 
     # ----------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:

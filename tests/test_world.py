@@ -163,3 +163,25 @@ def test_bodies_are_looked_up_by_name():
     assert set(world.bodies) == {"floor", "wall_0", "wall_1", "hand_0", "hand_1", "ball"}
     world.close()
     world.close()  # closing twice is fine
+
+
+def test_validating_a_scenario_never_imports_the_physics_engine(tmp_path):
+    """``cocreate validate`` reads WorldConfig (pure) and builds no world."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from cocreate_ma.cli import main\n"
+        "rc = main(['validate', 'paper_condition_2'])\n"
+        "assert rc == 0, rc\n"
+        "from cocreate_ma.world_config import WorldConfig\n"
+        "WorldConfig(floor_slope_deg=3.0).rest_z(0.2)\n"
+        "print('pybullet' in sys.modules)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "False"
+    assert "pybullet build time" not in done.stderr
