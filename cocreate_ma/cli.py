@@ -6,14 +6,17 @@ runs one session and writes its trajectory; ``cocreate scenarios`` and
 checks a scenario file; ``cocreate diagnose`` prints where co-creation
 stops (:mod:`cocreate_ma.diagnose`) in recorded runs or in fresh sessions
 of a scenario. A user mistake prints one line and exits with 2.
+
+This module parses the arguments and prints; the commands' groups live in
+:mod:`~cocreate_ma.cli_study` (studies), :mod:`~cocreate_ma.cli_records`
+(``games``, ``diagnose``) and :mod:`~cocreate_ma.play_cli` (``play``,
+``replay``, ``view``), and what they compute in the library.
 """
 
 from __future__ import annotations
 
 import argparse
 import inspect
-import json
-import math
 import os
 import re
 import sys
@@ -21,38 +24,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import cli_study, games, play_cli, roster, run_summary, scenario
-from cocreate_ma.trajectory import TrajectoryError, strict_value
-
-USER_ERROR = 2
-
-#: What the columns of ``cocreate games`` mean (its --help; a short form is printed).
-GAMES_LEGEND = """\
-Columns: game = the detector's name; initiator = the seat that began the first
-cycle; start_s, end_s = simulated seconds from the first cycle's start to the
-last one's end; cycles = cycles in a row; reciprocated = yes when the cycle
-repeated (2 or more in a row).
-
-Candidate new games are motifs that recur and no detector names. A line
-'x7 (chance 0.1): A:in A:out cross>B' reads: the motif occurred 7 times, where
-0.1 was expected by chance (seat 1's events shifted in time); its tokens, with
-A the seat that acts first in it and B the other: A:out / A:in = A's arm goes
-out / in; A:grasp / A:release = A takes / lets go of the ball; cross>B = the
-ball passes the middle toward B; land = the ball lands; roll = it starts to
-roll. See cocreate_ma/games/motifs.py."""
-_GAMES_KEY = (
-    "key: initiator = the seat that began; start_s, end_s in simulated s; cycles in a row; "
-    "reciprocated = 2 or more"
-)
-_MOTIFS_KEY = (
-    "key: xN = occurrences, chance = expected by chance; A = the seat acting first, B = the "
-    "other; A:out/A:in arm out/in, A:grasp/A:release, cross>B ball toward B, land, roll "
-    "(cocreate games --help)"
-)
-
-
-class UserError(Exception):
-    """A mistake of the user's: reported in one line, exit code 2."""
+from cocreate_ma import cli_records, cli_study, play_cli, roster, run_summary, scenario
+from cocreate_ma.cli_common import USER_ERROR, UserError, agent_params, check_duration
+from cocreate_ma.trajectory import TrajectoryError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -121,55 +95,7 @@ def _parser() -> argparse.ArgumentParser:
         " for every agent condition; repeatable",
     )
     cli_study.add_parsers(sub)  # plot, sweep, study, emergence, cocreation
-    games_cmd = sub.add_parser(
-        "games",
-        help="the games that emerged in a trajectory",
-        description="The games that emerged in a trajectory, as a table.\n\n" + GAMES_LEGEND,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    games_cmd.add_argument(
-        "trajectory", nargs="?", help="a run directory or its trajectory.parquet"
-    )
-    games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    games_cmd.add_argument(
-        "--detector",
-        action="append",
-        default=[],
-        metavar="MODULE:ATTR",
-        help="also run this detector function (e.g. mygames:detect; the working directory"
-        " is searched, as for players); repeatable",
-    )
-    games_cmd.add_argument(
-        "--list", action="store_true", help="list the detectors (no trajectory needed)"
-    )
-    games_cmd.add_argument(
-        "--plugin-path",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="also look for --detector modules in DIR (repeatable; see COCREATE_PLUGIN_PATH)",
-    )
-    diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
-    diag.add_argument(
-        "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
-    )
-    diag.add_argument("--seeds", type=int, help="run this many sessions of the scenario")
-    diag.add_argument("--first-seed", type=int, default=0)
-    diag.add_argument(
-        "--duration", type=float, help="simulated s per session (default: scenario's)"
-    )
-    diag.add_argument("--workers", type=int, help="local processes (default: CPU count)")
-    diag.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
-    for seat in (0, 1):
-        diag.add_argument(f"--seat{seat}", metavar="ALIAS", help=f"another player for seat {seat}")
-        diag.add_argument(
-            f"--seat{seat}-param",
-            action="append",
-            default=[],
-            metavar="KEY=VALUE",
-            help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
-        )
-    diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    cli_records.add_parsers(sub)  # games, diagnose
     play_cli.add_parsers(sub)
     return parser
 
@@ -193,14 +119,12 @@ def _main(argv: Sequence[str] | None) -> int:
             return _scenarios()
         if args.command == "players":
             return _players()
-        if args.command == "games":
-            return _games(args)
+        if args.command in cli_records.COMMANDS:
+            return cli_records.main(args)
         if args.command in cli_study.COMMANDS:
             return cli_study.main(args)
         if args.command == "exploration":
             return _exploration(args)
-        if args.command == "diagnose":
-            return _diagnose(args)
         if args.command in play_cli.COMMANDS:
             return play_cli.main(args)
         return _validate(args)
@@ -237,8 +161,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _run_session(args: argparse.Namespace) -> int:
-    from cocreate_ma import __version__
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import run_scenario
     from cocreate_ma.trajectory import has_trajectory
 
     spec = scenario.load(args.scenario)
@@ -246,7 +169,7 @@ def _run_session(args: argparse.Namespace) -> int:
     if not 0 <= seed <= scenario.MAX_SEED:
         raise UserError(f"--seed must be >= 0 and <= 2**63-1 (as in scenario files), got {seed}")
     if args.duration is not None:
-        _check_duration(args.duration)
+        check_duration(args.duration)
     if args.video_fps <= 0:
         raise UserError(f"--video-fps must be positive, got {args.video_fps}")
     out = args.out or Path("runs") / f"{spec.id}-seed{seed}"
@@ -260,38 +183,17 @@ def _run_session(args: argparse.Namespace) -> int:
         raise UserError(f"--resume: no trajectory in {out} to continue")
     _warn_size(args.duration if args.duration is not None else spec.duration_s)
     video = _video_path(args.video, out)
-    env = spec.make_env(duration_s=args.duration)
-    players = spec.make_players()
-
-    from cocreate_ma.decisions import DecisionRecorder
-
-    recorder = None if args.no_decisions else DecisionRecorder(players, out)
-    meta: dict[str, Any] = {
-        "scenario": spec.as_dict(),
-        "duration_s": env.max_cycles / env.world.config.control_hz,  # as run, after --duration
-    }
-    try:
-        trajectory = run_session(
-            env,
-            players,
-            seed,
-            out_dir=out,
-            meta=meta,
-            progress=not args.quiet,
-            on_step=recorder,
-            overwrite=args.force,
-            resume=args.resume,
-        )
-    finally:
-        env.close()
-        if recorder is not None:
-            recorder.close()  # what was decided is kept even if the session failed
-    catalogue = games.detect(trajectory)
-    summary = run_summary.summarize(trajectory)
-    summary["cocreate_ma"] = __version__
-    summary["games"] = catalogue.as_dict()
-    text = json.dumps(strict_value(summary), indent=2, allow_nan=False)
-    (out / "summary.json").write_text(text + "\n")
+    trajectory = run_scenario(
+        spec,
+        seed,
+        duration_s=args.duration,
+        out_dir=out,
+        decisions=not args.no_decisions,
+        progress=not args.quiet,
+        overwrite=args.force,
+        resume=args.resume,
+    )
+    summary, catalogue = run_summary.write_summary(trajectory, out)
     if video is not None:
         from cocreate_ma.viewer import write_run_video
 
@@ -317,29 +219,6 @@ def _video_path(given: str | None, out: Path) -> Path | None:
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise UserError(f"--video {given}: the file must end in .gif or .mp4")
     return out / path if path.parent == Path() else path
-
-
-def _agent_params(pairs: Sequence[str]) -> dict[str, Any]:
-    """``--agent KEY=VALUE`` pairs as keyword arguments, checked on a real agent."""
-    from cocreate_ma.agent import CoCreationAgent
-
-    params = _pairs("--agent", pairs)
-    if "preset" in params:
-        raise UserError("--agent preset=...: the conditions set the preset")
-    try:
-        CoCreationAgent(**params)
-    except (TypeError, ValueError) as exc:
-        raise UserError(f"--agent {' '.join(pairs)}: {exc}") from exc
-    return params
-
-
-def _check_duration(duration: float) -> None:
-    # 20 Hz is the default control rate; the env repeats the check with the scenario's.
-    if not (math.isfinite(duration) and 0.05 <= duration <= scenario.MAX_DURATION_S):
-        raise UserError(
-            f"--duration must be a finite number of seconds in [0.05, "
-            f"{scenario.MAX_DURATION_S:g}] (24 h, as in scenario files), got {duration}"
-        )
 
 
 #: Trajectory bytes on disk per simulated second, measured on a 60-minute
@@ -403,9 +282,9 @@ def _exploration(args: argparse.Namespace) -> int:
 
     if args.seeds <= 0:
         raise UserError(f"--seeds must be positive, got {args.seeds}")
-    _check_duration(args.duration)
+    check_duration(args.duration)
     rows = study.exploration(
-        range(args.seeds), args.duration, agent_params=_agent_params(args.agent)
+        range(args.seeds), args.duration, agent_params=agent_params(args.agent)
     )
     for row in rows:
         distinct = ", ".join(
@@ -418,128 +297,6 @@ def _exploration(args: argparse.Namespace) -> int:
             f"{row['preset']:<5} vs {row['partner']:<18} n={row['n']}  distinct actions: "
             f"{distinct}  entropy per 30 decisions (bits): {entropy}"
         )
-    return 0
-
-
-def _pairs(option: str, pairs: Sequence[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` pairs as keyword arguments (values parsed as JSON where they parse)."""
-    params: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key:
-            raise UserError(f"{option} {pair!r}: expected KEY=VALUE")
-        try:
-            params[key] = json.loads(text)
-        except json.JSONDecodeError:
-            params[key] = text
-    return params
-
-
-def _diagnose(args: argparse.Namespace) -> int:
-    from cocreate_ma import diagnose
-    from cocreate_ma.funnel_table import format_funnel
-    from cocreate_ma.trajectory import Trajectory
-
-    seats: list[Any] = []
-    for seat in (0, 1):
-        alias, params = (
-            getattr(args, f"seat{seat}"),
-            _pairs(f"--seat{seat}-param", getattr(args, f"seat{seat}_param")),
-        )
-        if params and alias is None:
-            raise UserError(f"--seat{seat}-param needs --seat{seat}")
-        if alias is not None:
-            roster.build(alias, params)  # a bad name or keyword fails here, in one line
-        seats.append(None if alias is None else (alias, params))
-    if args.seeds is None:
-        if any(s is not None for s in seats) or args.duration is not None:
-            raise UserError("--seat0, --seat1 and --duration need --seeds (to run sessions)")
-        funnels = []
-        for target in args.targets:
-            if not Path(target).exists():
-                raise UserError(
-                    f"{target}: no run directory or trajectory file "
-                    "(to run sessions of a scenario, give --seeds)"
-                )
-            funnels.append(diagnose.diagnose(Trajectory.load(target)))
-        title = f"{len(funnels)} trajectories" if len(funnels) > 1 else args.targets[0]
-        sources: list[Any] = list(args.targets)
-    else:
-        funnels, title, sources = _diagnose_sessions(args, tuple(seats))
-    agg = diagnose.aggregate(funnels)
-    if args.json:
-        print(json.dumps({"aggregate": agg, "sources": sources, "sessions": funnels}, indent=1))
-    else:
-        print(title)
-        print(format_funnel(agg))
-    return 0
-
-
-def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str, list[str]]:
-    from cocreate_ma.sweep import Job, run_jobs
-
-    if len(args.targets) != 1:
-        raise UserError("--seeds runs one scenario: give exactly one")
-    if args.seeds <= 0:
-        raise UserError(f"--seeds must be positive, got {args.seeds}")
-    if args.first_seed < 0 or args.first_seed + args.seeds > scenario.MAX_SEED:
-        raise UserError(
-            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
-            f" got {args.first_seed}"
-        )
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
-    if args.duration is not None:
-        _check_duration(args.duration)
-    spec = scenario.load(args.targets[0])
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [
-        Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
-    ]
-
-    from cocreate_ma.progress import Progress
-
-    progress = Progress([1.0] * len(jobs))
-    results = run_jobs(
-        jobs,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        on_result=lambda i, _: progress.update(i),
-    )
-    progress.close()
-    names = " vs ".join(results[0]["seats"]) if results else ""
-    title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
-    if args.duration is not None:
-        title += f", {args.duration:g} s sessions"
-    return [r["diagnose"] for r in results], title, [f"seed {r['seed']}" for r in results]
-
-
-def _games(args: argparse.Namespace) -> int:
-    from cocreate_ma.trajectory import Trajectory
-
-    with roster.plugin_path(args.plugin_path):
-        for target in args.detector:
-            try:
-                name, detector = games.load(target)
-            except games.DetectorError as exc:
-                raise UserError(str(exc)) from exc
-            games.register(name, detector)
-    if args.list:
-        for name, origin, doc in games.available():
-            print(f"{name}  {origin}  {doc}")
-        return 0
-    if args.trajectory is None:
-        raise UserError("give a trajectory (a run directory or its trajectory.parquet), or --list")
-    trajectory = Trajectory.load(args.trajectory)
-    catalogue = games.detect(trajectory)  # skipped plugins: a line of the table, a JSON key
-    if args.json:
-        print(json.dumps(catalogue.as_dict(), indent=2))
-    else:
-        print(run_summary.catalogue_table(catalogue))
-        if catalogue.detections:
-            print(_GAMES_KEY)
-        if any(c.matches is None for c in catalogue.candidates):
-            print(_MOTIFS_KEY)
     return 0
 
 

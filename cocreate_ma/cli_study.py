@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import scenario
+from cocreate_ma.cli_common import UserError, agent_params, check_duration, parse_pairs
 from cocreate_ma.progress import Progress
 from cocreate_ma.sweep import Job
 from cocreate_ma.trajectory import strict_value
@@ -193,9 +194,8 @@ def execute(
     Results come in job order; failures are ``{"index", "error", ...}`` records.
     """
     from cocreate_ma import results as results_file
-    from cocreate_ma.cli import UserError
     from cocreate_ma.session import sigterm_interrupts
-    from cocreate_ma.sweep import check_jobs, run_jobs
+    from cocreate_ma.sweep import check_jobs, job_durations, run_jobs
 
     check_jobs(jobs)
     store = None
@@ -211,7 +211,7 @@ def execute(
     todo = [i for i in range(len(jobs)) if i not in done]
     kept: dict[int, dict[str, Any]] = dict(done)
     failures: dict[int, dict[str, Any]] = {}
-    progress = Progress(_durations(jobs), list(done), quiet=args.quiet)
+    progress = Progress(job_durations(jobs), list(done), quiet=args.quiet)
 
     def arrived(k: int, outcome: dict[str, Any]) -> None:
         i = todo[k]
@@ -248,24 +248,11 @@ def execute(
     return [kept[i] for i in sorted(kept)], [failures[i] for i in sorted(failures)]
 
 
-def _durations(jobs: Sequence[Job]) -> list[float]:
-    """Each job's simulated seconds (its own, or its scenario's)."""
-    from cocreate_ma import scenario
-
-    of: dict[str, float] = {}
-    for job in jobs:
-        if job.duration_s is None and job.scenario not in of:
-            of[job.scenario] = scenario.load(job.scenario).duration_s
-    return [of[j.scenario] if j.duration_s is None else j.duration_s for j in jobs]
-
-
 def _job_text(job: Job) -> str:
     return f"{job.label or job.scenario}, seed {job.seed}"
 
 
 def _check_common(args: argparse.Namespace) -> None:
-    from cocreate_ma.cli import UserError, _check_duration
-
     for name in ("seeds", "participants", "single"):
         value = getattr(args, name, None)
         if value is not None and value <= 0:
@@ -279,7 +266,7 @@ def _check_common(args: argparse.Namespace) -> None:
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1, got {args.workers}")
     if getattr(args, "duration", None) is not None:
-        _check_duration(args.duration)
+        check_duration(args.duration)
     if args.out is not None:
         from cocreate_ma.results import StudyDirError, check_writable
 
@@ -320,7 +307,6 @@ def _seat(seat: Any, override: Any, extra: Mapping[str, Any]) -> Any:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from cocreate_ma.cli import UserError
     from cocreate_ma.plots import plot_run, plot_study
 
     if not Path(args.run).exists():
@@ -341,8 +327,6 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _parse_seat(text: str) -> tuple[int, str, dict[str, Any]]:
-    from cocreate_ma.cli import UserError, _pairs
-
     seat, sep, rest = text.partition("=")
     if not sep or seat not in ("0", "1") or not rest:
         raise UserError(f"--seat {text!r}: expected SEAT=PLAYER[:KEY=VALUE,...], SEAT 0 or 1")
@@ -351,14 +335,13 @@ def _parse_seat(text: str) -> tuple[int, str, dict[str, Any]]:
     if "=" not in params:
         player, params = rest, ""
     pairs = [p for p in params.split(",") if p]
-    return int(seat), player, _pairs(f"--seat {seat}=", pairs)
+    return int(seat), player, parse_pairs(f"--seat {seat}=", pairs)
 
 
 def _sweep(args: argparse.Namespace) -> int:
     from cocreate_ma import cocreation, roster, scenario
-    from cocreate_ma.cli import UserError, _agent_params
 
-    extra = _agent_params(args.agent)
+    extra = agent_params(args.agent)
     overrides: list[Any] = [None, None]
     for text in args.seat:
         seat, player, params = _parse_seat(text)
@@ -392,7 +375,6 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def _emergence(args: argparse.Namespace) -> int:
     from cocreate_ma import study
-    from cocreate_ma.cli import UserError, _agent_params
 
     games = args.games or list(study.GAME_SCENARIOS)
     bad = [g for g in games if g not in study.GAME_SCENARIOS]
@@ -402,7 +384,7 @@ def _emergence(args: argparse.Namespace) -> int:
     bad = [c for c in names if c not in study.CONDITIONS]
     if bad:
         raise UserError(f"unknown condition(s) {bad}; known: {', '.join(study.CONDITIONS)}")
-    extra = _agent_params(args.agent)
+    extra = agent_params(args.agent)
     conditions = {c: _with_agent(study.CONDITIONS[c], extra) for c in names}
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = study.jobs(list(seeds), args.duration, games, conditions)
@@ -422,7 +404,6 @@ def _emergence(args: argparse.Namespace) -> int:
 
 def _cocreation(args: argparse.Namespace) -> int:
     from cocreate_ma import cocreation
-    from cocreate_ma.cli import UserError
 
     cells = list(dict.fromkeys(args.cells or cocreation.DEFAULT_CELLS))
     bad = [c for c in cells if c not in cocreation.CELLS]
@@ -453,10 +434,9 @@ def _plain(options: Mapping[str, Any]) -> dict[str, Any]:
 
 def _paper(args: argparse.Namespace) -> int:
     from cocreate_ma import paper_study
-    from cocreate_ma.cli import _agent_params
 
     start = time.monotonic()
-    extra = _agent_params(args.agent)
+    extra = agent_params(args.agent)
     jobs = paper_study.jobs(
         args.participants, args.first_seed, args.single, not args.no_baseline, extra,
         args.duration,

@@ -65,39 +65,39 @@ class Job:
     decisions: bool = False
 
 
+def job_durations(jobs: Sequence[Job]) -> list[float]:
+    """Each job's simulated seconds (its own, or its scenario's)."""
+    from cocreate_ma import scenario
+
+    of: dict[str, float] = {}
+    for job in jobs:
+        if job.duration_s is None and job.scenario not in of:
+            of[job.scenario] = scenario.load(job.scenario).duration_s
+    return [of[j.scenario] if j.duration_s is None else j.duration_s for j in jobs]
+
+
 def run_job(job: Job) -> dict[str, Any]:
     """Run one job; return its summary (see the module docstring)."""
     from cocreate_ma import games, roster, scenario
     from cocreate_ma.diagnose import diagnose
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import run_scenario
 
     spec = scenario.load(job.scenario)
     players = [
         seat.build() if override is None else roster.build(override[0], dict(override[1]))
         for seat, override in zip(spec.seats, job.seats, strict=True)
     ]
-    env = spec.make_env(duration_s=job.duration_s)
-    meta = {
-        "scenario": spec.as_dict(),
-        "label": job.label,
-        "seats": _seat_names(spec, job),
-        "duration_s": env.max_cycles / env.world.config.control_hz,
-    }
-    recorder = None
-    if job.decisions and job.out_dir is not None:
-        from cocreate_ma.decisions import DecisionRecorder
-
-        recorder = DecisionRecorder(players, job.out_dir)
-    try:
-        # overwrite: a job runs from its seed, so what an interrupted attempt left is replaced.
-        trajectory = run_session(
-            env, players, job.seed, out_dir=job.out_dir, meta=meta, on_step=recorder,
-            overwrite=True,
-        )  # fmt: skip
-    finally:
-        env.close()
-        if recorder is not None:
-            recorder.close()
+    # overwrite: a job runs from its seed, so what an interrupted attempt left is replaced.
+    trajectory = run_scenario(
+        spec,
+        job.seed,
+        players,
+        duration_s=job.duration_s,
+        out_dir=job.out_dir,
+        meta={"label": job.label, "seats": _seat_names(spec, job)},
+        decisions=job.decisions,
+        overwrite=True,
+    )
     catalogue = games.detect(trajectory)
     per_game: dict[str, dict[str, Any]] = {}
     for name in games.DETECTORS:
