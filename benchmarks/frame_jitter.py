@@ -54,7 +54,7 @@ def run(
     seconds: float = 30.0, scenario: str = "paper_condition_2", fps: float = 30.0
 ) -> dict[str, Any]:
     """Play ``seconds`` of ``scenario`` in seat 1 with the scripted person; the numbers."""
-    from cocreate_ma import play, render
+    from cocreate_ma import play, render, viewer
     from cocreate_ma import scenario as scenarios
 
     spec = scenarios.load(scenario)
@@ -68,7 +68,7 @@ def run(
             before_frame=_script(),
             echo=lambda _: None,
         )
-        rows = list(render.iter_rows(result.trajectory))
+        rows = list(viewer.iter_rows(result.trajectory))
     frames = play.jitter_ms(result.frame_times_s)
     lag_ms = np.asarray(result.lag_s) * 1000.0
     renderer = render.Renderer()

@@ -5,9 +5,10 @@ A *row* is a mapping with the trajectory's columns (see
 ``seat{s}_x_m``, ``seat{s}_z_m``, ``seat{s}_grasp``, ``holder``,
 ``ball_x_m`` and ``ball_z_m``, so a frame needs the record alone, never the
 physics. :func:`state_row` makes such a row from a live
-:class:`~cocreate_ma.state.WorldState`. The same :class:`Renderer` draws
-``cocreate run --video``, ``cocreate replay``, the env's ``render()`` and the
-window of ``cocreate play``.
+:class:`~cocreate_ma.state.WorldState`; :mod:`cocreate_ma.viewer` reads a
+record's rows and its renderer (seat names, games) from a trajectory. The
+same :class:`Renderer` draws ``cocreate run --video``, ``cocreate replay``,
+the env's ``render()`` and the window of ``cocreate play``.
 
 A frame shows, looking along +y (seat 0 on the left):
 
@@ -30,7 +31,7 @@ the panel when one is given). Drawing uses Pillow only: no display needed.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -450,82 +451,3 @@ def palette() -> list[tuple[int, int, int]]:
     ]
     colours += [c for c in cube if c not in colours]
     return colours[:256] + [(0, 0, 0)] * (256 - len(colours[:256]))
-
-
-def seat_names(meta: Mapping[str, Any]) -> tuple[str, str]:
-    """Each seat's name for its label, from a trajectory's sidecar.
-
-    ``meta["seat_names"]`` wins (``cocreate play`` writes it); else the
-    scenario's player alias (with its preset, if any); else the player's class.
-    """
-    given = meta.get("seat_names")
-    if isinstance(given, Sequence) and len(given) == 2:
-        return str(given[0]), str(given[1])
-    names = []
-    seats = (meta.get("scenario") or {}).get("seats") or {}
-    players = meta.get("players") or [{}, {}]
-    for s in (0, 1):
-        seat = seats.get(f"seat_{s}") or {}
-        name = str(seat.get("player") or str(players[s].get("class", "")).rpartition(":")[2])
-        preset = (seat.get("params") or {}).get("preset")
-        names.append(f"{name} ({preset})" if preset else name)
-    return names[0], names[1]
-
-
-def renderer_for(
-    trajectory: Any, size: tuple[int, int] = (640, 360), with_games: bool = True
-) -> Renderer:
-    """A renderer for a recorded trajectory: its world, seat names and games.
-
-    Args:
-        trajectory: A :class:`~cocreate_ma.trajectory.Trajectory`.
-        size: Frame size in pixels.
-        with_games: Run the game detectors on the record for the captions.
-    """
-    meta = trajectory.meta
-    world = (meta.get("env") or {}).get("world")
-    config = WorldConfig(**world) if world else WorldConfig()
-    spans: list[GameSpan] = []
-    if with_games and len(trajectory) > 1:
-        from cocreate_ma import games
-
-        spans = [GameSpan.from_detection(d) for d in games.detect(trajectory).detections]
-    duration = meta.get("duration_s")
-    return Renderer(
-        config,
-        size,
-        seat_names(meta),
-        spans,
-        duration_s=float(duration) if duration is not None else None,
-    )
-
-
-def iter_rows(trajectory: Any, every: int = 1, chunk: int = 2000) -> Iterator[dict[str, Any]]:
-    """Every ``every``-th row of a trajectory with the columns a frame reads.
-
-    Rows are converted a chunk at a time, so a long record never exists
-    twice in memory as Python objects.
-    """
-    every = max(1, int(every))
-    table = trajectory.table.select(list(ROW_COLUMNS))
-    for start in range(0, table.num_rows, chunk):
-        part = table.slice(start, chunk).to_pylist()
-        first = (-start) % every
-        yield from part[first::every]
-
-
-def frames(
-    trajectory: Any, fps: float = 10.0, renderer: Renderer | None = None
-) -> tuple[Iterator[np.ndarray], int]:
-    """A trajectory's frames at ``fps`` (a generator) and how many there will be.
-
-    Args:
-        trajectory: The record.
-        fps: Frames per simulated second (at most the control rate; every
-            ``round(control_hz / fps)``-th row is drawn).
-        renderer: Default :func:`renderer_for` the trajectory.
-    """
-    renderer = renderer or renderer_for(trajectory)
-    every = max(1, round(renderer.config.control_hz / fps))
-    total = (len(trajectory) + every - 1) // every
-    return (renderer.draw(row) for row in iter_rows(trajectory, every)), total

@@ -15,15 +15,78 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from cocreate_ma import render, run_summary
 from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.world_config import WorldConfig
 
 #: Seconds a left / right arrow key jumps.
 JUMP_S = 5.0
+
+
+def seat_names(meta: Mapping[str, Any]) -> tuple[str, str]:
+    """Each seat's name for its label, from a trajectory's sidecar.
+
+    ``meta["seat_names"]`` wins (``cocreate play`` writes it); else the
+    scenario's player alias (with its preset, if any); else the player's class.
+    """
+    given = meta.get("seat_names")
+    if isinstance(given, Sequence) and len(given) == 2:
+        return str(given[0]), str(given[1])
+    names = []
+    seats = (meta.get("scenario") or {}).get("seats") or {}
+    players = meta.get("players") or [{}, {}]
+    for s in (0, 1):
+        seat = seats.get(f"seat_{s}") or {}
+        name = str(seat.get("player") or str(players[s].get("class", "")).rpartition(":")[2])
+        preset = (seat.get("params") or {}).get("preset")
+        names.append(f"{name} ({preset})" if preset else name)
+    return names[0], names[1]
+
+
+def renderer_for(
+    trajectory: Any, size: tuple[int, int] = (640, 360), with_games: bool = True
+) -> render.Renderer:
+    """A renderer for a recorded trajectory: its world, seat names and games.
+
+    Args:
+        trajectory: A :class:`~cocreate_ma.trajectory.Trajectory`.
+        size: Frame size in pixels.
+        with_games: Run the game detectors on the record for the captions.
+    """
+    meta = trajectory.meta
+    world = (meta.get("env") or {}).get("world")
+    config = WorldConfig(**world) if world else WorldConfig()
+    spans: list[render.GameSpan] = []
+    if with_games and len(trajectory) > 1:
+        from cocreate_ma import games
+
+        spans = [render.GameSpan.from_detection(d) for d in games.detect(trajectory).detections]
+    duration = meta.get("duration_s")
+    return render.Renderer(
+        config,
+        size,
+        seat_names(meta),
+        spans,
+        duration_s=float(duration) if duration is not None else None,
+    )
+
+
+def iter_rows(trajectory: Any, every: int = 1, chunk: int = 2000) -> Iterator[dict[str, Any]]:
+    """Every ``every``-th row of a trajectory with the columns a frame reads.
+
+    Rows are converted a chunk at a time, so a long record never exists
+    twice in memory as Python objects.
+    """
+    every = max(1, int(every))
+    table = trajectory.table.select(list(render.ROW_COLUMNS))
+    for start in range(0, table.num_rows, chunk):
+        part = table.slice(start, chunk).to_pylist()
+        first = (-start) % every
+        yield from part[first::every]
 
 
 def write_run_video(
@@ -50,9 +113,9 @@ def write_run_video(
         progress: Show a progress bar on stderr.
     """
     trajectory = run if isinstance(run, Trajectory) else Trajectory.load(run)
-    renderer = render.renderer_for(trajectory, size)
+    renderer = renderer_for(trajectory, size)
     every = max(1, round(renderer.config.control_hz / (fps * speed)))
-    picked = (row for row in render.iter_rows(trajectory, every) if start_s <= row["t_s"] <= end_s)
+    picked = (row for row in iter_rows(trajectory, every) if start_s <= row["t_s"] <= end_s)
     span = min(end_s, float(trajectory.column("t_s")[-1])) - max(start_s, 0.0)
     total = max(0, math.floor(span * renderer.config.control_hz / every) + 1)
     stream = (renderer.draw(row) for row in picked)
@@ -83,8 +146,8 @@ def view(
     if not (math.isfinite(speed) and speed > 0):
         raise ValueError(f"speed must be positive, got {speed}")
     trajectory = run if isinstance(run, Trajectory) else Trajectory.load(run)
-    renderer = render.renderer_for(trajectory, size)
-    rows = list(render.iter_rows(trajectory))
+    renderer = renderer_for(trajectory, size)
+    rows = list(iter_rows(trajectory))
     if not rows:
         return []
     end_s = float(rows[-1]["t_s"])

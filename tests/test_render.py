@@ -133,8 +133,8 @@ def test_replay_writes_a_video_from_the_records_alone(recorded, tmp_path, capsys
     frames = iio.imread(gif, index=None)
     assert frames.shape == (21, 360, 640, 3)
     trajectory = Trajectory.load(recorded)
-    renderer = render.renderer_for(trajectory)
-    row = list(render.iter_rows(trajectory))[-1]
+    renderer = viewer.renderer_for(trajectory)
+    row = list(viewer.iter_rows(trajectory))[-1]
     x, y = renderer.to_px(row["seat1_x_m"], row["seat1_z_m"])
     colour = "holding" if row["holder"] == 1 else ("closed" if row["seat1_grasp"] > 0.5 else "open")
     assert _is(frames[-1][round(y), round(x)], colour)
@@ -149,7 +149,7 @@ def test_run_video_is_drawn_from_the_record(tmp_path):
     assert code == 0
     frames = iio.imread(out / "clip.gif", index=None)
     assert frames.shape == (11, 360, 640, 3)
-    seat_names = render.seat_names(Trajectory.load(out).meta)
+    seat_names = viewer.seat_names(Trajectory.load(out).meta)
     assert seat_names == ("cocreation_agent (fast)", "roller")
 
 
@@ -192,8 +192,8 @@ def test_a_clip_is_the_span_asked_for(recorded, tmp_path):
     count = viewer.write_run_video(recorded, path, fps=10, start_s=0.5, end_s=1.5)
     frames = iio.imread(path, index=None)
     assert count == 11 == len(frames)
-    renderer = render.renderer_for(Trajectory.load(recorded))
-    first = renderer.draw(list(render.iter_rows(Trajectory.load(recorded)))[10])  # t = 0.5 s
+    renderer = viewer.renderer_for(Trajectory.load(recorded))
+    first = renderer.draw(list(viewer.iter_rows(Trajectory.load(recorded)))[10])  # t = 0.5 s
     top = slice(0, renderer._band_top)
     assert np.abs(frames[0][top].astype(int) - first[top]).max() < 40  # the clock says 0:00.5
 
