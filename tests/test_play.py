@@ -12,7 +12,7 @@ import numpy as np
 import pygame
 import pytest
 
-from cocreate_ma import cli, play
+from cocreate_ma import cli, play, play_session, play_window
 from cocreate_ma.input_map import InputMapping, InputState, MappingError, load_mapping
 from cocreate_ma.person import PRESSED, RELEASED, LiveInput, LoggedInput, Person
 from cocreate_ma.render import Renderer
@@ -317,17 +317,17 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
 
     agent = CoCreationAgent(preset="fast")
     agent.reset(0)
-    assert play._panel_values(agent) == {}  # before its first decision
+    assert play_session._panel_values(agent) == {}  # before its first decision
     obs = np.zeros(17, np.float32)
     agent.act(obs)
-    values = play._panel_values(agent)
+    values = play_session._panel_values(agent)
     snapshot = agent.snapshot()
     chosen = int(snapshot["action"])
     for rule in ("partner", "ball"):
         for key in ("motiv", "ruled", "habit"):
             assert values[f"{key}_{rule}"] == float(snapshot[f"{key}_{rule}"][chosen])
-    assert play._panel_values(Person()) == {}  # a player without any: nothing, no error
-    lines = play._panel_lines(values, [GameSpan("passing", 3.0, 9.0, 2, 0)], ("a", "b"), {})
+    assert play_session._panel_values(Person()) == {}  # a player without any: nothing, no error
+    lines = play_window._panel_lines(values, [GameSpan("passing", 3.0, 9.0, 2, 0)], ("a", "b"), {})
     assert any(line.strip().startswith("motiv_partner") for line in lines)
     assert "games so far (1)" in lines and any("passing 3-9 s x2" in line for line in lines)
 
