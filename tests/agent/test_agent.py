@@ -62,7 +62,9 @@ def test_exploration_comes_from_the_model() -> None:
     dense = AgentConfig(memory=MemoryConfig(capacity=4000, action_bandwidth=0.1))
     for seed in (0, 1):
         smooth = _toy_session(CoCreationAgent(dense), seed)
-        exact = _toy_session(CoCreationAgent(AgentConfig(memory=MemoryConfig())), seed)
+        exact = _toy_session(
+            CoCreationAgent(AgentConfig(memory=MemoryConfig(density_action_bandwidth=0.0))), seed
+        )
         split = _toy_session(CoCreationAgent(), seed)
         assert split.distinct_actions() >= 40
         assert split._rules[0].memory.config.action_bandwidth == 0.0
@@ -95,7 +97,7 @@ def test_memory_keywords_and_capacity() -> None:
     own = AgentConfig(memory=MemoryConfig(capacity=1000, action_bandwidth=0.1))
     assert memory(CoCreationAgent(own, density_action_bandwidth=0.1)).capacity == 1000
     with pytest.raises(ValueError, match="exact-match conditional"):
-        CoCreationAgent(own, action_bandwidth=0.1, density_action_bandwidth=0.1)
+        CoCreationAgent(own, action_bandwidth=0.1, density_action_bandwidth=0.2)
     for bad in (float("nan"), -0.1, float("inf")):
         with pytest.raises(ValueError, match="density_action_bandwidth must be finite"):
             CoCreationAgent(density_action_bandwidth=bad)

@@ -16,6 +16,14 @@ from cocreate_ma.agent.actions import N_ACTIONS, action_grid, action_index, acti
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 
 FIELDS = ("info", "entropy", "ess", "log_density")
+#: The estimator alone: exact action match in the density too, nothing pooled.
+EXACT: dict[str, Any] = {"density_action_bandwidth": 0.0}
+#: (name, config keywords, reference keywords) of the three action kernels.
+VARIANTS = (
+    ("exact", EXACT, {}),
+    ("pooled", {}, {"pool_bandwidth": 0.1}),
+    ("joint", {"action_bandwidth": 0.15}, {"action_bandwidth": 0.15}),
+)
 
 
 def _fill(cfg: MemoryConfig, c: np.ndarray, a: np.ndarray, r: np.ndarray) -> KernelMemory:
@@ -50,9 +58,11 @@ def test_action_kernel_columns_sum_to_one() -> None:
 # ---------------------------------------------------------------- reference
 
 
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.15])
+@pytest.mark.parametrize(("variant", "kw", "ref_kw"), VARIANTS, ids=[v[0] for v in VARIANTS])
 @pytest.mark.parametrize("prior_weight", [1e-3, 1.0])
-def test_fast_agrees_with_reference(action_bandwidth: float, prior_weight: float) -> None:
+def test_fast_agrees_with_reference(
+    variant: str, kw: dict[str, Any], ref_kw: dict[str, Any], prior_weight: float
+) -> None:
     rng = np.random.default_rng(7)
     n = 30
     c, r = rng.random((n, 2)), rng.random((n, 2))
@@ -64,10 +74,11 @@ def test_fast_agrees_with_reference(action_bandwidth: float, prior_weight: float
         context_bandwidth=(0.3, 0.2),
         response_bandwidth=(0.15, 0.25),
         prior_weight=prior_weight,
-        action_bandwidth=action_bandwidth,
+        **kw,
     )
     mem = _fill(cfg, c, a, r)
-    only = [0, 1, 2, 3, 4, 5, 6, 30, 124]
+    # Pooling needs every action's I; the others are spot-checked.
+    only = list(range(N_ACTIONS)) if variant == "pooled" else [0, 1, 2, 3, 4, 5, 6, 30, 124]
     for query in rng.random((2, 2)):
         got = mem.evaluate(query)
         ref = reference_stats(
@@ -78,19 +89,20 @@ def test_fast_agrees_with_reference(action_bandwidth: float, prior_weight: float
             np.array([0.3, 0.2]),
             np.array([0.15, 0.25]),
             prior_weight=prior_weight,
-            action_bandwidth=action_bandwidth,
-            only=only,
+            only=None if variant == "pooled" else only,
+            **ref_kw,
         )
-        for f in FIELDS:
+        for f in (*FIELDS, "log_count"):
             np.testing.assert_allclose(
                 getattr(got, f)[only], ref[f][only], rtol=0, atol=1e-9, err_msg=f
             )
 
 
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.1])
-def test_evaluate_action_equals_evaluate(action_bandwidth: float) -> None:
+@pytest.mark.parametrize("kw", [EXACT, {"action_bandwidth": 0.1}], ids=["exact", "joint"])
+def test_evaluate_action_equals_evaluate(kw: dict[str, Any]) -> None:
+    # The pooled variant's evaluate_action is the exact-match one (own I).
     rng = np.random.default_rng(8)
-    cfg = MemoryConfig(capacity=100, action_bandwidth=action_bandwidth)
+    cfg = MemoryConfig(capacity=100, **kw)
     mem = _fill(cfg, rng.random((80, 6)), rng.integers(0, 10, 80), rng.random((80, 3)))
     query = rng.random(6)
     stats = mem.evaluate(query)
@@ -124,7 +136,9 @@ def test_surprise_matches_explicit_conditional() -> None:
 def test_uniform_weights_give_zero_information(prior_weight: float) -> None:
     rng = np.random.default_rng(0)
     n = 50
-    cfg = MemoryConfig(context_dim=2, response_dim=2, capacity=n, prior_weight=prior_weight)
+    cfg = MemoryConfig(
+        context_dim=2, response_dim=2, capacity=n, prior_weight=prior_weight, **EXACT
+    )
     mem = KernelMemory.from_samples(np.zeros((n, 2)), np.full(n, 4), rng.random((n, 2)), cfg)
     stats = mem.evaluate(np.zeros(2))
     assert stats.info[4] == pytest.approx(0.0, abs=1e-12)
@@ -151,6 +165,7 @@ def test_far_apart_single_samples_give_closed_form_information(n: int) -> None:
         response_high=100.0 * (n - 1) + 70.5,
         context_bandwidth=1.0,
         response_bandwidth=1.0,
+        **EXACT,
     )
     mem = KernelMemory.from_samples(contexts, np.zeros(n, int), responses, cfg)
     grid = -20.5 + (np.arange(3) + 0.5) / 3 * (100.0 * (n - 1) + 91.0)
@@ -185,7 +200,10 @@ def test_entropy_never_below_kernel_entropy() -> None:
 def test_unexperienced_actions_get_prior_values() -> None:
     rng = np.random.default_rng(1)
     mem = KernelMemory.from_samples(
-        rng.random((40, 6)), np.zeros(40, int), np.full((40, 3), 0.5), MemoryConfig(capacity=40)
+        rng.random((40, 6)),
+        np.zeros(40, int),
+        np.full((40, 3), 0.5),
+        MemoryConfig(capacity=40, **EXACT),
     )
     stats = mem.evaluate(rng.random(6))
     # A broad conditional against a concentrated marginal: large I (open point 3).
@@ -213,7 +231,12 @@ def test_constant_responses_stay_finite() -> None:
 
 
 # Leave-one-out needs a prior; a tiny one over a wide box barely touches the densities.
-LOO: dict[str, Any] = {"prior_weight": 1e-3, "response_low": -8.0, "response_high": 8.0}
+LOO: dict[str, Any] = {
+    "prior_weight": 1e-3,
+    "response_low": -8.0,
+    "response_high": 8.0,
+    **EXACT,
+}
 
 
 def _mean_info_1d(rho: float, n: int, seed: int, est: dict[str, Any]) -> float:
@@ -402,9 +425,9 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     # kernel, while I, H and ess stay those of exact matching.
     rng = np.random.default_rng(12)
     c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
-    base: dict[str, Any] = dict(capacity=200)
+    base: dict[str, Any] = dict(capacity=200, pool_info=False)
     hybrid = _fill(MemoryConfig(**base, density_action_bandwidth=0.1), c, a, r)
-    exact = _fill(MemoryConfig(**base), c, a, r)
+    exact = _fill(MemoryConfig(**base, **EXACT), c, a, r)
     dense = _fill(MemoryConfig(**base, action_bandwidth=0.1), c, a, r)
     query = rng.random(6)
     h, e, d = hybrid.evaluate(query), exact.evaluate(query), dense.evaluate(query)
@@ -432,12 +455,11 @@ def test_density_action_kernel_smooths_counts_only() -> None:
 def test_pooled_information_averages_neighbours_by_mass() -> None:
     rng = np.random.default_rng(13)
     c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
-    base = dict(capacity=200, density_action_bandwidth=0.1)
-    plain = _fill(MemoryConfig(**base), c, a, r)
-    pooled = _fill(MemoryConfig(**base, pool_info=True), c, a, r)
+    plain = _fill(MemoryConfig(capacity=200, pool_info=False), c, a, r)
+    pooled = _fill(MemoryConfig(capacity=200), c, a, r)
     query = rng.random(6)
     p, q = plain.evaluate(query), pooled.evaluate(query)
-    exact = _fill(MemoryConfig(capacity=200), c, a, r).evaluate(query)
+    exact = _fill(MemoryConfig(capacity=200, **EXACT), c, a, r).evaluate(query)
     weights = action_kernel(0.1) * (np.exp(exact.log_count) + 1.0)[None, :]
     want = (weights @ exact.info) / weights.sum(axis=1)
     np.testing.assert_allclose(q.info, want, rtol=1e-12, atol=1e-12)
@@ -447,10 +469,14 @@ def test_pooled_information_averages_neighbours_by_mass() -> None:
 
 
 def test_config_validation() -> None:
-    with pytest.raises(ValueError, match="pool_info needs"):
-        MemoryConfig(pool_info=True)
-    with pytest.raises(ValueError, match="exact-match conditional"):
-        MemoryConfig(action_bandwidth=0.1, capacity=100, density_action_bandwidth=0.1)
+    # The joint variant: the pooled variant's settings do not apply to it.
+    joint = MemoryConfig(action_bandwidth=0.1, capacity=100)
+    assert (joint.density_action_bandwidth, joint.pool_info) == (None, False)
+    assert joint == MemoryConfig(action_bandwidth=0.1, capacity=100, pool_info=False)
+    with pytest.raises(ValueError, match="belongs to the pooled variant"):
+        MemoryConfig(action_bandwidth=0.1, capacity=100, density_action_bandwidth=0.3)
+    assert type(KernelMemory(joint)).__name__ == "JointMemory"
+    assert type(KernelMemory()).__name__ == "PooledMemory"
     with pytest.raises(ValueError, match="density_action_bandwidth must be"):
         MemoryConfig(density_action_bandwidth=-1.0)
     with pytest.raises(ValueError, match="capacity"):

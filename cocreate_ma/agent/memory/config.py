@@ -14,11 +14,22 @@ __all__ = ["ActionStats", "MemoryConfig", "saved_config"]
 
 #: Most samples the joint variant holds: its Gram matrix is dense, O(N²) memory.
 JOINT_MAX_CAPACITY = 4096
+_POOLED_DENSITY_BANDWIDTH = 0.1
 
 
 @dataclass(frozen=True)
 class MemoryConfig:
     """Settings of one kernel memory.
+
+    The defaults are the pooled variant: an exact-match conditional, an action
+    kernel of 0.1 on ``p(c, a)`` and I pooled under it. ``action_bandwidth > 0``
+    names the one alternative, the joint variant (the action kernel in the
+    conditional and the density alike, at most 4096 samples); the pooled
+    variant's ``density_action_bandwidth`` and ``pool_info`` do not apply to it:
+    left at their defaults, they are stored as ``None`` and ``False`` (so that
+    configs of the joint variant compare equal), and any other density kernel
+    is an error. See
+    :mod:`cocreate_ma.agent.density`.
 
     Attributes:
         context_dim: Dimension of the context ``c``.
@@ -30,14 +41,15 @@ class MemoryConfig:
             equivalents (must be > 0: leave-one-out needs it).
         prior_points_per_dim: Midpoint-grid points per response dimension used to
             integrate over the prior's share.
-        action_bandwidth: Action kernel bandwidth in posture units (0: exact match)
-            of the conditional p(r|c, a), hence of I and H.
-        density_action_bandwidth: Action kernel bandwidth of the density p(c, a)
-            alone (``ActionStats.log_count``, behind trust), with an exact-match
-            conditional; ``None``: the conditional's kernel (see :mod:`cocreate_ma.agent.density`).
-        pool_info: With ``density_action_bandwidth``, report each action's I
-            averaged over the actions under that kernel, each weighted by
-            ``K[a, b] (count_b + w0)`` (see :mod:`cocreate_ma.agent.density`).
+        action_bandwidth: The joint variant's action kernel bandwidth in posture
+            units, in the conditional p(r|c, a) (hence I and H) and in p(c, a);
+            0 is the pooled variant.
+        density_action_bandwidth: The pooled variant's action kernel bandwidth
+            of the density p(c, a) alone (``ActionStats.log_count``, behind
+            trust); 0 or ``None``: exact match there too.
+        pool_info: The pooled variant reports each action's I averaged over the
+            actions under the density's kernel, each weighted by
+            ``K[a, b] (count_b + w0)`` (no effect without that kernel).
         context_bandwidth: Fixed context bandwidths (scalar or per dimension);
             ``None`` estimates them from the data.
         response_bandwidth: Fixed response bandwidths; ``None`` estimates them.
@@ -58,8 +70,8 @@ class MemoryConfig:
     prior_weight: float = 1.0
     prior_points_per_dim: int = 3
     action_bandwidth: float = 0.0
-    density_action_bandwidth: float | None = None
-    pool_info: bool = False
+    density_action_bandwidth: float | None = _POOLED_DENSITY_BANDWIDTH
+    pool_info: bool = True
     context_bandwidth: float | tuple[float, ...] | None = None
     response_bandwidth: float | tuple[float, ...] | None = None
     bandwidth_scale: float = 2.0
@@ -90,15 +102,18 @@ class MemoryConfig:
             dab = self.density_action_bandwidth
             if not (math.isfinite(dab) and dab >= 0):
                 raise ValueError(f"density_action_bandwidth must be finite and >= 0, got {dab}")
-            if self.action_bandwidth > 0:
+        if self.action_bandwidth > 0:
+            # The joint variant: the pooled variant's settings do not apply;
+            # only their defaults (or None / False) are accepted, and stored
+            # as None / False.
+            if self.density_action_bandwidth not in (None, _POOLED_DENSITY_BANDWIDTH):
                 raise ValueError(
-                    "density_action_bandwidth needs an exact-match conditional"
-                    " (action_bandwidth = 0); leave it None to share the action kernel"
+                    "density_action_bandwidth belongs to the pooled variant (an exact-match"
+                    " conditional); the joint variant (action_bandwidth > 0) smooths p(c, a)"
+                    " with its own kernel: leave density_action_bandwidth unset"
                 )
-        if self.pool_info and not self.density_action_bandwidth:
-            raise ValueError("pool_info needs a density_action_bandwidth to pool with")
-        if self.prior_weight < 0 or self.action_bandwidth < 0:
-            raise ValueError("prior_weight and action_bandwidth must be >= 0")
+            object.__setattr__(self, "density_action_bandwidth", None)
+            object.__setattr__(self, "pool_info", False)
         low = np.broadcast_to(np.asarray(self.response_low, float), (self.response_dim,))
         high = np.broadcast_to(np.asarray(self.response_high, float), (self.response_dim,))
         if np.any(high <= low):
