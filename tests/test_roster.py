@@ -185,7 +185,7 @@ def test_plugin_path_env_var_cwd_and_context(tmp_path, monkeypatch):
 
 
 def test_errors_building_a_player_are_one_line_player_errors():
-    with pytest.raises(roster.PlayerError, match=r"cocreation_agent: AttributeError"):
+    with pytest.raises(roster.PlayerError, match="cocreation_agent: config must be an AgentConfig"):
         roster.build("cocreation_agent", {"config": "x"})
 
 

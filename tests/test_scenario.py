@@ -265,7 +265,7 @@ def test_building_a_seat_names_the_file_and_the_key(tmp_path):
     with pytest.raises(ScenarioError) as info:
         spec.seats[0].check()
     assert info.value.source == str(path) and info.value.key == "seats.seat_0.params"
-    assert "AttributeError" in info.value.reason
+    assert "config must be an AgentConfig" in info.value.reason
 
 
 def test_checking_a_seat_never_calls_a_factory(tmp_path):

@@ -4,11 +4,12 @@ Pure numpy; never imports the physics.
 """
 
 from cocreate_ma.agent.actions import LEVELS, N_ACTIONS, action_grid, action_index, action_kernel
-from cocreate_ma.agent.agent import (
+from cocreate_ma.agent.agent import CoCreationAgent
+from cocreate_ma.agent.config import (
     BALL_RULE,
+    MEMORY_VARIANTS,
     PARTNER_RULE,
     AgentConfig,
-    CoCreationAgent,
     RuleSpec,
 )
 from cocreate_ma.agent.density import ActionStats, KernelMemory, MemoryConfig
@@ -16,6 +17,7 @@ from cocreate_ma.agent.density import ActionStats, KernelMemory, MemoryConfig
 __all__ = [
     "BALL_RULE",
     "LEVELS",
+    "MEMORY_VARIANTS",
     "N_ACTIONS",
     "PARTNER_RULE",
     "ActionStats",

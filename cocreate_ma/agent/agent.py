@@ -28,8 +28,9 @@ Exploration (DESIGN open point 3):
     tempered by ``trust = (count / N)^β``.
 
 Arguments:
-    config: An :class:`AgentConfig`; or build one with ``preset`` ("fast":
-    γ = 3, "slow": γ = 1) and keyword overrides.
+    config: An :class:`AgentConfig`; or plain parameters that
+    :meth:`AgentConfig.from_params` composes into one (``preset`` "fast":
+    γ = 3, "slow": γ = 1; see :mod:`cocreate_ma.agent.config`).
 
 Version history:
     0.1: first version.
@@ -37,17 +38,24 @@ Version history:
 
 from __future__ import annotations
 
-import dataclasses
+import inspect
 import math
 import os
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from cocreate_ma.agent import checkpoint
 from cocreate_ma.agent.actions import N_ACTIONS, action_grid
-from cocreate_ma.agent.density import KernelMemory, MemoryConfig
+from cocreate_ma.agent.config import (
+    BALL_RULE,
+    MOTIONS,
+    PARAMS,
+    PARTNER_RULE,
+    AgentConfig,
+    RuleSpec,
+)
+from cocreate_ma.agent.density import KernelMemory
 from cocreate_ma.agent.indices import (
     HABIT_FUNCTIONS,
     HabitTrace,
@@ -70,40 +78,6 @@ __all__ = [
     "motion_path",
 ]
 
-#: How an action is carried out (see :class:`AgentConfig`).
-MOTIONS = ("glide", "min_jerk", "jump")
-
-
-@dataclass(frozen=True)
-class RuleSpec:
-    """What one rule type looks at.
-
-    Attributes:
-        name: Short name, used in ``Decision.info`` keys.
-        target: Whose turn/stop events trigger an observation: ``"other"`` (the
-            other seat's hand) or ``"ball"``.
-        context: Observation fields of the context ``c``.
-        response: Observation fields of the response ``r``.
-        response_low: Lower corner of the response box (the prior's support).
-        response_high: Upper corner of the response box.
-    """
-
-    name: str
-    target: str
-    context: tuple[str, ...]
-    response: tuple[str, ...]
-    response_low: tuple[float, ...]
-    response_high: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        if self.target not in ("other", "ball"):
-            raise ValueError(f"rule {self.name!r}: target must be 'other' or 'ball'")
-        for f in (*self.context, *self.response):
-            if f not in INDEX:
-                raise ValueError(f"rule {self.name!r}: unknown observation field {f!r}")
-        if not len(self.response_low) == len(self.response_high) == len(self.response):
-            raise ValueError(f"rule {self.name!r}: response box must match the response fields")
-
 
 def motion_path(motion: str, start: np.ndarray, action: np.ndarray, frac: float) -> np.ndarray:
     """The posture commanded ``frac`` of a decision interval after deciding ``action``.
@@ -123,126 +97,6 @@ def motion_path(motion: str, start: np.ndarray, action: np.ndarray, frac: float)
         frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
     out: np.ndarray = start + frac * (action - start)
     return out
-
-
-PARTNER_RULE = RuleSpec(
-    name="partner",
-    target="other",
-    context=("own_reach", "own_height", "own_grasp", "other_reach", "other_height", "other_grasp"),
-    response=("other_reach", "other_height", "other_grasp"),
-    response_low=(0.0, 0.0, 0.0),
-    response_high=(1.0, 1.0, 1.0),
-)
-BALL_RULE = RuleSpec(
-    name="ball",
-    target="ball",
-    context=("own_reach", "own_height", "own_grasp", "ball_reach", "ball_height", "i_hold"),
-    response=("ball_reach", "ball_height", "i_hold"),
-    # Heights above 2 (high tosses) fall outside the prior's box, which is fine.
-    response_low=(-0.5, -0.2, 0.0),
-    response_high=(2.5, 2.0, 1.0),
-)
-
-
-@dataclass(frozen=True)
-class AgentConfig:
-    """Parameters of the co-creation agent.
-
-    Attributes:
-        gamma: Habituation step ``γ`` (paper: 3 fast, 1 slow).
-        beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
-        habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"``.
-        habituation: False for the never-habituating baseline.
-        habit_bandwidth_scale: The habit trace's context bandwidth as a multiple
-            of the memories' (1: the same kernel; smaller: habituation stays
-            closer to the context where a rule was confirmed). Measured (fast,
-            seeds 0-19, reciprocated passing / drop-take / feint /
-            complementary / rolling of 20): 1 gives 10 / 10 / 1 / 0 / 0; 0.5
-            gives 5 / 6 / 4 / 1 / 0; 0.25 gives 4 / 8 / 1 / 0 / 0; 2 gives 7 / 8
-            / 2 / 3 / 0.
-        excitement_samples: 0 (default, the paper's model): habituation at
-            the rate ``h`` gives. Positive: the named extension *excitement-
-            regulated habituation* from the paper's future work ("if a partner
-            is excited enough, the robot decelerates habituation and stays with
-            current rules"): the partner's excitement ``e`` is a running mean,
-            over about this many partner-rule observations, of whether the
-            partner *answered*: the observation was triggered by the partner's
-            own move (its hand turned or stopped, not the one-second timeout)
-            and that response was the predicted one (surprise below the
-            conditional entropy). Every habit increment is scaled by
-            ``1 - e``. A partner who keeps answering as predicted holds the
-            agent on the rule; one who stops moving (bored, or never engaged)
-            or moves unpredictably lets it habituate and move on. At least 1.
-        decision_interval_s: Seconds between decisions.
-        motion: ``"glide"`` (default): the commanded posture moves linearly to
-            the chosen action over the decision interval, as the paper's
-            action is "the posture one second after the robot begins to act";
-            ``"jump"``: the action is commanded at once (the hand then gets
-            there at the env's speed limit, in about half a second);
-            ``"min_jerk"``: the same path with a minimum-jerk time course
-            (Flash & Hogan 1985), slow at both ends and 1.875 times the mean
-            speed mid-move.
-            Measured (fast, seeds 0-99, reciprocated passing / drop-take / feint
-            / complementary / rolling of 100): glide 37 / 41 / 12 / 8 / 0,
-            min_jerk 38 / 41 / 8 / 9 / 1, jump 11 / 11 / 8 / 9 / 1.
-        observe_interval_s: Longest time between a rule type's observations.
-        rules: The rule types.
-        memory: Memory settings shared by the rule types (dimensions and the
-            response box come from each :class:`RuleSpec`).
-    """
-
-    gamma: float = 3.0
-    beta: float = 0.5
-    habit_fn: str = "step"
-    habituation: bool = True
-    decision_interval_s: float = 1.0
-    observe_interval_s: float = 1.0
-    motion: str = "glide"
-    habit_bandwidth_scale: float = 1.0
-    excitement_samples: float = 0.0
-    rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
-    # The pooled memory: exact action match in the conditional, the action
-    # kernel on p(c, a) alone and I pooled over it (see the density module doc).
-    memory: MemoryConfig = field(
-        default_factory=lambda: MemoryConfig(
-            action_bandwidth=0.0, density_action_bandwidth=0.1, pool_info=True
-        )
-    )
-
-    def __post_init__(self) -> None:
-        if self.habit_fn not in HABIT_FUNCTIONS:
-            raise ValueError(f"habit_fn must be one of {sorted(HABIT_FUNCTIONS)}")
-        if self.gamma < 0 or self.beta < 0:
-            raise ValueError("gamma and beta must be >= 0")
-        if self.motion not in MOTIONS:
-            raise ValueError(f"motion must be one of {', '.join(MOTIONS)}; got {self.motion!r}")
-        if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
-            raise ValueError("habit_bandwidth_scale must be finite and positive")
-        n = self.excitement_samples
-        if not (math.isfinite(n) and (n == 0 or n >= 1)):
-            raise ValueError(f"excitement_samples must be 0 (off) or finite and >= 1, got {n}")
-        if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
-            raise ValueError("intervals must be positive")
-        if not self.rules:
-            raise ValueError("at least one rule type is needed")
-
-    @classmethod
-    def preset(cls, name: str, **overrides: Any) -> AgentConfig:
-        """Return the ``"fast"`` (γ = 3) or ``"slow"`` (γ = 1) habituation preset."""
-        presets = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
-        if name not in presets:
-            raise ValueError(f"unknown preset {name!r}; choose from {sorted(presets)}")
-        return cls(**{**presets[name], **overrides})
-
-    def memory_config(self, rule: RuleSpec) -> MemoryConfig:
-        """The memory settings of one rule type."""
-        return dataclasses.replace(
-            self.memory,
-            context_dim=len(rule.context),
-            response_dim=len(rule.response),
-            response_low=rule.response_low,
-            response_high=rule.response_high,
-        )
 
 
 #: The per-action values of :meth:`CoCreationAgent.snapshot`, per rule type:
@@ -269,83 +123,30 @@ class CoCreationAgent:
     """The paper's robot model as a :class:`~cocreate_ma.interfaces.Player`.
 
     Args:
-        config: Full configuration; if given, ``preset`` and the overrides from
-            ``gamma`` to ``motion`` (the :class:`AgentConfig` fields) must be
-            unset, while the memory overrides below still apply to it.
-        preset: ``"fast"`` (γ = 3) or ``"slow"`` (γ = 1).
-        gamma: Override of the habituation step.
-        beta: Override of the trust exponent.
-        habit_fn: Override of the habit function (``"step"``, ``"linear"``, ``"tanh"``).
-        habituation: False for the never-habituating baseline.
-        prior_weight: Override of the memories' prior weight.
-        action_bandwidth: Override of the action kernel bandwidth of the memories'
-            conditional and density alike (default 0.1, the dense path, at most
-            4000 samples; 0: exact match everywhere).
-        density_action_bandwidth: An action kernel on the density p(c, a) alone,
-            with an exact-match conditional (``action_bandwidth`` then defaults
-            to 0): the fast variant, 20-75x cheaper per decision at N = 1000-4000.
-            Without ``config``, an exact-match conditional (this, or
-            ``action_bandwidth=0``) also gets :class:`MemoryConfig`'s default
-            capacity (20 000 samples) instead of the dense path's 4000.
-        pool_info: With ``density_action_bandwidth``, pool each action's I over
-            its neighbours under that kernel (the recommended fast variant:
-            ``CoCreationAgent(density_action_bandwidth=0.1, pool_info=True)``).
-        estimator: Override of the memories' I estimator.
-        motion: Override of how an action is carried out (one of :data:`MOTIONS`).
-        habit_bandwidth_scale: Override of the habit trace's context bandwidth,
-            as a multiple of the memories'.
-        excitement_samples: Override: excitement-regulated habituation (see
-            :class:`AgentConfig`; 0 is the paper's model).
+        config: The whole configuration; or None to compose one from ``params``.
+        **params: Plain parameters for :meth:`AgentConfig.from_params`
+            (``preset``, ``memory``, ``rules`` and the fields of
+            :class:`AgentConfig` and
+            :class:`~cocreate_ma.agent.density.MemoryConfig`), as a scenario
+            seat gives them; only without ``config``.
+
+    Raises:
+        ValueError: A parameter is unknown or invalid, or both ``config`` and
+            ``params`` are given.
+        TypeError: ``config`` is not an :class:`AgentConfig`.
     """
 
-    def __init__(
-        self,
-        config: AgentConfig | None = None,
-        *,
-        preset: str = "fast",
-        gamma: float | None = None,
-        beta: float | None = None,
-        habit_fn: str | None = None,
-        habituation: bool | None = None,
-        prior_weight: float | None = None,
-        action_bandwidth: float | None = None,
-        density_action_bandwidth: float | None = None,
-        pool_info: bool | None = None,
-        estimator: str | None = None,
-        motion: str | None = None,
-        habit_bandwidth_scale: float | None = None,
-        excitement_samples: float | None = None,
-    ) -> None:
-        overrides = _given(
-            gamma=gamma,
-            beta=beta,
-            habit_fn=habit_fn,
-            habituation=habituation,
-            motion=motion,
-            habit_bandwidth_scale=habit_bandwidth_scale,
-            excitement_samples=excitement_samples,
-        )
-        given_config = config is not None
+    def __init__(self, config: AgentConfig | None = None, **params: Any) -> None:
         if config is None:
-            config = AgentConfig.preset(preset, **overrides)
-        elif overrides:
-            raise ValueError("pass either a config or keyword overrides, not both")
-        memory = _given(
-            prior_weight=prior_weight,
-            action_bandwidth=action_bandwidth,
-            density_action_bandwidth=density_action_bandwidth,
-            pool_info=pool_info,
-            estimator=estimator,
-        )
-        if density_action_bandwidth is not None:
-            # The kernel on p(c, a) alone needs an exact-match conditional.
-            memory.setdefault("action_bandwidth", 0.0)
-        if not given_config and memory.get("action_bandwidth", config.memory.action_bandwidth) == 0:
-            # The preset's 4000 is the dense path's limit; exact matching holds more.
-            memory["capacity"] = MemoryConfig().capacity
-        if memory:
-            config = dataclasses.replace(
-                config, memory=dataclasses.replace(config.memory, **memory)
+            config = AgentConfig.from_params(params)
+        elif params:
+            raise ValueError(
+                f"pass either a config or parameters, not both (got {', '.join(params)})"
+            )
+        elif not isinstance(config, AgentConfig):
+            raise TypeError(
+                f"config must be an AgentConfig, got {type(config).__name__} {config!r}"
+                " (a scenario gives its fields as parameters)"
             )
         self.config = config
         keys = ("info", "trust", "ruled", "habit", "ess", "surprise", "pred_error")
@@ -535,11 +336,6 @@ class CoCreationAgent:
         return checkpoint.load(cls, path)
 
 
-def _given(**values: Any) -> dict[str, Any]:
-    """The keyword arguments that were given (not None)."""
-    return {k: v for k, v in values.items() if v is not None}
-
-
 def _finite(x: float | np.floating[Any]) -> float:
     """A JSON-safe float (NaN and infinities become 0 / ±1e300)."""
     v = float(x)
@@ -547,6 +343,23 @@ def _finite(x: float | np.floating[Any]) -> float:
         return 0.0
     return max(min(v, 1e300), -1e300)
 
+
+# The parameters by name, so that a scenario's keys are checked when the file
+# is read (cocreate_ma.roster reads the signature), not only when the seat is built.
+setattr(  # noqa: B010 (mypy refuses a plain assignment to a function attribute)
+    CoCreationAgent.__init__,
+    "__signature__",
+    inspect.Signature(
+        [
+            inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+            inspect.Parameter("config", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None),
+            *(
+                inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=None)
+                for name in sorted(PARAMS)
+            ),
+        ]
+    ),
+)
 
 # Fields must stay in the observation layout this module was written against.
 assert {"own_reach", "other_reach", "ball_reach", "i_hold"} <= set(FIELDS)

@@ -18,15 +18,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cocreate_ma.agent.config import AgentConfig, RuleSpec
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 
 if TYPE_CHECKING:
-    from cocreate_ma.agent.agent import AgentConfig, CoCreationAgent
+    from cocreate_ma.agent.agent import CoCreationAgent
 
 __all__ = ["FORMAT", "load", "save"]
 
@@ -35,9 +37,13 @@ FORMAT = "cocreate_ma.agent.CoCreationAgent/1"
 
 #: Agent attributes rebuilt from the configuration, hence not stored.
 _DERIVED = {"config", "rng", "_rules", "_h", "_grid", "info_fields"}
-#: Settings an older version had, with the value that switched them off: a
-#: checkpoint with that value loads (it behaved as this version does).
-_REMOVED: dict[str, Any] = {"trust_prior": 0.0}
+#: Settings older versions had, with the values under which they behaved as
+#: this version does: a checkpoint with one of those loads, any other is refused.
+_REMOVED: dict[str, tuple[Any, ...]] = {"trust_prior": (0.0,)}
+_REMOVED_MEMORY: dict[str, tuple[Any, ...]] = {
+    "estimator": ("loo",),
+    "truncation": (25.0, math.inf),
+}
 #: Rule-type attributes rebuilt from the configuration or stored as state dicts.
 _RULE_DERIVED = {"spec", "ctx_idx", "resp_idx", "memory", "habit"}
 
@@ -168,18 +174,30 @@ def load(cls: type[CoCreationAgent], path: str | os.PathLike[str]) -> CoCreation
 
 
 def config_from_dict(d: dict[str, Any]) -> AgentConfig:
-    """Rebuild an :class:`AgentConfig` from ``dataclasses.asdict`` output read from JSON."""
-    from cocreate_ma.agent.agent import AgentConfig, RuleSpec
+    """Rebuild an :class:`AgentConfig` from ``dataclasses.asdict`` output read from JSON.
+
+    Raises:
+        ValueError: It sets an option this version no longer has to a value
+            that changed the behaviour.
+    """
 
     def tuples(fields: dict[str, Any]) -> dict[str, Any]:
         return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
 
     rules = tuple(RuleSpec(**tuples(r)) for r in d["rules"])
-    memory = MemoryConfig(**tuples(d["memory"]))
-    rest = {k: v for k, v in d.items() if k not in ("rules", "memory", *_REMOVED)}
-    for key, off in _REMOVED.items():
-        if d.get(key, off) != off:
-            raise ValueError(
-                f"written with {key} = {d[key]!r}, an option this version no longer has"
-            )
+    memory = MemoryConfig(**tuples(_without_removed(d["memory"], _REMOVED_MEMORY, "memory.")))
+    rest = {
+        k: v for k, v in _without_removed(d, _REMOVED, "").items() if k not in ("rules", "memory")
+    }
     return AgentConfig(**rest, rules=rules, memory=memory)
+
+
+def _without_removed(
+    d: dict[str, Any], removed: dict[str, tuple[Any, ...]], where: str
+) -> dict[str, Any]:
+    for key, same in removed.items():
+        if key in d and d[key] not in same:
+            raise ValueError(
+                f"written with {where}{key} = {d[key]!r}, an option this version no longer has"
+            )
+    return {k: v for k, v in d.items() if k not in removed}

@@ -11,7 +11,6 @@ import pytest
 
 from cocreate_ma.agent import AgentConfig, CoCreationAgent
 from cocreate_ma.agent.actions import action_grid
-from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.events import Event
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS, INDEX
@@ -55,54 +54,29 @@ def test_same_seed_same_session() -> None:
 
 def test_exploration_comes_from_the_model() -> None:
     # On this toy (120 decisions, seeds 0-1) the default (pooled: the action
-    # kernel on p(c, a) only) and the dense variant (that kernel in the
+    # kernel on p(c, a) only) and the joint variant (that kernel in the
     # conditional too) try dozens of actions and find the contingent ones;
     # exact action matching everywhere gives untried actions zero trust and
     # locks onto a handful.
-    dense = AgentConfig(memory=MemoryConfig(capacity=4000, action_bandwidth=0.1))
     for seed in (0, 1):
-        smooth = _toy_session(CoCreationAgent(dense), seed)
-        exact = _toy_session(
-            CoCreationAgent(AgentConfig(memory=MemoryConfig(density_action_bandwidth=0.0))), seed
-        )
-        split = _toy_session(CoCreationAgent(), seed)
-        assert split.distinct_actions() >= 40
-        assert split._rules[0].memory.config.action_bandwidth == 0.0
-        assert set(CONTINGENT) & set(split.action_history)
-        assert smooth.distinct_actions() >= 40
+        joint = _toy_session(CoCreationAgent(memory="joint"), seed)
+        exact = _toy_session(CoCreationAgent(density_action_bandwidth=None, pool_info=False), seed)
+        pooled = _toy_session(CoCreationAgent(), seed)
+        assert pooled.distinct_actions() >= 40
+        assert pooled._rules[0].memory.config.action_bandwidth == 0.0
+        assert set(CONTINGENT) & set(pooled.action_history)
+        assert joint.distinct_actions() >= 40
         assert exact.distinct_actions() <= 15
-        assert set(CONTINGENT) & set(smooth.action_history)
-        assert smooth.action_entropy() > exact.action_entropy()
+        assert set(CONTINGENT) & set(joint.action_history)
+        assert joint.action_entropy() > exact.action_entropy()
 
 
-def test_memory_keywords_and_capacity() -> None:
-    def memory(agent: CoCreationAgent) -> MemoryConfig:
-        return agent.config.memory
-
-    default = memory(CoCreationAgent())
-    assert (default.action_bandwidth, default.density_action_bandwidth, default.pool_info) == (
-        0.0,
-        0.1,
-        True,
-    )
-    assert default.capacity == MemoryConfig().capacity
-    # Exact matching in the conditional, by either spelling, holds more samples.
-    for agent in (
-        CoCreationAgent(action_bandwidth=0.0),
-        CoCreationAgent(density_action_bandwidth=0.1),
-    ):
-        assert memory(agent).action_bandwidth == 0.0
-        assert memory(agent).capacity == MemoryConfig().capacity
-    # A given config keeps its capacity.
-    own = AgentConfig(memory=MemoryConfig(capacity=1000, action_bandwidth=0.1))
-    assert memory(CoCreationAgent(own, density_action_bandwidth=0.1)).capacity == 1000
-    with pytest.raises(ValueError, match="exact-match conditional"):
-        CoCreationAgent(own, action_bandwidth=0.1, density_action_bandwidth=0.2)
+def test_memory_bandwidths_are_validated() -> None:
     for bad in (float("nan"), -0.1, float("inf")):
         with pytest.raises(ValueError, match="density_action_bandwidth must be finite"):
             CoCreationAgent(density_action_bandwidth=bad)
         with pytest.raises(ValueError, match="action_bandwidth must be finite"):
-            CoCreationAgent(own, action_bandwidth=bad)
+            CoCreationAgent(memory="joint", action_bandwidth=bad)
 
 
 def test_habit_bandwidth_follows_the_memory_scaled() -> None:
@@ -140,15 +114,6 @@ def test_pickled_agent_continues_identically() -> None:
         assert np.array_equal(d1.action, d2.action) and d1.info == d2.info
         for a in (agent, copy):
             a.observe(Step(15 + (t + 1) / 20, 0, obs, ()))
-
-
-def test_config_validation() -> None:
-    with pytest.raises(ValueError, match="preset"):
-        AgentConfig.preset("medium")
-    with pytest.raises(ValueError, match="habit_fn"):
-        CoCreationAgent(habit_fn="sigmoid")
-    with pytest.raises(ValueError, match="either a config"):
-        CoCreationAgent(AgentConfig(), gamma=2.0)
 
 
 def test_agent_never_imports_pybullet() -> None:
@@ -198,7 +163,10 @@ def test_excitement_is_off_by_default_and_rises_with_an_answering_partner() -> N
     assert excited.excitement > 0.3
     habit = {
         name: sum(r.habit.state_dict()["increments"].sum() for r in agent._rules)
-        for name, agent in (("plain", _partner_session(CoCreationAgent(), True)), ("ex", excited))
+        for name, agent in (
+            ("plain", _partner_session(CoCreationAgent(), True)),
+            ("ex", excited),
+        )
     }
     assert habit["ex"] < 0.8 * habit["plain"]
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from cocreate_ma.agent import AgentConfig, CoCreationAgent, MemoryConfig
+from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.agent.indices import HabitTrace
 from cocreate_ma.interfaces import Step
 from cocreate_ma.observation import FIELDS
@@ -39,7 +39,11 @@ def test_resumed_agent_continues_exactly_in_the_real_world(tmp_path: Path) -> No
         observations = obs
         events, t_s = infos[seats[0]]["events"], infos[seats[0]]["t_s"]
         partner.observe(Step(t_s, 1, obs[seats[1]], events))
-        return obs, Step(t_s, 0, obs[seats[0]], events), Step(t_s, 1, obs[seats[1]], events)
+        return (
+            obs,
+            Step(t_s, 0, obs[seats[0]], events),
+            Step(t_s, 1, obs[seats[1]], events),
+        )
 
     for _ in range(400):  # 20 s at 20 Hz: 20 decisions, both memories filling
         decision = agent.act(observations[seats[0]])
@@ -76,7 +80,7 @@ def test_resumed_agent_continues_exactly_in_the_real_world(tmp_path: Path) -> No
 
 
 def test_round_trip_keeps_non_default_config_and_rng(tmp_path: Path) -> None:
-    agent = CoCreationAgent(preset="slow", habit_fn="tanh", beta=0.3, action_bandwidth=0.0)
+    agent = CoCreationAgent(preset="slow", habit_fn="tanh", beta=0.3, rules=["ball"], capacity=500)
     agent.reset(3)
     path = tmp_path / "a.npz"
     agent.save(path)
@@ -88,7 +92,7 @@ def test_round_trip_keeps_non_default_config_and_rng(tmp_path: Path) -> None:
 def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> None:
     # A checkpoint written before MemoryConfig had density_action_bandwidth
     # (format 1 all the same): the missing setting counts as its default.
-    agent = CoCreationAgent(AgentConfig(memory=MemoryConfig(capacity=4000, action_bandwidth=0.1)))
+    agent = CoCreationAgent(memory="joint")
     agent.reset(5)
     obs = np.full(len(FIELDS), 0.5, np.float32)
     for k in range(60):
@@ -112,7 +116,9 @@ def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> Non
     _same_decision(resumed.act(obs), agent.act(obs))
 
 
-def test_checkpoint_with_a_removed_option_loads_only_if_it_was_off(tmp_path: Path) -> None:
+def test_checkpoint_with_a_removed_option_loads_only_if_it_was_off(
+    tmp_path: Path,
+) -> None:
     agent = CoCreationAgent()
     agent.reset(2)
     path = tmp_path / "now.npz"

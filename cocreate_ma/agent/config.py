@@ -1,0 +1,383 @@
+"""The agent's configuration: rule types, settings, and the one way to compose them.
+
+:meth:`AgentConfig.from_params` is the single composition point. It turns the
+plain parameters of a scenario seat (``params = {...}`` in a TOML file, which
+:func:`cocreate_ma.roster.build` passes on as keyword arguments) or of a Python
+call ``CoCreationAgent(**params)`` into an :class:`AgentConfig`, in this order:
+
+1. ``preset`` (``"fast"``, the default: γ = 3; ``"slow"``: γ = 1) sets the
+   agent fields of :data:`PRESETS`;
+2. ``memory`` names a memory variant of :data:`MEMORY_VARIANTS`
+   (default :data:`DEFAULT_MEMORY`);
+3. every other key is an :class:`AgentConfig` field or a
+   :class:`~cocreate_ma.agent.density.MemoryConfig` field and overrides what
+   the preset or the variant set; nothing else changes with it;
+4. ``rules`` lists the rule types: a name of :data:`RULES` or a table of
+   :class:`RuleSpec` fields.
+
+Every key and every observation field is checked by name; an unknown one is a
+one-line :class:`ValueError` naming it and the nearest valid name, as scenario
+keys are (:mod:`cocreate_ma.scenario` adds the file and the seat). A TOML seat
+with its own rule types::
+
+    [seats.seat_0]
+    player = "cocreation_agent"
+    params = { preset = "slow", rules = [
+        "ball",
+        { name = "hand", target = "other", context = ["own_reach", "other_reach"],
+          response = ["other_reach"], response_low = [0.0], response_high = [1.0] },
+    ] }
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from cocreate_ma.agent.density import MemoryConfig
+from cocreate_ma.agent.indices import HABIT_FUNCTIONS
+from cocreate_ma.observation import FIELDS
+
+__all__ = [
+    "BALL_RULE",
+    "DEFAULT_MEMORY",
+    "MEMORY_VARIANTS",
+    "MOTIONS",
+    "PARTNER_RULE",
+    "PRESETS",
+    "RULES",
+    "AgentConfig",
+    "RuleSpec",
+]
+
+#: How an action is carried out (see :class:`AgentConfig`).
+MOTIONS = ("glide", "min_jerk", "jump")
+#: Rule-type targets: whose turn/stop events trigger an observation.
+TARGETS = ("other", "ball")
+
+
+def _hint(name: str, valid: Iterable[str]) -> str:
+    near = difflib.get_close_matches(name, sorted(valid), n=1)
+    return f"; did you mean {near[0]!r}?" if near else ""
+
+
+def _choice(key: str, value: Any, valid: Iterable[str]) -> None:
+    """Raise if ``value`` is not one of ``valid``, suggesting the nearest."""
+    valid = tuple(valid)
+    if value not in valid:
+        hint = _hint(value, valid) if isinstance(value, str) else ""
+        raise ValueError(f"{key} must be one of {', '.join(valid)}; got {value!r}{hint}")
+
+
+@dataclass(frozen=True)
+class RuleSpec:
+    """What one rule type looks at.
+
+    Attributes:
+        name: Short name, used in ``Decision.info`` keys.
+        target: Whose turn/stop events trigger an observation: ``"other"`` (the
+            other seat's hand) or ``"ball"``.
+        context: Observation fields of the context ``c`` (see
+            :data:`cocreate_ma.observation.FIELDS`).
+        response: Observation fields of the response ``r``.
+        response_low: Lower corner of the response box (the prior's support).
+        response_high: Upper corner of the response box.
+    """
+
+    name: str
+    target: str
+    context: tuple[str, ...]
+    response: tuple[str, ...]
+    response_low: tuple[float, ...]
+    response_high: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        where = f"rule {self.name!r}"
+        if not (isinstance(self.name, str) and self.name):
+            raise ValueError(f"rule name must be a non-empty string, got {self.name!r}")
+        _choice(f"{where}: target", self.target, TARGETS)
+        for key in ("context", "response"):
+            names = getattr(self, key)
+            if not names:
+                raise ValueError(f"{where}: {key} needs at least one observation field")
+            for f in names:
+                if f not in FIELDS:
+                    raise ValueError(
+                        f"{where}: {key}: unknown observation field {f!r}{_hint(f, FIELDS)}"
+                    )
+        if not len(self.response_low) == len(self.response_high) == len(self.response):
+            raise ValueError(
+                f"{where}: response_low and response_high need one number per response field"
+                f" ({len(self.response)})"
+            )
+
+    @classmethod
+    def from_params(cls, value: Any, key: str = "rules[0]") -> RuleSpec:
+        """A rule type from a name of :data:`RULES` or a table of its fields.
+
+        Args:
+            value: A :class:`RuleSpec`, a name such as ``"partner"``, or a mapping
+                with every field (lists for the tuples).
+            key: Where the value stands, for messages.
+
+        Raises:
+            ValueError: Unknown name or key, a missing field, or a value of the
+                wrong type.
+        """
+        if isinstance(value, RuleSpec):
+            return value
+        if isinstance(value, str):
+            if value not in RULES:
+                raise ValueError(
+                    f"{key}: unknown rule type {value!r}{_hint(value, RULES)}"
+                    f" (built in: {', '.join(RULES)}; or give a table of its fields)"
+                )
+            return RULES[value]
+        if not isinstance(value, Mapping):
+            raise ValueError(
+                f"{key} must be a rule name or a table, got {type(value).__name__} {value!r}"
+            )
+        names = [f.name for f in dataclasses.fields(cls)]
+        for k in value:
+            if k not in names:
+                raise ValueError(
+                    f"{key}.{k}: unknown key{_hint(k, names)} (valid: {', '.join(names)})"
+                )
+        missing = [n for n in names if n not in value]
+        if missing:
+            raise ValueError(f"{key}: missing {', '.join(missing)}")
+        hints = typing.get_type_hints(cls)
+        return cls(**{n: _conform(f"{key}.{n}", value[n], hints[n]) for n in names})
+
+
+PARTNER_RULE = RuleSpec(
+    name="partner",
+    target="other",
+    context=(
+        "own_reach",
+        "own_height",
+        "own_grasp",
+        "other_reach",
+        "other_height",
+        "other_grasp",
+    ),
+    response=("other_reach", "other_height", "other_grasp"),
+    response_low=(0.0, 0.0, 0.0),
+    response_high=(1.0, 1.0, 1.0),
+)
+BALL_RULE = RuleSpec(
+    name="ball",
+    target="ball",
+    context=(
+        "own_reach",
+        "own_height",
+        "own_grasp",
+        "ball_reach",
+        "ball_height",
+        "i_hold",
+    ),
+    response=("ball_reach", "ball_height", "i_hold"),
+    # Heights above 2 (high tosses) fall outside the prior's box, which is fine.
+    response_low=(-0.5, -0.2, 0.0),
+    response_high=(2.5, 2.0, 1.0),
+)
+#: The built-in rule types by name.
+RULES: dict[str, RuleSpec] = {r.name: r for r in (PARTNER_RULE, BALL_RULE)}
+
+#: Habituation presets: agent fields by preset name (paper: γ = 3 fast, γ = 1 slow).
+PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
+
+#: The memory variants by name (dimensions and response boxes come from each
+#: rule). ``"pooled"`` (:class:`MemoryConfig`'s defaults): exact action match in
+#: the conditional p(r|c, a), an action kernel of 0.1 posture units on p(c, a)
+#: alone (behind trust), and each action's I pooled over its neighbours under
+#: that kernel. ``"joint"``: the action kernel sits in the joint (c, a, r)
+#: space, in the conditional as in p(c, a), as the paper's kernels do; its
+#: dense Gram matrices limit it to 4000 samples here.
+MEMORY_VARIANTS: dict[str, MemoryConfig] = {
+    "pooled": MemoryConfig(),
+    "joint": MemoryConfig(capacity=4000, action_bandwidth=0.1),
+}
+#: The memory variant of an agent that names none.
+DEFAULT_MEMORY = "pooled"
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Parameters of the co-creation agent.
+
+    Attributes:
+        gamma: Habituation step ``γ`` (paper: 3 fast, 1 slow).
+        beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
+        habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"`` (see
+            :data:`~cocreate_ma.agent.indices.HABIT_FUNCTIONS`).
+        habituation: False for the never-habituating baseline.
+        decision_interval_s: Seconds between decisions.
+        observe_interval_s: Longest time between a rule type's observations.
+        motion: ``"glide"`` (default): the commanded posture moves linearly to
+            the chosen action over the decision interval, as the paper's
+            action is "the posture one second after the robot begins to act";
+            ``"jump"``: the action is commanded at once (the hand then gets
+            there at the env's speed limit, in about half a second);
+            ``"min_jerk"``: the same path as glide with a minimum-jerk time
+            course (Flash & Hogan 1985), slow at both ends and 1.875 times the
+            mean speed mid-move.
+        habit_bandwidth_scale: The habit trace's context bandwidth as a multiple
+            of the memories' (1: the same kernel; smaller: habituation stays
+            closer to the context where a rule was confirmed).
+        excitement_samples: 0 (default, the paper's model): habituation at
+            the rate ``h`` gives. Positive: the named extension *excitement-
+            regulated habituation* from the paper's future work ("if a partner
+            is excited enough, the robot decelerates habituation and stays with
+            current rules"): the partner's excitement ``e`` is a running mean,
+            over about this many partner-rule observations, of whether the
+            partner *answered*: the observation was triggered by the partner's
+            own move (its hand turned or stopped, not the one-second timeout)
+            and that response was the predicted one (surprise below the
+            conditional entropy). Every habit increment is scaled by
+            ``1 - e``. A partner who keeps answering as predicted holds the
+            agent on the rule; one who stops moving (bored, or never engaged)
+            or moves unpredictably lets it habituate and move on. At least 1.
+        rules: The rule types (names unique).
+        memory: Memory settings shared by the rule types (dimensions and the
+            response box come from each :class:`RuleSpec`); by default the
+            :data:`DEFAULT_MEMORY` variant of :data:`MEMORY_VARIANTS`.
+    """
+
+    gamma: float = 3.0
+    beta: float = 0.5
+    habit_fn: str = "step"
+    habituation: bool = True
+    decision_interval_s: float = 1.0
+    observe_interval_s: float = 1.0
+    motion: str = "glide"
+    habit_bandwidth_scale: float = 1.0
+    excitement_samples: float = 0.0
+    rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
+    memory: MemoryConfig = field(default_factory=lambda: MEMORY_VARIANTS[DEFAULT_MEMORY])
+
+    def __post_init__(self) -> None:
+        _choice("habit_fn", self.habit_fn, HABIT_FUNCTIONS)
+        _choice("motion", self.motion, MOTIONS)
+        if self.gamma < 0 or self.beta < 0:
+            raise ValueError("gamma and beta must be >= 0")
+        if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
+            raise ValueError("habit_bandwidth_scale must be finite and positive")
+        n = self.excitement_samples
+        if not (math.isfinite(n) and (n == 0 or n >= 1)):
+            raise ValueError(f"excitement_samples must be 0 (off) or finite and >= 1, got {n}")
+        if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
+            raise ValueError("decision_interval_s and observe_interval_s must be positive")
+        if not self.rules:
+            raise ValueError("rules: at least one rule type is needed")
+        names = [r.name for r in self.rules]
+        if len(set(names)) < len(names):
+            raise ValueError(f"rules: names must be unique, got {names}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> AgentConfig:
+        """Compose a configuration from plain parameters (see the module doc).
+
+        Args:
+            params: ``preset``, ``memory`` (a variant name), ``rules``, and any
+                field of :class:`AgentConfig` or of
+                :class:`~cocreate_ma.agent.density.MemoryConfig` but the ones
+                each rule sets (``context_dim``, ``response_dim``,
+                ``response_low``, ``response_high``).
+
+        Raises:
+            ValueError: One line naming the key: unknown (with the nearest
+                valid key), of the wrong type, or out of range.
+        """
+        for key in params:
+            if key not in PARAMS:
+                valid = ", ".join(sorted(PARAMS))
+                raise ValueError(f"unknown parameter {key!r}{_hint(key, PARAMS)} (valid: {valid})")
+        preset = params.get("preset", "fast")
+        _choice("preset", preset, PRESETS)
+        memory = params.get("memory", DEFAULT_MEMORY)
+        if not isinstance(memory, MemoryConfig):
+            _choice("memory", memory, MEMORY_VARIANTS)
+            memory = MEMORY_VARIANTS[memory]
+        changes = {k: _conform(k, params[k], t) for k, t in _MEMORY_FIELDS.items() if k in params}
+        agent = PRESETS[preset] | {
+            k: _conform(k, params[k], t) for k, t in _AGENT_FIELDS.items() if k in params
+        }
+        if "rules" in params:
+            rules = params["rules"]
+            if isinstance(rules, (str, Mapping)) or not isinstance(rules, Iterable):
+                raise ValueError(f"rules must be a list, got {type(rules).__name__} {rules!r}")
+            agent["rules"] = tuple(
+                RuleSpec.from_params(r, f"rules[{i}]") for i, r in enumerate(rules)
+            )
+        return cls(**agent, memory=dataclasses.replace(memory, **changes))
+
+    def memory_config(self, rule: RuleSpec) -> MemoryConfig:
+        """The memory settings of one rule type."""
+        return dataclasses.replace(
+            self.memory,
+            context_dim=len(rule.context),
+            response_dim=len(rule.response),
+            response_low=rule.response_low,
+            response_high=rule.response_high,
+        )
+
+
+#: MemoryConfig fields each rule type sets from its RuleSpec.
+_PER_RULE = {"context_dim", "response_dim", "response_low", "response_high"}
+_AGENT_FIELDS = {
+    k: t for k, t in typing.get_type_hints(AgentConfig).items() if k not in ("rules", "memory")
+}
+_MEMORY_FIELDS = {
+    k: t for k, t in typing.get_type_hints(MemoryConfig).items() if k not in _PER_RULE
+}
+#: Every key :meth:`AgentConfig.from_params` accepts.
+PARAMS = frozenset({"preset", "memory", "rules", *_AGENT_FIELDS, *_MEMORY_FIELDS})
+
+
+def _conform(key: str, value: Any, annotation: Any) -> Any:
+    """``value`` as the type ``annotation`` names (an int counts as a float).
+
+    Raises:
+        ValueError: It is not of that type, naming ``key``.
+    """
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        for option in typing.get_args(annotation):
+            try:
+                return _conform(key, value, option)
+            except ValueError:
+                continue
+    elif annotation is type(None):
+        if value is None:
+            return None
+    elif typing.get_origin(annotation) is tuple:
+        if isinstance(value, (list, tuple)):
+            item = typing.get_args(annotation)[0]
+            return tuple(_conform(f"{key}[{i}]", v, item) for i, v in enumerate(value))
+    elif annotation is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+    elif isinstance(value, annotation) and not (annotation is int and isinstance(value, bool)):
+        return value
+    raise ValueError(f"{key} must be {_describe(annotation)}, got {type(value).__name__} {value!r}")
+
+
+def _describe(annotation: Any) -> str:
+    """A type in words, for messages."""
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return " or ".join(_describe(a) for a in typing.get_args(annotation))
+    if typing.get_origin(annotation) is tuple:
+        return f"a list ({_describe(typing.get_args(annotation)[0])} each)"
+    words = {
+        float: "a number",
+        int: "an integer",
+        bool: "true or false",
+        str: "a string",
+    }
+    return words.get(annotation, "none" if annotation is type(None) else str(annotation))
