@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -116,24 +117,34 @@ def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> Non
     _same_decision(resumed.act(obs), agent.act(obs))
 
 
+@pytest.mark.parametrize(
+    ("section", "key", "off", "on"),
+    [
+        ("", "trust_prior", 0.0, 1.0),
+        ("memory", "estimator", "loo", "resubstitution"),
+        ("memory", "truncation", 25.0, 5.0),
+        ("memory", "truncation", math.inf, 5.0),
+    ],
+)
 def test_checkpoint_with_a_removed_option_loads_only_if_it_was_off(
-    tmp_path: Path,
+    tmp_path: Path, section: str, key: str, off: Any, on: Any
 ) -> None:
     agent = CoCreationAgent()
     agent.reset(2)
     path = tmp_path / "now.npz"
     agent.save(path)
     with np.load(path, allow_pickle=False) as data:
-        arrays = {key: data[key] for key in data.files}
+        arrays = {k: data[k] for k in data.files}
     meta = json.loads(str(arrays["meta"]))
-    for value, works in ((0.0, True), (1.0, False)):
-        meta["config"]["trust_prior"] = value
-        old = tmp_path / f"old{value}.npz"
+    where = meta["config"][section] if section else meta["config"]
+    for value in (off, on):
+        where[key] = value
+        old = tmp_path / "old.npz"
         np.savez(old, **{**arrays, "meta": np.asarray(json.dumps(meta))})
-        if works:
+        if value == off:  # it behaved as this version does
             assert CoCreationAgent.load(old).config == agent.config
         else:
-            with pytest.raises(ValueError, match=r"trust_prior = 1\.0, an option"):
+            with pytest.raises(ValueError, match=f"{key} = {value!r}, an option this version"):
                 CoCreationAgent.load(old)
 
 
