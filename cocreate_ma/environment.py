@@ -348,9 +348,10 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             ],
         ]
         # Each row: own posture and rates, the other's, then the ball and holder.
-        own = np.hstack([state.posture, state.posture_vel])
-        vecs = np.hstack([own, own[::-1], extra])
-        vecs = np.minimum(np.maximum(vecs, self._obs_low), self._obs_high).astype(np.float32)
+        (p0, p1), (v0, v1) = state.posture.tolist(), state.posture_vel.tolist()
+        rows = [p0 + v0 + p1 + v1 + extra[0], p1 + v1 + p0 + v0 + extra[1]]
+        vecs = np.minimum(np.maximum(np.array(rows), self._obs_low), self._obs_high)
+        vecs = vecs.astype(np.float32)
         return {AGENTS[0]: vecs[0], AGENTS[1]: vecs[1]}
 
     def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:

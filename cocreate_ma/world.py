@@ -447,22 +447,27 @@ class World:
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
         g, lift = self._gradient, self._rest_lift
         grasp = self._grasp.tolist()
-        rise = [self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)]
+        rise0, rise1 = self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)
+        # One array holds every field (contiguous views into it): creating
+        # arrays costs more here than the arithmetic.
+        v = np.array(
+            [
+                *(hx0, hz0, hx1, hz1),
+                *(hvx0, hvz0, hvx1, hvz1),
+                *(hvx0 / rr, (hvz0 - rise0) / hr, -(hvx1 / rr), (hvz1 - rise1) / hr),
+                *(bx, bz, bvx, bvz),
+                *((hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr, grasp[0]),
+                *((-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr, grasp[1]),
+            ]
+        )
         self._last = WorldState(
             t_s=self._t_s,
-            hand_pos_m=np.array([[hx0, hz0], [hx1, hz1]]),
-            hand_vel_m_s=np.array([[hvx0, hvz0], [hvx1, hvz1]]),
-            posture=np.array(
-                [
-                    [(hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr, grasp[0]],
-                    [(-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr, grasp[1]],
-                ]
-            ),
-            posture_vel=np.array(
-                [[hvx0 / rr, (hvz0 - rise[0]) / hr], [-(hvx1 / rr), (hvz1 - rise[1]) / hr]]
-            ),
-            ball_pos_m=np.array([bx, bz]),
-            ball_vel_m_s=np.array([bvx, bvz]),
+            hand_pos_m=v[0:4].reshape(2, 2),
+            hand_vel_m_s=v[4:8].reshape(2, 2),
+            posture=v[16:22].reshape(2, 3),
+            posture_vel=v[8:12].reshape(2, 2),
+            ball_pos_m=v[12:14],
+            ball_vel_m_s=v[14:16],
             ball_spin_rad_s=float(spin),
             holder=self._holder,
             # Touching the floor: within 2 mm of a ball resting there.
