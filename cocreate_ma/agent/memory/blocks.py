@@ -8,9 +8,15 @@ similar size are stacked, zero-padded, in *buckets* of one width so that one
 batched matrix product serves them all; widths grow by about 1.25 so padding
 stays small even when a few actions hold most samples.
 
-For the element-wise work the padded rows of all buckets are laid end to end
-in one flat *layout*; per-action sums are segment reductions over it. Padding
-entries point at a dummy slot whose log weight is ``-inf``.
+A block of at least :data:`PACK_MIN` samples is *packed* instead: its Gram
+matrix is kept as its lower triangle row by row and multiplied with BLAS's
+symmetric packed product (``dspmv``), which reads half the entries. Large
+blocks are bound by memory traffic, small ones by per-call overhead, hence the
+two forms; which one a block has depends only on its size.
+
+For the element-wise work the rows of all blocks (padded, for buckets) are
+laid end to end in one flat *layout*; per-action sums are segment reductions
+over it. Padding entries point at a dummy slot whose log weight is ``-inf``.
 """
 
 from __future__ import annotations
@@ -19,12 +25,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import blas
 
 from cocreate_ma.agent.actions import N_ACTIONS
 
-__all__ = ["BlockStore", "Layout", "gram_rows"]
+__all__ = ["PACK_MIN", "BlockStore", "Layout", "gram_rows"]
 
 _MIN_WIDTH = 8
+#: Blocks of at least this many samples are packed (a width of the bucket sequence).
+PACK_MIN = 96
 
 
 def gram_rows(z: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -81,6 +90,62 @@ class _Bucket:
         return moved
 
 
+def _tri(n: int) -> int:
+    return n * (n + 1) // 2
+
+
+class _Packed:
+    """One action's block with its Gram matrix packed: row ``i`` holds ``G[i, :i+1]``."""
+
+    def __init__(self, n_prior: int, size: int) -> None:
+        self.idx = np.zeros(size, dtype=np.intp)
+        self.gp = np.zeros(_tri(size))
+        self.pgram = np.zeros((n_prior, size))
+
+    def reserve(self, n: int) -> None:
+        size = len(self.idx)
+        if n <= size:
+            return
+        new = max(n, 2 * size)
+        idx, gp, pgram = (
+            np.zeros(new, np.intp),
+            np.zeros(_tri(new)),
+            np.zeros((len(self.pgram), new)),
+        )
+        idx[:size], gp[: _tri(size)], pgram[:, :size] = self.idx, self.gp, self.pgram
+        self.idx, self.gp, self.pgram = idx, gp, pgram
+
+    def set_full(self, n: int, gram: np.ndarray) -> None:
+        """Store the (n, n) symmetric ``gram``."""
+        rows, cols = np.tril_indices(n)
+        self.gp[: _tri(n)] = gram[rows, cols]
+
+    def full(self, n: int) -> np.ndarray:
+        """The (n, n) Gram matrix."""
+        out = np.zeros((n, n))
+        rows, cols = np.tril_indices(n)
+        out[rows, cols] = self.gp[: _tri(n)]
+        out[cols, rows] = self.gp[: _tri(n)]
+        return out
+
+    def remove(self, p: int, last: int) -> None:
+        """Move entry ``last`` into position ``p`` (``last`` then drops off the end)."""
+        if p == last:
+            return
+        row_last = self.gp[_tri(last) : _tri(last) + last + 1].copy()
+        self.gp[_tri(p) : _tri(p) + p] = row_last[:p]
+        self.gp[_tri(p) + p] = 1.0
+        below = np.arange(p + 1, last)
+        self.gp[below * (below + 1) // 2 + p] = row_last[below]
+        self.idx[p] = self.idx[last]
+        self.pgram[:, p] = self.pgram[:, last]
+
+    def products(self, n: int, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(G @ π, prior Gram @ π)`` for the block's ``n`` entries."""
+        q: np.ndarray = blas.dspmv(n, 1.0, self.gp[: _tri(n)], pi)
+        return q, self.pgram[:, :n] @ pi
+
+
 @dataclass(frozen=True)
 class Layout:
     """The padded rows of all non-empty blocks, end to end.
@@ -91,6 +156,7 @@ class Layout:
         row_of: (T,) row of every entry.
         actions: (R,) action of each row.
         segments: ``(bucket, offset, k)`` per bucket: its ``k`` rows start at ``offset``.
+        packed: ``(block, offset, n)`` per packed block, after the buckets' rows.
     """
 
     idx: np.ndarray
@@ -98,6 +164,7 @@ class Layout:
     row_of: np.ndarray
     actions: np.ndarray
     segments: tuple[tuple[_Bucket, int, int], ...]
+    packed: tuple[tuple[_Packed, int, int], ...]
 
 
 class BlockStore:
@@ -116,6 +183,7 @@ class BlockStore:
         self._row = np.zeros(N_ACTIONS, dtype=np.intp)
         self._pos = np.zeros(capacity + 1, dtype=np.intp)
         self._buckets: dict[int, _Bucket] = {}
+        self._packed: dict[int, _Packed] = {}
         self._layout: Layout | None = None
 
     def members(self, action: int) -> np.ndarray:
@@ -123,14 +191,44 @@ class BlockStore:
         n = int(self.n[action])
         if not n:
             return np.zeros(0, dtype=np.intp)
+        if action in self._packed:
+            return self._packed[action].idx[:n]
         return self._buckets[int(self._width[action])].idx[int(self._row[action]), :n]
 
-    def block_gram(self, action: int) -> tuple[np.ndarray, np.ndarray]:
-        """Return views of ``action``'s response Gram (n, n) and prior Gram (n_prior, n)."""
+    def block_products(self, action: int, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(G @ π, prior Gram @ π)`` of ``action``'s block, π over its members."""
+        n = int(self.n[action])
+        if action in self._packed:
+            return self._packed[action].products(n, pi)
+        bucket = self._buckets[int(self._width[action])]
+        row = int(self._row[action])
+        out: tuple[np.ndarray, np.ndarray] = (
+            bucket.gram[row, :n, :n] @ pi,
+            bucket.pgram[row, :, :n] @ pi,
+        )
+        return out
+
+    def _pack(self, action: int) -> None:
+        """Move ``action``'s block from its bucket to a packed block."""
         n = int(self.n[action])
         bucket = self._buckets[int(self._width[action])]
         row = int(self._row[action])
-        return bucket.gram[row, :n, :n], bucket.pgram[row, :, :n]
+        block = _Packed(self.n_prior, 2 * n)
+        block.idx[:n] = bucket.idx[row, :n]
+        block.set_full(n, bucket.gram[row, :n, :n])
+        block.pgram[:, :n] = bucket.pgram[row, :, :n]
+        self._detach(action)
+        self._packed[action] = block
+
+    def _unpack(self, action: int) -> None:
+        """Move ``action``'s packed block back into a bucket."""
+        n = int(self.n[action])
+        block = self._packed.pop(action)
+        bucket = self._attach(action, PACK_MIN)
+        row = int(self._row[action])
+        bucket.idx[row, :n] = block.idx[:n]
+        bucket.gram[row, :n, :n] = block.full(n)
+        bucket.pgram[row, :, :n] = block.pgram[:, :n]
 
     def _bucket(self, width: int) -> _Bucket:
         if width not in self._buckets:
@@ -155,6 +253,9 @@ class BlockStore:
     ) -> None:
         """Add ``slot`` to ``action``'s block; fill its Gram row from ``zr``, ``zp`` if given."""
         n = int(self.n[action])
+        if action in self._packed:
+            self._append_packed(action, slot, zr, zp)
+            return
         width = int(self._width[action])
         if width == 0 or n == width:
             old = self._buckets.get(width)
@@ -180,10 +281,39 @@ class BlockStore:
             bucket.pgram[row, :, n] = gram_rows(zp, zr[slot : slot + 1])[0]
         self._pos[slot] = n
         self.n[action] = n + 1
+        if n + 1 >= PACK_MIN:
+            self._pack(action)
+        self._layout = None
+
+    def _append_packed(
+        self, action: int, slot: int, zr: np.ndarray | None, zp: np.ndarray | None
+    ) -> None:
+        n = int(self.n[action])
+        block = self._packed[action]
+        block.reserve(n + 1)
+        if zr is not None and zp is not None:
+            row = gram_rows(zr[block.idx[:n]], zr[slot : slot + 1])[0]
+            block.gp[_tri(n) : _tri(n) + n] = row
+            block.gp[_tri(n) + n] = 1.0
+            block.pgram[:, n] = gram_rows(zp, zr[slot : slot + 1])[0]
+        block.idx[n] = slot
+        self._pos[slot] = n
+        self.n[action] = n + 1
         self._layout = None
 
     def remove(self, action: int, slot: int) -> None:
         """Remove ``slot`` from ``action``'s block (the block's last sample fills the hole)."""
+        if action in self._packed:
+            p, last = int(self._pos[slot]), int(self.n[action]) - 1
+            block = self._packed[action]
+            block.remove(p, last)
+            if p != last:
+                self._pos[block.idx[p]] = p
+            self.n[action] = last
+            if last < PACK_MIN:
+                self._unpack(action)
+            self._layout = None
+            return
         bucket = self._buckets[int(self._width[action])]
         row = int(self._row[action])
         p, last = int(self._pos[slot]), int(self.n[action]) - 1
@@ -213,6 +343,11 @@ class BlockStore:
                 bucket.gram[row, :n, :n] = gram_rows(z, z)
                 bucket.pgram[row] = 0.0
                 bucket.pgram[row, :, :n] = gram_rows(z, zp)
+        for action, block in self._packed.items():
+            n = int(self.n[action])
+            z = zr[block.idx[:n]]
+            block.set_full(n, gram_rows(z, z))
+            block.pgram[:, :n] = gram_rows(z, zp)
 
     def layout(self) -> Layout:
         """Return the flat layout of the current blocks (cached until they change)."""
@@ -225,7 +360,15 @@ class BlockStore:
                     idx.append(bucket.idx[: bucket.k].ravel())
                     actions.append(bucket.actions[: bucket.k])
                     offset += bucket.k * width
+            packed = []
+            for action in sorted(self._packed):
+                n = int(self.n[action])
+                packed.append((self._packed[action], offset, n))
+                idx.append(self._packed[action].idx[:n])
+                actions.append(np.asarray([action], dtype=np.intp))
+                offset += n
             widths = [np.full(b.k, b.width) for b, _, _ in segments]
+            widths += [np.asarray([n]) for _, _, n in packed]
             w = np.concatenate([np.zeros(0, np.intp), *widths])
             starts = (
                 np.concatenate([[0], np.cumsum(w)[:-1]]).astype(np.intp)
@@ -239,6 +382,7 @@ class BlockStore:
                 row_of=row_of,
                 actions=np.concatenate([np.zeros(0, np.intp), *actions]),
                 segments=tuple(segments),
+                packed=tuple(packed),
             )
         return self._layout
 
@@ -251,12 +395,16 @@ class BlockStore:
             seg = pi[off : off + k * bucket.width].reshape(k, bucket.width, 1)
             q[off : off + k * bucket.width] = np.matmul(bucket.gram[:k], seg).ravel()
             qp.append(np.matmul(bucket.pgram[:k], seg)[:, :, 0])
+        for block, off, n in layout.packed:
+            q[off : off + n], qp_row = block.products(n, pi[off : off + n])
+            qp.append(qp_row[None, :])
         return q, np.concatenate(qp) if qp else np.zeros((0, 0))
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """Return the block layout (not the Gram matrices) as numpy arrays."""
         widths = sorted(w for w, b in self._buckets.items() if b.k)
         buckets = [self._buckets[w] for w in widths]
+        packed = sorted(self._packed)
         return {
             "block_n": self.n.copy(),
             "block_members": np.concatenate(
@@ -267,6 +415,10 @@ class BlockStore:
             "bucket_sizes": np.asarray([b.k for b in buckets], dtype=np.intp),
             "bucket_actions": np.concatenate(
                 [np.zeros(0, np.intp)] + [b.actions[: b.k] for b in buckets]
+            ),
+            "packed_actions": np.asarray(packed, dtype=np.intp),
+            "packed_members": np.concatenate(
+                [np.zeros(0, np.intp)] + [self._packed[a].idx[: self.n[a]] for a in packed]
             ),
         }
 
@@ -282,5 +434,17 @@ class BlockStore:
                 self._pos[members[offset : offset + nb]] = np.arange(nb)
                 offset += nb
             acts = acts[size:]
+        offset = 0
+        members = state.get("packed_members", np.zeros(0, np.intp))
+        for action in state.get("packed_actions", np.zeros(0, np.intp)):
+            nb = int(self.n[action])
+            block = _Packed(self.n_prior, 2 * nb)
+            block.idx[:nb] = members[offset : offset + nb]
+            self._pos[block.idx[:nb]] = np.arange(nb)
+            self._packed[int(action)] = block
+            offset += nb
+        # A state saved before packing existed keeps large blocks in buckets.
+        for action in np.flatnonzero((self.n >= PACK_MIN) & (self._width > 0)):
+            self._pack(int(action))
         self.refill(zr, zp)
         self._layout = None

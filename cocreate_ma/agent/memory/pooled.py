@@ -142,7 +142,11 @@ class PooledMemory(KernelMemory):
             info, entropy, _, _ = self._empty_stats()
             return float(info[0]), float(entropy[0]), 0.0
         slots = self._blocks.members(action)
-        gram, pgram = self._blocks.block_gram(action)
+
+        def products(pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            q, qp = self._blocks.block_products(action, pi)
+            return q, qp[None, :]
+
         res = flat_stats(
             self._scales(),
             e[slots],
@@ -150,7 +154,7 @@ class PooledMemory(KernelMemory):
             np.zeros(len(slots), dtype=np.intp),
             self._log_marg_loo[slots],
             self._u_at[slots],
-            lambda pi: (gram @ pi, (pgram @ pi)[None, :]),
+            products,
         )
         return float(res[0][0]), float(res[1][0]), float(res[2][0])
 
