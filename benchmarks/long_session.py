@@ -5,8 +5,10 @@ Usage::
     python benchmarks/long_session.py [SCENARIO] [--minutes 60] [--out DIR]
 
 Prints, for each simulated minute, the process's resident memory (VmRSS),
-its peak so far (VmHWM), the wall seconds that minute took, and at the end
-the trajectory's size on disk. Linux only (reads /proc/self/status).
+its peak so far (VmHWM), the wall and process CPU seconds that minute took
+(CPU time is the steadier of the two on a shared machine), the samples each
+co-creation agent's memories hold (``seat:rule=N``, the last column), and at
+the end the trajectory's size on disk. Linux only (reads /proc/self/status).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import scenario
+from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.session import run_session
 
 
@@ -38,24 +41,35 @@ def main() -> None:
     args = parser.parse_args()
     spec = scenario.load(args.scenario)
     env = spec.make_env(duration_s=args.minutes * 60)
+    players = spec.make_players()
+    agents = [(s, p) for s, p in enumerate(players) if isinstance(p, CoCreationAgent)]
     per_minute = 60 * env.world.config.control_hz
     calls = [0]
-    last = [time.perf_counter()]
-    print("sim_min  rss_mib  peak_mib  wall_s_this_min", flush=True)
+    last = [time.perf_counter(), time.process_time()]
+    print("sim_min  rss_mib  peak_mib  wall_s_this_min  cpu_s_this_min  samples", flush=True)
 
     def sample(_: Any) -> None:
         calls[0] += 1
         if (calls[0] - 1) % per_minute == 0 and calls[0] > 1:
-            now = time.perf_counter()
+            now, cpu = time.perf_counter(), time.process_time()
             minute = (calls[0] - 1) // per_minute
             rss, peak = _status_mib("VmRSS"), _status_mib("VmHWM")
-            print(f"{minute:7d}  {rss:7.1f}  {peak:8.1f}  {now - last[0]:15.1f}", flush=True)
-            last[0] = now
+            held = " ".join(
+                f"{s}:{rule.spec.name}={len(rule.memory)}"
+                for s, agent in agents
+                for rule in agent._rules
+            )
+            print(
+                f"{minute:7d}  {rss:7.1f}  {peak:8.1f}  {now - last[0]:15.2f}"
+                f"  {cpu - last[1]:14.2f}  {held}",
+                flush=True,
+            )
+            last[:] = [now, cpu]
 
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "run"
         start = time.perf_counter()
-        run_session(env, spec.make_players(), args.seed, out_dir=out, on_step=sample)
+        run_session(env, players, args.seed, out_dir=out, on_step=sample)
         env.close()
         size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
         print(
