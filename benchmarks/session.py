@@ -42,6 +42,11 @@ from typing import Any
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+# pyarrow imports pandas on its first conversion, whoever asks first: a
+# one-off cost of the process (a sweep's worker pays it once for all its
+# sessions), paid here before the clocks start so it is not one session's record.
+import pandas  # noqa: E402, F401
+
 from cocreate_ma import scenario  # noqa: E402
 from cocreate_ma.decisions import DecisionRecorder  # noqa: E402
 from cocreate_ma.session import run_session  # noqa: E402

@@ -309,13 +309,10 @@ class TrajectoryWriter:
     def _waiting_table(self) -> pa.Table:
         if not self._rows_waiting:
             return self.schema.empty_table()
-        columns = list(zip(*self._rows_waiting, strict=True))
-        arrays = []
-        for field, values in zip(self.schema, columns, strict=True):
-            if pa.types.is_floating(field.type):
-                arrays.append(pa.array(np.array(values, dtype=np.float64)))
-            else:
-                arrays.append(pa.array(values, type=field.type))
+        columns = zip(*self._rows_waiting, strict=True)
+        # From Python values, not numpy: pyarrow's numpy path imports pandas.
+        pairs = zip(self.schema, columns, strict=True)
+        arrays = [pa.array(values, type=field.type) for field, values in pairs]
         return pa.Table.from_arrays(arrays, schema=self.schema)
 
     def _keep(self, table: pa.Table) -> None:
