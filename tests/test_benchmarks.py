@@ -19,11 +19,24 @@ def _load(name: str) -> ModuleType:
 
 
 def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
-    row = _load("decision").run(300)
-    for key in ("N", "decision_ms", "update_ms", "naive_ms", "speedup_vs_naive", "max_abs_diff"):
+    bench = _load("decision")
+    row = bench.run(300)
+    keys = ("N", "decision_ms", "update_ms", "observe_ms", "naive_ms", "speedup_vs_naive")
+    for key in (*keys, "max_abs_diff"):
         assert key in row
-    assert row["N"] == 300 and row["max_abs_diff"] < 1e-9
-    assert row["dense_decision_ms"] is not None and math.isfinite(row["dense_decision_ms"])
+    # The default memory's pooled I of every action, both memories, against scipy.
+    assert row["N"] == 300 and row["max_abs_diff"] < 1e-9 and not row["naive_extrapolated"]
+    assert row["compared"].startswith("pooled I, 125 actions")
+    assert row["joint_decision_ms"] is not None and math.isfinite(row["joint_decision_ms"])
+    assert bench.SIZES == (1000, 2000, 5000, 10_000, 20_000)
+
+
+def test_decision_benchmark_extrapolates_above_the_naive_limit() -> None:
+    bench = _load("decision")
+    bench.NAIVE_FULL_MAX = 100  # the large-N path, on a small memory
+    row = bench.run(150)
+    assert row["naive_extrapolated"] and row["max_abs_diff"] < 1e-9
+    assert row["compared"] == "own I, 5 actions, one memory"
 
 
 def test_growth_exponent_is_the_local_log_log_slope() -> None:
