@@ -10,8 +10,11 @@ splits the wall time into disjoint parts, each timed around its calls:
   observations);
 - ``agent`` / ``partner``: the players' ``act`` and ``observe`` (a seat holds
   the agent when its player comes from :mod:`cocreate_ma.agent`);
-- ``record``: the trajectory writer (building rows, part files, compaction,
-  sidecar) and the decision snapshots;
+- ``record``: the trajectory writer (building rows, part files, the final
+  file, sidecar);
+- ``decisions``: the decision snapshots ``cocreate run`` keeps beside it
+  (:class:`~cocreate_ma.decisions.DecisionRecorder`, asking the agent for
+  its snapshot after every step);
 - ``other``: the rest (the loop itself, reset, provenance, timers).
 
 Each JSON line names its ``scenario`` and gives ``sim_s_per_wall_s``, the
@@ -56,7 +59,7 @@ from cocreate_ma.trajectory import TrajectoryWriter  # noqa: E402
 #: partner session and a 14-minute session of two agents.
 SESSIONS = (("paper_condition_2", 180.0), ("robot_robot", 840.0))
 QUICK_S = 4.0
-PARTS = ("physics", "env", "agent", "partner", "record", "other")
+PARTS = ("physics", "env", "agent", "partner", "record", "decisions", "other")
 
 
 class _Clock:
@@ -137,10 +140,10 @@ def measure(name: str, duration_s: float, seed: int = 0) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp, _timed_writer(clock):
         out = Path(tmp) / "run"
         recorder = DecisionRecorder(players, out)
-        on_step = clock.wrap("record", recorder)
+        on_step = clock.wrap("decisions", recorder)
         t0 = time.perf_counter()
         run_session(env, players, seed, out_dir=out, on_step=on_step)
-        clock.wrap("record", recorder.close)()
+        clock.wrap("decisions", recorder.close)()
         wall = time.perf_counter() - t0
     env.close()
     clock.total["physics"] = physics[0]
