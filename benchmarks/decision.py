@@ -9,7 +9,10 @@ dim 6, response dim 3, actions uniform over the 125), and a habit trace of N
 increments per memory.
 
 * ``decision_ms``: one *decision*, for both memories I, trust, ruled, habit
-  and motiv of all 125 actions, then the argmax (median over 80 contexts).
+  and motiv of all 125 actions, then the argmax (median wall time over 80
+  contexts); ``decision_cpu_ms`` the median process CPU time of the same
+  calls (on a shared machine, wall time also counts the time the process
+  waits for a core).
 * ``update_ms``: adding one sample to one memory; ``observe_ms``: what the
   agent does per observation of one rule type: the surprise and
   ``evaluate_action`` of the observed action, then the add (medians of 30).
@@ -145,13 +148,14 @@ def _decide(
 
 
 def _times_ms(fn: object, reps: int) -> tuple[float, float]:
-    """Median and minimum wall time of ``fn()`` over ``reps`` calls, in ms."""
-    times = []
+    """Median wall and median process CPU time of ``fn()`` over ``reps`` calls, in ms."""
+    wall, cpu = [], []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()  # type: ignore[operator]
-        times.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(times)), 1e3 * float(np.min(times))
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return 1e3 * float(np.median(wall)), 1e3 * float(np.median(cpu))
 
 
 def run(n: int, seed: int = 0) -> dict[str, object]:
@@ -177,7 +181,7 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     contexts = rng.random((80, D_C))
     it = iter(np.tile(contexts, (100, 1)))
     _decide(mems, traces, contexts[0], rng)
-    decision_ms, decision_min = _times_ms(lambda: _decide(mems, traces, next(it), rng), 80)
+    decision_ms, decision_cpu = _times_ms(lambda: _decide(mems, traces, next(it), rng), 80)
 
     # Measured on copies, so the decisions above and the comparison below see
     # the same samples.
@@ -210,25 +214,28 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
 
     query = contexts[1]
     full = n <= NAIVE_FULL_MAX
-    t0 = time.perf_counter()
     if full:
-        naive = [naive_pooled(m, query) for m in mems]
         fast = [m.evaluate(query).info for m in mems]
+        t0 = time.perf_counter()
+        naive = [naive_pooled(m, query) for m in mems]
+        elapsed = time.perf_counter() - t0
         evaluated, compared = 2 * N_ACTIONS, "pooled I, 125 actions, both memories"
     else:
         # Each action's own I: the same estimator with exact matching everywhere.
         own = dataclasses.replace(cfg, density_action_bandwidth=0.0)
         plain = KernelMemory.from_samples(*data[0], own)
         picked = np.arange(0, N_ACTIONS, 25)
-        naive = [naive_info(plain, query, picked)[0]]
         fast = [plain.evaluate(query).info[picked]]
+        t0 = time.perf_counter()
+        naive = [naive_info(plain, query, picked)[0]]
+        elapsed = time.perf_counter() - t0
         evaluated, compared = len(picked), f"own I, {len(picked)} actions, one memory"
-    naive_ms = 1e3 * (time.perf_counter() - t0) * (2 * N_ACTIONS) / evaluated
+    naive_ms = 1e3 * elapsed * (2 * N_ACTIONS) / evaluated
     diff = max(float(np.max(np.abs(f - v))) for f, v in zip(fast, naive, strict=True))
     return {
         "N": n,
         "decision_ms": round(decision_ms, 4),
-        "decision_ms_min": round(decision_min, 4),
+        "decision_cpu_ms": round(decision_cpu, 4),
         "update_ms": round(update_ms, 4),
         "observe_ms": round(observe_ms, 4),
         "naive_ms": round(naive_ms, 1),
