@@ -58,7 +58,8 @@ def measure(sim_seconds: float, seed: int) -> dict[str, Any]:
     setattr(client, "stepSimulation", raw_step)  # noqa: B010
     n_physics = steps * env.world.config.substeps
     t0 = time.perf_counter()
-    env.world.step_physics(n_physics)
+    for _ in range(n_physics):
+        raw_step()
     bare = time.perf_counter() - t0
     env.close()
     return {

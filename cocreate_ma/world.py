@@ -108,11 +108,6 @@ class World:
         self._t_s = 0.0
         self._steps = 0
         self._step_start_x: tuple[float, float] | None = None
-        self._hand_ids = (-1, -1)
-        self._ball_id = -1
-        self._gradient = self.config.floor_gradient
-        # A resting ball's centre above the floor beneath it (see WorldConfig.rest_z).
-        self._rest_lift = self.config.ball_radius_m * math.sqrt(1.0 + self._gradient**2)
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -187,6 +182,7 @@ class World:
         self._hand_ids = (self.bodies["hand_0"], self.bodies["hand_1"])
         self._ball_id = self.bodies["ball"]
         self._gradient = cfg.floor_gradient
+        # A resting ball's centre above the floor beneath it (see WorldConfig.rest_z).
         self._rest_lift = cfg.ball_radius_m * math.sqrt(1.0 + self._gradient**2)
         if ball_holder in (0, 1):
             self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
@@ -371,12 +367,6 @@ class World:
         self._steps += 1
         self._t_s = self._steps / cfg.control_hz  # not a running sum: no drift
         return self.state()
-
-    def step_physics(self, n: int) -> None:
-        """Run ``n`` bare physics steps (for benchmarks: no control, no state)."""
-        p = self.client
-        for _ in range(n):
-            p.stepSimulation()
 
     def _update_grasp(self, hands: list[list[float]], bx: float, bz: float) -> None:
         closed = self._grasp > 0.5
