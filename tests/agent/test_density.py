@@ -333,8 +333,8 @@ def test_kl_between_gaussians() -> None:
     p1 = normal(1.0, 0.09 + h**2)
     marg = 0.1 * p1 + 0.9 * normal(0.0, 1.0 + h**2)
     truth = float(np.sum(p1 * np.log(p1 / marg)) * (grid[1] - grid[0]))
-    # One-sided: resubstitution overstates (by ~0.05 nats at 300 samples, seeds
-    # 0-3), so allow 0.1 above the truth and only 0.03 below.
+    # One-sided: the estimate lies 0.01-0.08 nats above the truth at 300
+    # samples (seeds 6-9), so allow 0.1 above it and only 0.03 below.
     assert truth - 0.03 < mem.evaluate(np.zeros(1)).info[1] < truth + 0.1
 
 
