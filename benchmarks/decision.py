@@ -1,12 +1,13 @@
 """Time one decision of the default agent's memories against naive scipy KDEs.
 
 For each memory size N: two kernel memories (partner and ball rule types) of
-the default agent (``AgentConfig().memory``: the pooled variant, an exact
-action match in the conditional, an action kernel of 0.1 on p(c, a) and I
-pooled under it; prior weight 1, leave-one-out I, twice Scott's bandwidths;
-capacity raised to N where N exceeds it), each with N random samples (context
-dim 6, response dim 3, actions uniform over the 125), and a habit trace of N
-increments per memory.
+the default memory (``MemoryConfig()``: the pooled variant, an exact action
+match in the conditional, an action kernel of 0.1 on p(c, a) and I pooled
+under it; prior weight 1, leave-one-out I, twice Scott's bandwidths; capacity
+raised to N where N exceeds it), each with N random samples (context dim 6,
+response dim 3, actions uniform over the 125), and a habit trace of N
+increments per memory. ``agent_default`` names the variant the agent's
+default configuration uses (``"pooled"`` or ``"joint"``).
 
 * ``decision_ms``: one *decision*, for both memories I, trust, ruled, habit
   and motiv of all 125 actions, then the argmax (median wall time over 80
@@ -51,7 +52,7 @@ from threadpoolctl import threadpool_limits
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
 from cocreate_ma.agent.agent import AgentConfig
-from cocreate_ma.agent.density import KernelMemory
+from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 from cocreate_ma.agent.indices import HabitTrace, act, motiv, ruled, trust
 
 SIZES = (1000, 2000, 5000, 10_000, 20_000)
@@ -161,7 +162,7 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 def run(n: int, seed: int = 0) -> dict[str, object]:
     """Measure one memory size ``n``; return the JSON row."""
     rng = np.random.default_rng(seed)
-    default = AgentConfig().memory
+    default = MemoryConfig()
     cfg = dataclasses.replace(default, capacity=max(default.capacity, n + 60))
     mems, traces, data = [], [], []
     for _ in range(2):
@@ -208,7 +209,7 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
 
     joint_ms = None
     if n <= JOINT_MAX:
-        joint_cfg = dataclasses.replace(cfg, action_bandwidth=0.1, capacity=JOINT_MAX)
+        joint_cfg = dataclasses.replace(default, action_bandwidth=0.1, capacity=JOINT_MAX)
         joint = [KernelMemory.from_samples(*d, joint_cfg) for d in data]
         joint_ms, _ = _times_ms(lambda: _decide(joint, traces, next(it), rng), 20)
 
@@ -244,6 +245,7 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "compared": compared,
         "naive_extrapolated": not full,
         "joint_decision_ms": None if joint_ms is None else round(joint_ms, 4),
+        "agent_default": "joint" if AgentConfig().memory.action_bandwidth > 0 else "pooled",
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",
     }
 
