@@ -49,7 +49,7 @@ EXCITED: SeatOverride = ("cocreation_agent", {"preset": "fast", "excitement_samp
 LOW_BETA = {"beta": 0.1}
 FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA})
 #: The pooled memory: exact-match conditional, action kernel on p(c, a), I pooled.
-POOLED = {"density_action_bandwidth": 0.1, "pool_info": True}
+POOLED = {"memory": "pooled"}
 #: Cell -> (scenario, seat overrides).
 CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast": ("paper_condition_2", (None, None)),

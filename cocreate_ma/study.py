@@ -195,7 +195,7 @@ def exploration(
     Runs the agent (seat 0) in ``ball_passing`` with seat 1 replaced by each of
     :data:`EXPLORATION_PARTNERS`; returns one row per (preset, partner) with
     means over seeds. ``agent_params`` are further keyword arguments of the
-    agent (e.g. ``{"density_action_bandwidth": 0.1, "pool_info": True}``).
+    agent (e.g. ``{"memory": "pooled"}``).
     """
     from cocreate_ma import roster, scenario
     from cocreate_ma.measures import decisions

@@ -194,18 +194,20 @@ RULES: dict[str, RuleSpec] = {r.name: r for r in (PARTNER_RULE, BALL_RULE)}
 PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
 
 #: The memory variants by name (dimensions and response boxes come from each
-#: rule). ``"pooled"`` (:class:`MemoryConfig`'s defaults): exact action match in
-#: the conditional p(r|c, a), an action kernel of 0.1 posture units on p(c, a)
-#: alone (behind trust), and each action's I pooled over its neighbours under
-#: that kernel. ``"joint"``: the action kernel sits in the joint (c, a, r)
-#: space, in the conditional as in p(c, a), as the paper's kernels do; its
-#: dense Gram matrices limit it to 4000 samples here.
+#: rule). ``"joint"`` (the default, the paper's model): the action kernel of 0.1
+#: posture units sits in the joint (c, a, r) space, in the conditional as in
+#: p(c, a), as the paper's kernels do; its dense Gram matrices limit it to 4000
+#: samples. ``"pooled"`` (:class:`MemoryConfig`'s defaults), the fast variant:
+#: exact action match in the conditional p(r|c, a), the same action kernel on
+#: p(c, a) alone (behind trust), and each action's I pooled over its neighbours
+#: under that kernel; it decides in about a millisecond at 5 000 samples and
+#: holds 20 000.
 MEMORY_VARIANTS: dict[str, MemoryConfig] = {
     "pooled": MemoryConfig(),
     "joint": MemoryConfig(capacity=4000, action_bandwidth=0.1),
 }
 #: The memory variant of an agent that names none.
-DEFAULT_MEMORY = "pooled"
+DEFAULT_MEMORY = "joint"
 
 
 @dataclass(frozen=True)

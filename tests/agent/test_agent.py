@@ -53,15 +53,17 @@ def test_same_seed_same_session() -> None:
 
 
 def test_exploration_comes_from_the_model() -> None:
-    # On this toy (120 decisions, seeds 0-1) the default (pooled: the action
-    # kernel on p(c, a) only) and the joint variant (that kernel in the
-    # conditional too) try dozens of actions and find the contingent ones;
+    # On this toy (120 decisions, seeds 0-1) the default (joint: the action
+    # kernel in the conditional and in p(c, a)) and the pooled variant (that
+    # kernel on p(c, a) only) try dozens of actions and find the contingent ones;
     # exact action matching everywhere gives untried actions zero trust and
     # locks onto a handful.
     for seed in (0, 1):
-        joint = _toy_session(CoCreationAgent(memory="joint"), seed)
-        exact = _toy_session(CoCreationAgent(density_action_bandwidth=None, pool_info=False), seed)
-        pooled = _toy_session(CoCreationAgent(), seed)
+        joint = _toy_session(CoCreationAgent(), seed)
+        exact = _toy_session(
+            CoCreationAgent(memory="pooled", density_action_bandwidth=None, pool_info=False), seed
+        )
+        pooled = _toy_session(CoCreationAgent(memory="pooled"), seed)
         assert pooled.distinct_actions() >= 40
         assert pooled._rules[0].memory.config.action_bandwidth == 0.0
         assert set(CONTINGENT) & set(pooled.action_history)
@@ -74,9 +76,9 @@ def test_exploration_comes_from_the_model() -> None:
 def test_memory_bandwidths_are_validated() -> None:
     for bad in (float("nan"), -0.1, float("inf")):
         with pytest.raises(ValueError, match="density_action_bandwidth must be finite"):
-            CoCreationAgent(density_action_bandwidth=bad)
+            CoCreationAgent(memory="pooled", density_action_bandwidth=bad)
         with pytest.raises(ValueError, match="action_bandwidth must be finite"):
-            CoCreationAgent(memory="joint", action_bandwidth=bad)
+            CoCreationAgent(action_bandwidth=bad)
 
 
 def test_habit_bandwidth_follows_the_memory_scaled() -> None:

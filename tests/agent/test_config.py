@@ -32,13 +32,15 @@ HAND_RULE = {
 }
 
 
-def test_defaults_are_the_fast_preset_with_the_pooled_memory() -> None:
+def test_defaults_are_the_fast_preset_with_the_joint_memory() -> None:
     config = AgentConfig.from_params({})
     assert config == AgentConfig() == CoCreationAgent().config
     assert config.gamma == PRESETS["fast"]["gamma"] == 3.0
-    assert config.memory == MEMORY_VARIANTS["pooled"]
-    assert (config.memory.action_bandwidth, config.memory.pool_info) == (0.0, True)
-    assert config.memory.capacity == MemoryConfig().capacity
+    assert config.memory == MEMORY_VARIANTS["joint"]
+    assert (config.memory.action_bandwidth, config.memory.pool_info) == (0.1, False)
+    assert config.memory.capacity == 4000
+    pooled = AgentConfig.from_params({"memory": "pooled"}).memory
+    assert pooled == MemoryConfig() and pooled.capacity > config.memory.capacity
     assert config.rules == (PARTNER_RULE, BALL_RULE)
 
 
@@ -55,7 +57,7 @@ def test_each_key_sets_only_itself() -> None:
     with pytest.raises(ValueError, match="belongs to the pooled variant"):
         AgentConfig.from_params({"memory": "joint", "density_action_bandwidth": 0.2})
     with pytest.raises(ValueError, match="needs capacity <= 4096"):
-        AgentConfig.from_params({"action_bandwidth": 0.1})
+        AgentConfig.from_params({"memory": "pooled", "action_bandwidth": 0.1})
 
 
 def test_the_agent_and_the_baseline_compose_through_from_params() -> None:

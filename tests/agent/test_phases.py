@@ -6,11 +6,11 @@ answers with a distinct posture. The agent should explore (phase 1), find
 the contingent actions by chance (2), come back to them more often than
 chance (3), and habituate and move away (4) — sooner with γ = 3 than γ = 1.
 Measured here over 4 seeds of 180 decisions (chance for two actions: 180 ·
-2 / 125 = 2.9 choices), with the default (pooled) memory: fast tries 71-82
-distinct actions, first finds a contingent one at decision 17-41 and chooses
-them 7-8 times; slow tries 65-71 and chooses them 9-10 times; neither repeats
-one more than twice in a row. (The dense memory: fast 101-125 distinct, found
-at decision 41-52, 4-6 choices; slow 59-65 distinct, 7-9 choices.)
+2 / 125 = 2.9 choices), with the default (joint) memory: fast tries 101-125
+distinct actions, first finds a contingent one at decision 41-52 and chooses
+them 4-6 times; slow tries 59-65 and chooses them 7-9 times; neither repeats
+one twice in a row. (The pooled memory: fast 71-82 distinct, found at
+decision 17-41, 7-8 choices; slow 65-71 distinct, 9-10 choices.)
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def longest_run(actions: list[int]) -> int:
 
 
 def test_phase_1_explores_many_actions(runs: dict[str, list[list[int]]]) -> None:
-    for preset, floor in (("fast", 65), ("slow", 55)):
+    for preset, floor in (("fast", 80), ("slow", 45)):
         assert all(len(set(a)) >= floor for a in runs[preset]), preset
 
 
