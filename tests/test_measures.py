@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -57,4 +58,4 @@ def test_a_player_without_a_decided_column_decides_at_each_change_of_index():
         assert len(rows) >= round(5.0 / interval_s) - 1
         # A row holds the action taken one control step (0.05 s) before its time.
         assert all(round((t_s[r] - 0.05) / interval_s, 6).is_integer() for r in rows)
-        assert all(a != b for a, b in zip(index[:-1], index[1:], strict=True))
+        assert all(a != b for a, b in itertools.pairwise(index))
