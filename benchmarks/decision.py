@@ -1,38 +1,42 @@
-"""Time one decision of the default agent's memories against naive scipy KDEs.
+"""Time one decision of the agent's memories against naive scipy KDEs.
 
-For each memory size N: two kernel memories (partner and ball rule types) of
-the default memory (``MemoryConfig()``: the pooled variant, an exact action
-match in the conditional, an action kernel of 0.1 on p(c, a) and I pooled
-under it; prior weight 1, leave-one-out I, twice Scott's bandwidths; capacity
-raised to N where N exceeds it), each with N random samples (context dim 6,
-response dim 3, actions uniform over the 125), and a habit trace of N
-increments per memory. ``agent_default`` names the variant the agent's
-default configuration uses (``"pooled"`` or ``"joint"``).
+Two memory variants are timed on the same samples (see
+:data:`cocreate_ma.agent.config.MEMORY_VARIANTS`): the agent's default, named
+in ``agent_default`` (today the joint variant, whose action kernel of 0.1 sits
+in the conditional as in p(c, a); at most 4 000 samples), and the pooled
+variant (``MemoryConfig()``: exact action match in the conditional, the same
+action kernel on p(c, a) only and I pooled under it; prior weight 1,
+leave-one-out I, twice Scott's bandwidths; capacity raised to N where N
+exceeds it). For each memory size N: two kernel memories (partner and ball
+rule types), each with N random samples (context dim 6, response dim 3,
+actions uniform over the 125), and a habit trace of N increments per memory.
 
-* ``decision_ms``: one *decision*, for both memories I, trust, ruled, habit
-  and motiv of all 125 actions, then the argmax (median wall time over 80
-  contexts); ``decision_cpu_ms`` the median process CPU time of the same
-  calls (on a shared machine, wall time also counts the time the process
-  waits for a core).
-* ``update_ms``: adding one sample to one memory; ``observe_ms``: what the
-  agent does per observation of one rule type: the surprise and
+* ``default_decision_ms``: one *decision* with the agent's default memories,
+  for both memories I, trust, ruled, habit and motiv of all 125 actions, then
+  the argmax (median wall time); None where N exceeds that variant's capacity
+  (``default_capacity``). ``default_growth_exponent``: its local exponent k of
+  ``ms ∝ N^k`` from the previous N of the same run.
+* ``decision_ms``: the same decision with the pooled variant (median wall
+  time over 80 contexts); ``decision_cpu_ms`` the median process CPU time of
+  the same calls (on a shared machine, wall time also counts the time the
+  process waits for a core).
+* ``update_ms``: adding one sample to one pooled memory; ``observe_ms``: what
+  the agent does per observation of one rule type: the surprise and
   ``evaluate_action`` of the observed action, then the add (medians of 30).
-* ``naive_ms``: the same I computed with ``scipy.stats.gaussian_kde`` (one
-  KDE per action for p(c, a) and p(c, a, r), one for p(r), each rebuilt per
-  action; our bandwidths, set by evaluating the KDEs on whitened data with
-  identity kernel covariance; the leave-one-out removal of each response's own
-  kernel written out; pooled under the action kernel) on the identical
-  samples, for 2 x 125 actions. Above ``NAIVE_FULL_MAX`` samples it runs on
-  every 25th action of one memory (each action's own I, before pooling, which
-  needs all 125) and is scaled to 2 x 125 actions (``naive_extrapolated``).
+* ``naive_ms``: the pooled variant's I computed with
+  ``scipy.stats.gaussian_kde`` (one KDE per action for p(c, a) and p(c, a, r),
+  one for p(r), each rebuilt per action; our bandwidths, set by evaluating the
+  KDEs on whitened data with identity kernel covariance; the leave-one-out
+  removal of each response's own kernel written out; pooled under the action
+  kernel) on the identical samples, for 2 x 125 actions. Above
+  ``NAIVE_FULL_MAX`` samples it runs on every 25th action of one memory (each
+  action's own I, before pooling, which needs all 125) and is scaled to 2 x 125
+  actions (``naive_extrapolated``).
 * ``speedup_vs_naive = naive_ms / decision_ms``; ``max_abs_diff``: the
-  largest |ΔI| between the memory and the naive KDEs over what was compared
-  (``compared``).
-* ``joint_decision_ms``: the same decision with the joint variant
-  (``action_bandwidth = 0.1`` in the conditional too), up to its capacity of
-  4096 samples (None above).
-* ``growth_exponent``: the local exponent k of ``decision_ms ∝ N^k`` from the
-  previous N of the same run (None for the first).
+  largest |ΔI| between the pooled memory and the naive KDEs over what was
+  compared (``compared``). The joint variant is checked against the reference
+  estimator in ``tests/agent/test_density.py``.
+* ``growth_exponent``: the pooled variant's local exponent k.
 
 One BLAS thread (``threadpoolctl``), as the agent runs in a session. Run:
 ``python benchmarks/decision.py [N ...]`` (one JSON line per N).
@@ -51,13 +55,12 @@ from scipy.stats import gaussian_kde
 from threadpoolctl import threadpool_limits
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
-from cocreate_ma.agent.agent import AgentConfig
+from cocreate_ma.agent.config import MEMORY_VARIANTS, AgentConfig
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 from cocreate_ma.agent.indices import HabitTrace, act, motiv, ruled, trust
 
-SIZES = (1000, 2000, 5000, 10_000, 20_000)
+SIZES = (1000, 2000, 4000, 5000, 10_000, 20_000)
 NAIVE_FULL_MAX = 5000
-JOINT_MAX = 4096
 BETA = 0.5
 D_C, D_R = 6, 3
 
@@ -207,11 +210,12 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
 
     observe_ms, _ = _times_ms(observe, 30)
 
-    joint_ms = None
-    if n <= JOINT_MAX:
-        joint_cfg = dataclasses.replace(default, action_bandwidth=0.1, capacity=JOINT_MAX)
-        joint = [KernelMemory.from_samples(*d, joint_cfg) for d in data]
-        joint_ms, _ = _times_ms(lambda: _decide(joint, traces, next(it), rng), 20)
+    agent_memory = AgentConfig().memory
+    default_ms = None
+    if n <= agent_memory.capacity:
+        users = dataclasses.replace(agent_memory, context_dim=D_C, response_dim=D_R)
+        used = [KernelMemory.from_samples(*d, users) for d in data]
+        default_ms, _ = _times_ms(lambda: _decide(used, traces, next(it), rng), 20)
 
     query = contexts[1]
     full = n <= NAIVE_FULL_MAX
@@ -244,21 +248,24 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "max_abs_diff": diff,
         "compared": compared,
         "naive_extrapolated": not full,
-        "joint_decision_ms": None if joint_ms is None else round(joint_ms, 4),
-        "agent_default": "joint" if AgentConfig().memory.action_bandwidth > 0 else "pooled",
+        "agent_default": next(k for k, v in MEMORY_VARIANTS.items() if v == agent_memory),
+        "default_decision_ms": None if default_ms is None else round(default_ms, 4),
+        "default_capacity": agent_memory.capacity,
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",
     }
 
 
-def growth_exponent(previous: dict[str, object] | None, row: dict[str, object]) -> float | None:
-    """Local exponent ``k`` of ``decision_ms ∝ N^k`` from the previous size to this one.
+def growth_exponent(
+    previous: dict[str, object] | None, row: dict[str, object], key: str = "decision_ms"
+) -> float | None:
+    """Local exponent ``k`` of ``row[key] ∝ N^k`` from the previous size to this one.
 
     The median timings of one run are compared, so both sides share the
-    machine's state.
+    machine's state. None for the first size or where a timing is missing.
     """
-    if previous is None:
+    if previous is None or previous.get(key) is None or row.get(key) is None:
         return None
-    t0, t1 = float(previous["decision_ms"]), float(row["decision_ms"])  # type: ignore[arg-type]
+    t0, t1 = float(previous[key]), float(row[key])  # type: ignore[arg-type]
     n0, n1 = float(previous["N"]), float(row["N"])  # type: ignore[arg-type]
     return round(math.log(t1 / t0) / math.log(n1 / n0), 3)
 
@@ -273,6 +280,7 @@ def main() -> None:
         for n in sizes:
             row = run(n)
             row["growth_exponent"] = growth_exponent(previous, row)
+            row["default_growth_exponent"] = growth_exponent(previous, row, "default_decision_ms")
             print(json.dumps(row), flush=True)
             previous = row
 

@@ -27,8 +27,10 @@ def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
     # The default memory's pooled I of every action, both memories, against scipy.
     assert row["N"] == 300 and row["max_abs_diff"] < 1e-9 and not row["naive_extrapolated"]
     assert row["compared"].startswith("pooled I, 125 actions")
-    assert row["joint_decision_ms"] is not None and math.isfinite(row["joint_decision_ms"])
-    assert bench.SIZES == (1000, 2000, 5000, 10_000, 20_000)
+    # The agent's default memory is timed too, up to its capacity.
+    assert row["agent_default"] == "joint" and row["default_capacity"] == 4000
+    assert row["default_decision_ms"] is not None and math.isfinite(row["default_decision_ms"])
+    assert bench.SIZES == (1000, 2000, 4000, 5000, 10_000, 20_000)
 
 
 def test_decision_benchmark_extrapolates_above_the_naive_limit() -> None:
