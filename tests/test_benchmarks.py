@@ -2,24 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
-from types import ModuleType
 
-BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
-
-
-def _load(name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCHMARKS / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from helpers import load_benchmark
 
 
 def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
-    bench = _load("decision")
+    bench = load_benchmark("decision")
     row = bench.run(300)
     keys = ("N", "decision_ms", "update_ms", "observe_ms", "naive_ms", "speedup_vs_naive")
     for key in (*keys, "max_abs_diff"):
@@ -34,7 +23,7 @@ def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
 
 
 def test_decision_benchmark_extrapolates_above_the_naive_limit() -> None:
-    bench = _load("decision")
+    bench = load_benchmark("decision")
     bench.NAIVE_FULL_MAX = 100  # the large-N path, on a small memory
     row = bench.run(150)
     assert row["naive_extrapolated"] and row["max_abs_diff"] < 1e-9
@@ -42,7 +31,7 @@ def test_decision_benchmark_extrapolates_above_the_naive_limit() -> None:
 
 
 def test_growth_exponent_is_the_local_log_log_slope() -> None:
-    bench = _load("decision")
+    bench = load_benchmark("decision")
     assert bench.growth_exponent(None, {"N": 1000, "decision_ms": 1.0}) is None
     linear = bench.growth_exponent({"N": 1000, "decision_ms": 1.0}, {"N": 4000, "decision_ms": 4.0})
     quadratic = bench.growth_exponent(

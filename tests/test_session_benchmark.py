@@ -2,29 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-from pathlib import Path
-from types import ModuleType
 
 import pytest
-
-BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
-
-
-def _load(name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCHMARKS / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from helpers import load_benchmark
 
 
 def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    bench = _load("session")
+    bench = load_benchmark("session")
     bench.main(["--quick"])
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["scenario"] for r in rows] == ["paper_condition_2", "robot_robot"]
