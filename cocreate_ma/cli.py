@@ -91,7 +91,7 @@ def _parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="a keyword of the co-creation agent (value as JSON, e.g. pool_info=true),"
+        help="a keyword of the co-creation agent (value as JSON, e.g. memory=pooled),"
         " for every agent condition; repeatable",
     )
     cli_study.add_parsers(sub)  # plot, sweep, study, emergence, cocreation

@@ -187,13 +187,11 @@ def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
     out = tmp_path / "study"
     argv = ["emergence", "--seeds", "1", "--duration", "3", "--games", "passing"]
     argv += ["--conditions", "agent_fast", "no_habituation", "random", "--workers", "1"]
-    argv += ["--agent", "density_action_bandwidth=0.1", "--agent", "pool_info=true"]
+    argv += ["--agent", "memory=pooled", "--agent", "beta=0.25"]
     assert cli.main([*argv, "--out", str(out)]) == 0
-    assert "agent keywords {'density_action_bandwidth': 0.1, 'pool_info': True}" in (
-        capsys.readouterr().out
-    )
+    assert "agent keywords {'memory': 'pooled', 'beta': 0.25}" in capsys.readouterr().out
     params = {s["label"]: s["seat_params"][0] for s in results.load(out)}
-    keywords = {"density_action_bandwidth": 0.1, "pool_info": True}
+    keywords = {"memory": "pooled", "beta": 0.25}
     assert params["passing/agent_fast"] == {"preset": "fast", **keywords}
     assert params["passing/no_habituation"] == keywords
     assert params["passing/random"] == {}
@@ -201,6 +199,7 @@ def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
         ("pool_info", "expected KEY=VALUE"),
         ("telepathy=1", "telepathy"),
         ("density_action_bandwidth=-1", "density_action_bandwidth must be"),
+        ("pool_info=true", "applies to the pooled memory only"),
         ("preset=slow", "the conditions set the preset"),
     ):
         assert cli.main(["exploration", "--seeds", "1", "--agent", bad]) == 2

@@ -318,7 +318,16 @@ class AgentConfig:
             agent["rules"] = tuple(
                 RuleSpec.from_params(r, f"rules[{i}]") for i, r in enumerate(rules)
             )
-        return cls(**agent, memory=dataclasses.replace(memory, **changes))
+        composed = dataclasses.replace(memory, **changes)
+        # The joint variant stores the pooled-only settings as None / False;
+        # one asked for by name would otherwise vanish without a word.
+        pooled_only = [k for k in ("density_action_bandwidth", "pool_info") if params.get(k)]
+        if composed.action_bandwidth > 0 and pooled_only:
+            raise ValueError(
+                f"{pooled_only[0]} applies to the pooled memory only; this agent's memory is"
+                f' the joint variant (action_bandwidth > 0): add memory = "pooled" or drop it'
+            )
+        return cls(**agent, memory=composed)
 
     def memory_config(self, rule: RuleSpec) -> MemoryConfig:
         """The memory settings of one rule type."""

@@ -56,6 +56,11 @@ def test_each_key_sets_only_itself() -> None:
     # No hidden side effect: a memory field that conflicts with the variant is an error.
     with pytest.raises(ValueError, match="belongs to the pooled variant"):
         AgentConfig.from_params({"memory": "joint", "density_action_bandwidth": 0.2})
+    # ... and one the joint variant would store as off is not dropped in silence.
+    for key, value in (("pool_info", True), ("density_action_bandwidth", 0.1)):
+        with pytest.raises(ValueError, match=f"{key} applies to the pooled memory only"):
+            AgentConfig.from_params({key: value})
+        assert getattr(AgentConfig.from_params({"memory": "pooled", key: value}).memory, key)
     with pytest.raises(ValueError, match="needs capacity <= 4096"):
         AgentConfig.from_params({"memory": "pooled", "action_bandwidth": 0.1})
 
