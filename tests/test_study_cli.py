@@ -72,6 +72,15 @@ def _cut(full: Path, to: Path, keep: int) -> None:
     (to / results.RESULTS_FILE).write_text("".join(lines[:keep]) + lines[keep][:40])
 
 
+def _wait_for_a_result(process: subprocess.Popen[str], file: Path, poll_s: float) -> None:
+    """Wait (at most 120 s) until the study has kept one result or has ended."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if file.exists() and file.read_text().count("\n") >= 1:
+            break
+        time.sleep(poll_s)
+
+
 def test_each_session_is_a_line_and_the_table_is_written(full, capsys):
     lines = (full / results.RESULTS_FILE).read_text().splitlines()
     assert len(lines) == 4
@@ -226,11 +235,7 @@ def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path)
         argv, stderr=subprocess.PIPE, text=True, env=env, preexec_fn=_interruptible
     )
     file = out / results.RESULTS_FILE
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and process.poll() is None:
-        if file.exists() and file.read_text().count("\n") >= 1:
-            break
-        time.sleep(0.2)
+    _wait_for_a_result(process, file, poll_s=0.2)
     assert process.poll() is None, process.stderr.read() if process.stderr else ""
     workers = _children(process.pid)
     assert workers  # the pool is running
@@ -258,11 +263,7 @@ def test_a_study_on_dask_killed_and_resumed_equals_the_pool(full, tmp_path):
             argv, stderr=subprocess.PIPE, text=True, preexec_fn=_interruptible
         )
         file = out / results.RESULTS_FILE
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and process.poll() is None:
-            if file.exists() and file.read_text().count("\n") >= 1:
-                break
-            time.sleep(0.1)
+        _wait_for_a_result(process, file, poll_s=0.1)
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
         kept = file.read_text().count("\n")
