@@ -22,6 +22,9 @@ Each *cell* is a scenario with who sits in its seats. The cells:
   with the pooled memory in every agent seat (exact action match in the
   conditional, an action kernel of 0.1 on p(c, a) and I pooled over it) instead
   of the dense joint action kernel.
+- ``fast_wide_action`` and ``slow_wide_action``: the paper's model with the
+  joint memory's action kernel widened from 0.1 to 0.2 (the grid's spacing),
+  so trust and the conditional reach the neighbouring grid actions.
 
 By default the cells of the paper's model and its baselines run
 (:data:`DEFAULT_CELLS`); the extension and ablation cells are named.
@@ -50,6 +53,8 @@ LOW_BETA = {"beta": 0.1}
 FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA})
 #: The pooled memory: exact-match conditional, action kernel on p(c, a), I pooled.
 POOLED = {"memory": "pooled"}
+#: The joint memory's action kernel at the grid's spacing (0.2) instead of 0.1.
+WIDE_ACTION = {"action_bandwidth": 0.2}
 #: Cell -> (scenario, seat overrides).
 CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "fast": ("paper_condition_2", (None, None)),
@@ -75,13 +80,23 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
         "paper_condition_3",
         (("cocreation_agent", {"preset": "slow", **POOLED}), None),
     ),
+    "fast_wide_action": (
+        "paper_condition_2",
+        (("cocreation_agent", {"preset": "fast", **WIDE_ACTION}), None),
+    ),
+    "slow_wide_action": (
+        "paper_condition_3",
+        (("cocreation_agent", {"preset": "slow", **WIDE_ACTION}), None),
+    ),
     "robot_robot_pooled": (
         "robot_robot",
         (("cocreation_agent", {"preset": "fast", **POOLED}),) * 2,
     ),
 }
 #: The cells of the paper's model and its baselines (the others are ablations).
-DEFAULT_CELLS = tuple(c for c in CELLS if not c.endswith(("_excitement", "_beta01", "_pooled")))
+DEFAULT_CELLS = tuple(
+    c for c in CELLS if not c.endswith(("_excitement", "_beta01", "_pooled", "_wide_action"))
+)
 GAMES = ("passing", "rolling", "drop_take", "feint", "complementary")
 
 
