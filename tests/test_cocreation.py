@@ -9,6 +9,7 @@ import pytest
 
 from cocreate_ma import cocreation, results
 from cocreate_ma.cli import main
+from cocreate_ma.sweep import check_jobs
 
 
 def test_fisher_one_sided_known_values():
@@ -22,6 +23,12 @@ def test_fisher_one_sided_known_values():
 def test_unknown_cell_is_refused():
     with pytest.raises(ValueError, match="unknown cells"):
         cocreation.jobs([0], cells=["fastest"])
+
+
+def test_every_cell_builds_its_seats():
+    # A mistyped seat override (an unknown agent key, a memory the key does not
+    # apply to) fails here, not 60 sessions into a study.
+    check_jobs(cocreation.jobs([0], cells=list(cocreation.CELLS)))
 
 
 def test_cli_runs_cells_and_writes_baselines(tmp_path, capsys):
