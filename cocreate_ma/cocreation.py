@@ -55,8 +55,19 @@ FAST_LOW_BETA: SeatOverride = ("cocreation_agent", {"preset": "fast", **LOW_BETA
 POOLED = {"memory": "pooled"}
 #: The joint memory's action kernel at the grid's spacing (0.2) instead of 0.1.
 WIDE_ACTION = {"action_bandwidth": 0.2}
+Cells = dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]]
+
+
+def _presets(suffix: str, params: Mapping[str, Any]) -> Cells:
+    """Cells ``fast_<suffix>`` and ``slow_<suffix>``: those cells' agent seat with ``params``."""
+    return {
+        f"{preset}_{suffix}": (scenario, (("cocreation_agent", {"preset": preset, **params}), None))
+        for preset, scenario in (("fast", "paper_condition_2"), ("slow", "paper_condition_3"))
+    }
+
+
 #: Cell -> (scenario, seat overrides).
-CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
+CELLS: Cells = {
     "fast": ("paper_condition_2", (None, None)),
     "slow": ("paper_condition_3", (None, None)),
     "no_habituation": ("paper_condition_2", (("no_habituation_agent", {}), None)),
@@ -65,29 +76,11 @@ CELLS: dict[str, tuple[str, tuple[SeatOverride, SeatOverride]]] = {
     "robot_robot_excitement": ("robot_robot", (EXCITED, EXCITED)),
     "fast_excitement": ("paper_condition_2", (EXCITED, None)),
     "random_random": ("robot_robot", (("random", {}), ("random", {}))),
-    "fast_beta01": ("paper_condition_2", (FAST_LOW_BETA, None)),
-    "slow_beta01": (
-        "paper_condition_3",
-        (("cocreation_agent", {"preset": "slow", **LOW_BETA}), None),
-    ),
+    **_presets("beta01", LOW_BETA),
     "no_habituation_beta01": ("paper_condition_2", (("no_habituation_agent", LOW_BETA), None)),
     "robot_robot_beta01": ("robot_robot", (FAST_LOW_BETA, FAST_LOW_BETA)),
-    "fast_pooled": (
-        "paper_condition_2",
-        (("cocreation_agent", {"preset": "fast", **POOLED}), None),
-    ),
-    "slow_pooled": (
-        "paper_condition_3",
-        (("cocreation_agent", {"preset": "slow", **POOLED}), None),
-    ),
-    "fast_wide_action": (
-        "paper_condition_2",
-        (("cocreation_agent", {"preset": "fast", **WIDE_ACTION}), None),
-    ),
-    "slow_wide_action": (
-        "paper_condition_3",
-        (("cocreation_agent", {"preset": "slow", **WIDE_ACTION}), None),
-    ),
+    **_presets("pooled", POOLED),
+    **_presets("wide_action", WIDE_ACTION),
     "robot_robot_pooled": (
         "robot_robot",
         (("cocreation_agent", {"preset": "fast", **POOLED}),) * 2,
