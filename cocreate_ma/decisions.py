@@ -29,6 +29,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from cocreate_ma.arrow_columns import from_numpy
+
 DECISIONS_FILE = "decisions.parquet"
 _KEYS = ("seat", "decision", "step", "t_s", "action", "chosen")
 
@@ -103,7 +105,8 @@ class DecisionRecorder:
         if not self._columns:
             return None
         order = [*_KEYS, *sorted(k for k in self._columns if k not in _KEYS)]
-        return pa.table({k: np.concatenate(self._columns[k]) for k in order})
+        arrays = [from_numpy(np.concatenate(self._columns[k])) for k in order]
+        return pa.Table.from_arrays(arrays, names=order)
 
     def close(self) -> Path | None:
         """Write :data:`DECISIONS_FILE` (atomically); return its path, or None if nothing."""

@@ -15,7 +15,6 @@ player, and the player takes over live from the last recorded step.
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import signal
 import threading
@@ -29,7 +28,7 @@ from threadpoolctl import threadpool_limits
 from cocreate_ma.environment import AGENTS, CoCreationEnv
 from cocreate_ma.interfaces import Decision, Player, Step
 from cocreate_ma.provenance import env_parameters, player_parameters, versions
-from cocreate_ma.trajectory import Trajectory, TrajectoryWriter
+from cocreate_ma.trajectory import Trajectory, TrajectoryWriter, row_info
 
 if TYPE_CHECKING:
     from cocreate_ma.scenario import Scenario
@@ -234,7 +233,7 @@ def _recorded(row: Mapping[str, Any], seat: int) -> Decision:
     """A live seat's recorded decision, replayed while a session resumes."""
     p = f"seat{seat}_"
     action = np.array([row[p + "action_" + n] for n in ("reach", "height", "grasp")])
-    return Decision(action, json.loads(row[p + "info"]))
+    return Decision(action, row_info(row, seat))
 
 
 def _progress_bar(total: int) -> Any:

@@ -31,8 +31,13 @@ Columns (``s`` = 0, 1): ``step``, ``t_s``; ``seat{s}_reach``,
 ``seat{s}_height_vel`` (ego-centric posture and rates); ``seat{s}_x_m``,
 ``seat{s}_z_m``, ``seat{s}_vx_m_s``, ``seat{s}_vz_m_s`` (hand, world frame);
 ``seat{s}_action_reach`` / ``_height`` / ``_grasp`` (NaN in row 0);
-``seat{s}_info`` (the whole ``Decision.info`` as JSON) and ``seat{s}_<key>``
-for each numeric key the player declares in ``info_fields``; ``ball_x_m``,
+``seat{s}_<key>`` for each numeric key the player declares in
+``info_fields`` (NaN where the info has no finite float there) and
+``seat{s}_info``, the rest of ``Decision.info`` as JSON: a declared key
+whose value is a finite ``float`` is in its column only (an info repeats
+from step to step, and encoding it again every step cost most of writing a
+row); :meth:`Trajectory.infos` and :func:`info_of` put the two together.
+``ball_x_m``,
 ``ball_z_m``, ``ball_vx_m_s``, ``ball_vz_m_s``, ``ball_spin_rad_s``,
 ``holder`` (-1: nobody), ``ball_on_floor``; ``events`` (a list of structs
 with the fields of :class:`~cocreate_ma.events.Event`).
@@ -92,6 +97,44 @@ def to_json(value: Any) -> str:
     return json.dumps(value, default=_json_default, sort_keys=True, allow_nan=True)
 
 
+def split_info(
+    info: Mapping[str, Any], fields: Sequence[str]
+) -> tuple[dict[str, Any], list[float]]:
+    """The part of ``info`` for the JSON text, and the values of the columns ``fields``.
+
+    A declared key whose value is a finite ``float`` goes to its column only;
+    everything else (other keys, ints, strings, NaN) stays in the JSON, so
+    :func:`info_of` gives back ``info`` exactly.
+    """
+    rest = dict(info)
+    values: list[float] = []
+    for key in fields:
+        value = rest.get(key)
+        if type(value) is float:
+            values.append(value)
+            if value - value == 0.0:  # finite: inf - inf and nan - nan are nan
+                del rest[key]
+        else:
+            values.append(_number(value))
+    return rest, values
+
+
+def info_of(text: str, columns: Mapping[str, float]) -> dict[str, Any]:
+    """A row's ``Decision.info`` from its JSON text and its info columns (key -> value)."""
+    info: dict[str, Any] = json.loads(text)
+    for key, value in columns.items():
+        if key not in info and value is not None and math.isfinite(value):
+            info[key] = value
+    return info
+
+
+def _number(value: Any) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
 def schema(info_fields: Sequence[Sequence[str]]) -> pa.Schema:
     """The Parquet schema for players that declare ``info_fields`` (one per seat)."""
     fields: list[tuple[str, pa.DataType]] = [("step", pa.int32()), ("t_s", pa.float64())]
@@ -107,6 +150,17 @@ def schema(info_fields: Sequence[Sequence[str]]) -> pa.Schema:
     fields += [("ball_spin_rad_s", pa.float64()), ("holder", pa.int8())]
     fields += [("ball_on_floor", pa.bool_()), ("events", pa.list_(EVENT_TYPE))]
     return pa.schema(fields)
+
+
+#: The columns of every trajectory (the rest are players' info fields).
+_BUILTIN = frozenset(schema(((), ())).names)
+
+
+def row_info(row: Mapping[str, Any], seat: int) -> dict[str, Any]:
+    """One seat's ``Decision.info`` from a row (column name -> value) of the table."""
+    p = f"seat{seat}_"
+    columns = {k[len(p) :]: v for k, v in row.items() if k.startswith(p) and k not in _BUILTIN}
+    return info_of(row[p + "info"], columns)
 
 
 def tables_equal(a: pa.Table, b: pa.Table) -> bool:
@@ -179,7 +233,9 @@ def _one_line(exc: BaseException) -> str:
 def read_table(path: Path) -> pa.Table:
     """A Parquet file as a table; a damaged file is a one-line TrajectoryError."""
     try:
-        return pq.read_table(path)
+        # Not pq.read_table: its dataset path imports pandas (half a second).
+        with pq.ParquetFile(path) as file:
+            return file.read()
     except (pa.ArrowException, OSError) as exc:
         raise TrajectoryError(f"{path}: not a readable Parquet file ({_one_line(exc)})") from exc
 
@@ -322,7 +378,10 @@ class Trajectory:
 
     def infos(self, seat: int) -> list[dict[str, Any]]:
         """The ``Decision.info`` of one seat, per row (row 0 is empty)."""
-        return [json.loads(text) for text in self.table.column(f"seat{seat}_info").to_pylist()]
+        p = f"seat{seat}_"
+        names = [n for n in self.table.column_names if n.startswith(p) and n not in _BUILTIN]
+        rows = self.table.select([p + "info", *names]).to_pylist()
+        return [row_info(row, seat) for row in rows]
 
     def states(self) -> Iterator[WorldState]:
         """The physical state of each row (for offline event detection)."""

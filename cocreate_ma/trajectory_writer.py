@@ -21,6 +21,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from cocreate_ma.arrow_columns import column
 from cocreate_ma.events import Event
 from cocreate_ma.state import WorldState
 from cocreate_ma.trajectory import (
@@ -37,22 +38,19 @@ from cocreate_ma.trajectory import (
     read_table,
     schema,
     sidecar_json,
+    split_info,
     to_json,
     writer_alive,
 )
 
 #: Rows per row group of the final file.
 ROW_GROUP_ROWS = 20_000
+#: Parquet options: dictionary encoding made writing twice as slow, and
+#: the files no smaller (the float columns hardly repeat).
+_PARQUET: dict[str, Any] = {"use_dictionary": False}
 #: Values whose JSON text depends only on their type and value.
 _SCALARS = (float, int, str, bool, type(None))
 _EVENT_KEYS = tuple(EVENT_TYPE.names)
-
-
-def _number(value: Any) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
 
 
 def _same_json(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
@@ -283,14 +281,14 @@ class TrajectoryWriter:
         hand, hand_vel = state.hand_pos_m.tolist(), state.hand_vel_m_s.tolist()
         acts = [[math.nan] * 3] * 2 if actions is None else np.asarray(actions, float).tolist()
         for s in (0, 1):
-            info = dict(infos[s] or {})
+            text_part, values = split_info(infos[s] or {}, self.info_fields[s])
             row += posture[s]
             row += posture_vel[s]
             row += hand[s]
             row += hand_vel[s]
             row += acts[s]
-            row.append(self._info_json(s, info))
-            row += [_number(info.get(key)) for key in self.info_fields[s]]
+            row.append(self._info_json(s, text_part))
+            row += values
         row += state.ball_pos_m.tolist()
         row += state.ball_vel_m_s.tolist()
         row.append(float(state.ball_spin_rad_s))
@@ -310,9 +308,8 @@ class TrajectoryWriter:
         if not self._rows_waiting:
             return self.schema.empty_table()
         columns = zip(*self._rows_waiting, strict=True)
-        # From Python values, not numpy: pyarrow's numpy path imports pandas.
         pairs = zip(self.schema, columns, strict=True)
-        arrays = [pa.array(values, type=field.type) for field, values in pairs]
+        arrays = [column(field.type, values) for field, values in pairs]
         return pa.Table.from_arrays(arrays, schema=self.schema)
 
     def _keep(self, table: pa.Table) -> None:
@@ -325,7 +322,9 @@ class TrajectoryWriter:
     def _write_final(self) -> None:
         assert self.directory is not None
         if self._final is None:
-            self._final = pq.ParquetWriter(self.directory / (DATA_FILE + ".tmp"), self.schema)
+            self._final = pq.ParquetWriter(
+                self.directory / (DATA_FILE + ".tmp"), self.schema, **_PARQUET
+            )
         if self._done:
             self._final.write_table(pa.concat_tables(self._done))
         self._done, self._done_rows = [], 0
@@ -337,7 +336,7 @@ class TrajectoryWriter:
         table = self._waiting_table()
         name = f"part-{self._parts:06d}.parquet"
         tmp = self.directory / f".{name}.tmp"  # beside the parts folder, never in it
-        pq.write_table(table, tmp)
+        pq.write_table(table, tmp, **_PARQUET)
         tmp.replace(self.directory / PARTS_DIR / name)  # a part is complete or absent
         self._parts += 1
         self._on_disk += table.num_rows

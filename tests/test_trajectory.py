@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -273,3 +274,73 @@ def test_a_repeated_info_is_written_as_its_own_json():
     writer.append(len(infos) + 1, *rows[-1], ({"a": listed}, {}), ())
     texts.append(to_json({"a": listed}))
     assert writer.close().table.column("seat0_info").to_pylist() == texts
+
+
+INFOS = [
+    {},
+    {"score": 0.5, "mode": "x"},
+    {"score": -0.0, "count": 3, "flag": True},
+    {"score": float("nan"), "count": 2.5},
+    {"score": float("inf"), "note": None},
+    {"count": 7, "other": [1, 2]},
+    {"score": 1e308, "count": -1.5},
+]
+
+
+class Declaring(RandomPlayer):
+    """Declares two info fields and says everything a player may say about them."""
+
+    info_fields = ("score", "count")
+
+    def act(self, observation):
+        d = super().act(observation)
+        self.n = getattr(self, "n", -1) + 1
+        return Decision(d.action, dict(INFOS[self.n % len(INFOS)]))
+
+
+def _same(a, b):
+    """Equal, with the same types, NaN equal to NaN and -0.0 apart from 0.0."""
+    if isinstance(a, float) and isinstance(b, float):
+        return (math.isnan(a) and math.isnan(b)) or (a == b and repr(a) == repr(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize("on_disk", [False, True], ids=["memory", "disk"])
+def test_declared_finite_floats_live_in_their_columns_and_infos_come_back_exactly(
+    tmp_path, on_disk
+):
+    env = cocreate_ma.parallel_env(duration_s=1)
+    out = tmp_path / "run" if on_disk else None
+    traj = run_session(env, [Declaring(), RandomPlayer()], 0, out_dir=out)
+    if on_disk:
+        traj = Trajectory.load(out)
+    said = [INFOS[i % len(INFOS)] for i in range(len(traj) - 1)]
+    assert all(_same(got, want) for got, want in zip(traj.infos(0)[1:], said, strict=True))
+    texts = [json.loads(t) for t in traj.column("seat0_info")[1:]]
+    # A finite float of a declared key is in its column only; the rest stays in the text.
+    assert "score" not in texts[1] and texts[1] == {"mode": "x"}
+    assert texts[2] == {"count": 3, "flag": True}  # an int is not a float: kept
+    assert "score" in texts[3] and "count" not in texts[3]  # NaN kept, 2.5 moved
+    score, count = traj.column("seat0_score"), traj.column("seat0_count")  # row 0: reset
+    assert score[3] == 0.0 and math.copysign(1.0, score[3]) < 0  # -0.0 kept as such
+    assert math.isnan(count[2]) and count[4] == 2.5  # not said: NaN
+
+
+def test_a_session_never_imports_pandas(tmp_path):
+    """pyarrow's conversions of Python values import pandas: half a second per process."""
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from cocreate_ma import scenario
+        from cocreate_ma.session import run_scenario
+        from cocreate_ma.trajectory import Trajectory
+        spec = scenario.load("paper_condition_2")
+        run_scenario(spec, 0, duration_s=3.0, out_dir={str(tmp_path / "run")!r}, decisions=True)
+        Trajectory.load({str(tmp_path / "run")!r}).infos(0)
+        assert "pandas" not in sys.modules, "pandas was imported"
+        """
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    assert (tmp_path / "run" / "decisions.parquet").exists()
