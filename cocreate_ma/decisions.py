@@ -2,7 +2,8 @@
 
 A player that has a ``snapshot()`` method (the co-creation agent:
 :meth:`cocreate_ma.agent.CoCreationAgent.snapshot`) is asked for it after
-every control step; each new decision becomes 125 rows of
+every control step, or, if it also has an integer ``decision_count``, after
+each step that count changed; each new decision becomes 125 rows of
 ``decisions.parquet`` in the run directory, one per action. Players without
 the method are skipped, so a session of two partners writes no file.
 
@@ -64,6 +65,11 @@ class DecisionRecorder:
             self.then(env)
         self._step += 1
         for seat, player in enumerate(self.players):
+            # A player that counts its decisions is asked for a snapshot only
+            # after a new one: building one every step cost more than the rest.
+            count = getattr(player, "decision_count", None)
+            if isinstance(count, int) and count == self._last[seat]:
+                continue
             take = getattr(player, "snapshot", None)
             snap = take() if callable(take) else None
             if snap is None or int(snap["decision"]) == self._last[seat]:

@@ -292,6 +292,11 @@ class CoCreationAgent:
         hist = self.action_history[-last:] if last else self.action_history
         return action_entropy(hist, unit="nats")
 
+    @property
+    def decision_count(self) -> int:
+        """How many decisions so far: the ``decision`` of the next :meth:`snapshot` (cheap)."""
+        return len(self.action_history)
+
     def snapshot(self) -> dict[str, np.ndarray] | None:
         """Every action's values at the latest decision, or None before the first.
 
