@@ -377,7 +377,12 @@ class Trajectory:
         return table.to_pandas(types_mapper={pa.int8(): pd.Int8Dtype()}.get)
 
     def infos(self, seat: int) -> list[dict[str, Any]]:
-        """The ``Decision.info`` of one seat, per row (row 0 is empty)."""
+        """The ``Decision.info`` of one seat, per row (row 0 is empty).
+
+        Each row's JSON text with the seat's info columns put back (every
+        ``seat{s}_`` column beyond the built-in ones is one, see
+        :func:`info_of`).
+        """
         p = f"seat{seat}_"
         names = [n for n in self.table.column_names if n.startswith(p) and n not in _BUILTIN]
         rows = self.table.select([p + "info", *names]).to_pylist()

@@ -36,6 +36,7 @@ from cocreate_ma.trajectory import (
     read_meta,
     read_metadata,
     read_table,
+    row_info,
     schema,
     sidecar_json,
     split_info,
@@ -51,6 +52,7 @@ _PARQUET: dict[str, Any] = {"use_dictionary": False}
 #: Values whose JSON text depends only on their type and value.
 _SCALARS = (float, int, str, bool, type(None))
 _EVENT_KEYS = tuple(EVENT_TYPE.names)
+_INFO_TEXT = {"seat0_info": 0, "seat1_info": 1}
 
 
 def _same_json(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
@@ -240,7 +242,7 @@ class TrajectoryWriter:
         expected = self.recorded_row()
         if expected is not None:
             named = dict(zip(self.schema.names, row, strict=True))
-            bad = [n for n in self.schema.names if not _same(named[n], expected.get(n))]
+            bad = [n for n in self.schema.names if not self._replayed(n, named, expected)]
             if bad:
                 raise TrajectoryError(
                     f"{self.directory}: cannot resume: the replayed step {step} differs from "
@@ -258,6 +260,16 @@ class TrajectoryWriter:
             )
             if due or waiting >= self.max_part_rows:
                 self.flush()
+
+    @staticmethod
+    def _replayed(name: str, row: dict[str, Any], recorded: dict[str, Any]) -> bool:
+        """Whether a replayed row's column ``name`` says what the recorded one does."""
+        if name in _INFO_TEXT:
+            # The info, not its text: an older writer kept every key in the
+            # text, and a live seat's replayed info is read back from the record.
+            seat = _INFO_TEXT[name]
+            return _same(row_info(row, seat), row_info(recorded, seat))
+        return _same(row[name], recorded.get(name))
 
     def _info_json(self, seat: int, info: dict[str, Any]) -> str:
         # Players repeat their info between decisions: encode it once.

@@ -116,6 +116,61 @@ def test_a_replay_that_differs_from_the_record_is_refused(tmp_path, monkeypatch)
     assert len(Trajectory.load(tmp_path / "r")) == 51  # the record is untouched
 
 
+class Scored(RandomPlayer):
+    """A random player that declares a numeric info field."""
+
+    info_fields = ("score",)
+
+    def act(self, observation):
+        d = super().act(observation)
+        return Decision(d.action, {"score": float(d.action[0]), "note": "n"})
+
+
+def _old_split(info, fields):
+    """How the writer before 6d968fd split an info: every key stayed in the text."""
+    values = [v if isinstance(v := info.get(k), float) else float("nan") for k in fields]
+    return dict(info), values
+
+
+def test_a_record_of_the_older_writer_resumes(tmp_path, monkeypatch):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    with monkeypatch.context() as m:
+        m.setattr("cocreate_ma.trajectory_writer.split_info", _old_split)
+        with pytest.raises(KeyboardInterrupt):
+            run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                        on_step=interrupt_at(50))  # fmt: skip
+    recorded = Trajectory.load(tmp_path / "r")
+    assert '"score"' in recorded.table.column("seat0_info")[5].as_py()  # the old text
+    resumed = run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                          resume=True)  # fmt: skip
+    whole = play([Scored(), ResponsivePasser()], 3, seconds=4)
+    assert resumed.infos(0) == whole.infos(0) and resumed.infos(1) == whole.infos(1)
+    same = [n for n in whole.table.column_names if not n.endswith("_info")]
+    assert tables_equal(resumed.table.select(same), whole.table.select(same))
+
+
+class NumpyPerson(Person):
+    """A live seat whose declared info value is a numpy float (the record reads it as a float)."""
+
+    info_fields = ("score",)
+
+    def act(self, observation):
+        d = super().act(observation)
+        return Decision(d.action, {"score": np.float64(d.action[0]), "pad": "live"})
+
+
+def test_a_live_seat_with_numpy_info_resumes(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, [NumpyPerson(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    on_step=interrupt_at(50))  # fmt: skip
+    recorded = Trajectory.load(tmp_path / "r")
+    resumed = run_session(env, [NumpyPerson(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                          resume=True)  # fmt: skip
+    assert len(resumed) == 81
+    assert resumed.infos(0)[: len(recorded)] == recorded.infos(0)
+
+
 def test_a_live_seat_replays_its_recorded_actions_then_goes_on_live(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
     with pytest.raises(KeyboardInterrupt):
