@@ -53,3 +53,14 @@ def check_duration(duration: float) -> None:
             f"--duration must be a finite number of seconds in [0.05, "
             f"{scenario.MAX_DURATION_S:g}] (24 h, as in scenario files), got {duration}"
         )
+
+
+def check_seeds(first_seed: int, count: int, workers: int | None) -> None:
+    """Refuse ``count`` seeds from ``first_seed`` outside the files' range, or workers < 1."""
+    if first_seed < 0 or first_seed + count > scenario.MAX_SEED:
+        raise UserError(
+            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
+            f" got {first_seed}"
+        )
+    if workers is not None and workers < 1:
+        raise UserError(f"--workers must be >= 1, got {workers}")

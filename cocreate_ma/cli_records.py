@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import games, roster, run_summary, scenario
-from cocreate_ma.cli_common import UserError, check_duration, parse_pairs
+from cocreate_ma.cli_common import UserError, check_duration, check_seeds, parse_pairs
 
 COMMANDS = ("games", "diagnose")
 
@@ -171,13 +171,7 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
         raise UserError("--seeds runs one scenario: give exactly one")
     if args.seeds <= 0:
         raise UserError(f"--seeds must be positive, got {args.seeds}")
-    if args.first_seed < 0 or args.first_seed + args.seeds > scenario.MAX_SEED:
-        raise UserError(
-            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
-            f" got {args.first_seed}"
-        )
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    check_seeds(args.first_seed, args.seeds, args.workers)
     if args.duration is not None:
         check_duration(args.duration)
     spec = scenario.load(args.targets[0])

@@ -22,8 +22,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import scenario
-from cocreate_ma.cli_common import UserError, agent_params, check_duration, parse_pairs
+from cocreate_ma.cli_common import (
+    UserError,
+    agent_params,
+    check_duration,
+    check_seeds,
+    parse_pairs,
+)
 from cocreate_ma.progress import Progress
 from cocreate_ma.sweep import Job
 from cocreate_ma.trajectory import strict_value
@@ -257,14 +262,8 @@ def _check_common(args: argparse.Namespace) -> None:
         value = getattr(args, name, None)
         if value is not None and value <= 0:
             raise UserError(f"--{name} must be positive, got {value}")
-    last = args.first_seed + (getattr(args, "seeds", None) or getattr(args, "participants", 1) or 1)
-    if args.first_seed < 0 or last > scenario.MAX_SEED:
-        raise UserError(
-            f"--first-seed: seeds must lie in [0, {scenario.MAX_SEED}] (as in scenario files),"
-            f" got {args.first_seed}"
-        )
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    count = getattr(args, "seeds", None) or getattr(args, "participants", 1) or 1
+    check_seeds(args.first_seed, count, args.workers)
     if getattr(args, "duration", None) is not None:
         check_duration(args.duration)
     if args.out is not None:
