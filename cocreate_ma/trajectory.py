@@ -32,7 +32,7 @@ Columns (``s`` = 0, 1): ``step``, ``t_s``; ``seat{s}_reach``,
 ``seat{s}_z_m``, ``seat{s}_vx_m_s``, ``seat{s}_vz_m_s`` (hand, world frame);
 ``seat{s}_action_reach`` / ``_height`` / ``_grasp`` (NaN in row 0);
 ``seat{s}_<key>`` for each numeric key the player declares in
-``info_fields`` (NaN where the info has no finite float there) and
+``info_fields`` (its value as a float, NaN where it is not a number) and
 ``seat{s}_info``, the rest of ``Decision.info`` as JSON: a declared key
 whose value is a finite ``float`` is in its column only (an info repeats
 from step to step, and encoding it again every step cost most of writing a
