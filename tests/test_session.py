@@ -88,12 +88,17 @@ def interrupt_at(step: int):
     return on_step
 
 
+def interrupted(env, players, out, at=50):
+    """Run a seed-3 session into ``out``, interrupted after ``at`` steps; the record it left."""
+    with pytest.raises(KeyboardInterrupt):
+        run_session(env, players, 3, out_dir=out, on_step=interrupt_at(at))
+    return Trajectory.load(out)
+
+
 def test_resume_in_process_equals_the_uninterrupted_session(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
-    with pytest.raises(KeyboardInterrupt):
-        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    on_step=interrupt_at(50))  # fmt: skip
-    assert Trajectory.load(tmp_path / "r").meta["status"] == "interrupted"
+    recorded = interrupted(env, [RandomPlayer(), ResponsivePasser()], tmp_path / "r")
+    assert recorded.meta["status"] == "interrupted"
     resumed = run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
                           resume=True)  # fmt: skip
     assert resumed == play([RandomPlayer(), ResponsivePasser()], 3, seconds=4)
@@ -102,9 +107,7 @@ def test_resume_in_process_equals_the_uninterrupted_session(tmp_path):
 
 def test_a_replay_that_differs_from_the_record_is_refused(tmp_path, monkeypatch):
     env = cocreate_ma.parallel_env(duration_s=4)
-    with pytest.raises(KeyboardInterrupt):
-        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    on_step=interrupt_at(50))  # fmt: skip
+    interrupted(env, [RandomPlayer(), ResponsivePasser()], tmp_path / "r")
     with pytest.raises(TrajectoryError, match="recorded with other players"):
         run_session(env, [RandomPlayer(2.0), ResponsivePasser()], 3, out_dir=tmp_path / "r",
                     resume=True)  # fmt: skip
@@ -136,10 +139,7 @@ def test_a_record_of_the_older_writer_resumes(tmp_path, monkeypatch):
     env = cocreate_ma.parallel_env(duration_s=4)
     with monkeypatch.context() as m:
         m.setattr("cocreate_ma.trajectory_writer.split_info", _old_split)
-        with pytest.raises(KeyboardInterrupt):
-            run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                        on_step=interrupt_at(50))  # fmt: skip
-    recorded = Trajectory.load(tmp_path / "r")
+        recorded = interrupted(env, [Scored(), ResponsivePasser()], tmp_path / "r")
     assert '"score"' in recorded.table.column("seat0_info")[5].as_py()  # the old text
     resumed = run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
                           resume=True)  # fmt: skip
@@ -161,10 +161,7 @@ class NumpyPerson(Person):
 
 def test_a_live_seat_with_numpy_info_resumes(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
-    with pytest.raises(KeyboardInterrupt):
-        run_session(env, [NumpyPerson(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    on_step=interrupt_at(50))  # fmt: skip
-    recorded = Trajectory.load(tmp_path / "r")
+    recorded = interrupted(env, [NumpyPerson(), ResponsivePasser()], tmp_path / "r")
     resumed = run_session(env, [NumpyPerson(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
                           resume=True)  # fmt: skip
     assert len(resumed) == 81
@@ -173,10 +170,7 @@ def test_a_live_seat_with_numpy_info_resumes(tmp_path):
 
 def test_a_live_seat_replays_its_recorded_actions_then_goes_on_live(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
-    with pytest.raises(KeyboardInterrupt):
-        run_session(env, [Person(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    on_step=interrupt_at(50))  # fmt: skip
-    recorded = Trajectory.load(tmp_path / "r")
+    recorded = interrupted(env, [Person(), ResponsivePasser()], tmp_path / "r")
     person = Person()
     resumed = run_session(env, [person, ResponsivePasser()], 3, out_dir=tmp_path / "r",
                           resume=True)  # fmt: skip
