@@ -13,7 +13,10 @@ ball lay while out of play is given as time-weighted quantiles and a
 histogram of its x, the share of that time it was within reach of each hand
 (its centre within grasping distance of the rectangle a hand's centre can
 reach), and the share it was at rest (slower than 0.05 m/s, the event
-detector's ``ball_off_m_s``).
+detector's ``ball_off_m_s``). *Possession*, per seat: the time it held the
+ball, and the share of that time the ball was within reach of the other
+hand (so that the other could take it); ``kept_most`` is 1 when the seat
+held the ball for more than half of the session.
 
 1. **Various actions** (seats that report ``action_index``; decisions are the
    rows with ``decided`` == 1, or each change of index): decisions, distinct
@@ -211,7 +214,27 @@ def ball_play(trajectory: Trajectory, config: DiagnoseConfig | None = None) -> d
             "either": share(near[0] | near[1]),
         },
         "dead_at_rest": share(speed < 0.05),
+        "possession": _possession(t, holder, near, session),
     }
+
+
+def _possession(
+    t: np.ndarray, holder: np.ndarray, near: Sequence[np.ndarray], session_s: float
+) -> dict[str, dict[str, float | None]]:
+    """Per seat, how long it held the ball and how much of that within the other's reach."""
+    dt = np.diff(np.asarray(t, float), prepend=t[0]) if len(t) else np.zeros(0)
+    out: dict[str, dict[str, float | None]] = {}
+    for s in (0, 1):
+        held = np.asarray(holder) == s
+        held_s = float(dt[held].sum())
+        within = float(dt[held & near[1 - s]].sum())
+        out[f"seat_{s}"] = {
+            "held_s": held_s,
+            "held_fraction": held_s / session_s if session_s > 0 else 0.0,
+            "held_within_other_reach": within / held_s if held_s > 0 else None,
+            "kept_most": float(session_s > 0 and held_s > 0.5 * session_s),
+        }
+    return out
 
 
 def _phase1(actions: np.ndarray) -> dict[str, Any]:
@@ -432,5 +455,17 @@ def aggregate(funnels: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         pairs = [(f[f"ball.{name}"], f["ball.out_of_play_s"]) for f in flat if f"ball.{name}" in f]
         weight = sum(w for _, w in pairs)
         pooled[name] = sum(v * w for v, w in pairs) / weight if weight else None
+    for seat in ("seat_0", "seat_1"):
+        key = f"ball.possession.{seat}"
+        held = agg["sum"].get(f"{key}.held_s", 0.0)
+        pooled[f"possession.{seat}.held_fraction"] = held / session if session else None
+        pairs = [
+            (f[f"{key}.held_within_other_reach"], f[f"{key}.held_s"])
+            for f in flat
+            if f"{key}.held_within_other_reach" in f
+        ]
+        pooled[f"possession.{seat}.held_within_other_reach"] = (
+            sum(v * w for v, w in pairs) / held if held else None
+        )
     agg["pooled"] = pooled
     return agg

@@ -38,6 +38,21 @@ def _num(v: float | None) -> str:
     return "-" if v is None else f"{v:.3g}" if v != int(v) else f"{v:.0f}"
 
 
+def _possession(pooled: Mapping[str, Any], sessions_with: Mapping[str, int], n: int) -> str:
+    parts = []
+    for k in (0, 1):
+        key = f"possession.seat_{k}"
+        part = (
+            f"seat {k} holds the ball {_pct(pooled.get(key + '.held_fraction'))} of the time,"
+            f" {_pct(pooled.get(key + '.held_within_other_reach'))} of that within seat"
+            f" {1 - k}'s reach"
+        )
+        if n > 1:
+            part += f", most of the session in {sessions_with.get(f'ball.{key}.kept_most', 0)}/{n}"
+        parts.append(part)
+    return "possession: " + "; ".join(parts)
+
+
 def format_funnel(agg: Mapping[str, Any]) -> str:
     """An :func:`aggregate` as plain text.
 
@@ -67,6 +82,7 @@ def format_funnel(agg: Mapping[str, Any]) -> str:
         + f"; within reach of seat 0 {_pct(p['dead_reachable.seat_0'])}, seat 1 "
         f"{_pct(p['dead_reachable.seat_1'])}, either {_pct(p['dead_reachable.either'])}; "
         f"at rest {_pct(p['dead_at_rest'])}",
+        _possession(p, w, n),
         f"{'phase (seat = proposer)':<42}" + "".join(f"{h:>9}" for h in head),
     ]
     for label, key in _ROWS:
