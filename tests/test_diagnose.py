@@ -48,6 +48,31 @@ def test_reach_of_each_hand():
     assert not diagnose.reachable(np.array([0.0]), np.array([1.2]), 0, world)[0]  # too high
 
 
+def test_possession_is_time_held_and_the_share_of_it_within_the_others_reach():
+    t, holder = _holder_series()  # held 0-2, 12-15, 17-20 s
+    holder[(t > 12.0 + 1e-9) & (t <= 15.0 + 1e-9)] = 1
+    near_0 = np.zeros(len(t), dtype=bool)  # seat 0 reaches the ball from 13.5 s to 14.5 s
+    near_0[(t > 13.5 + 1e-9) & (t <= 14.5 + 1e-9)] = True
+    near_1 = t > 19.0 + 1e-9  # seat 1 reaches it for the last second seat 0 holds it
+    out = diagnose._possession(t, holder, [near_0, near_1], 30.0)
+    assert out["seat_0"]["held_s"] == pytest.approx(5.0) and out["seat_1"]["held_s"] == 3.0
+    assert out["seat_0"]["held_within_other_reach"] == pytest.approx(1 / 5)
+    assert out["seat_1"]["held_within_other_reach"] == pytest.approx(1 / 3)
+    assert out["seat_1"]["held_fraction"] == pytest.approx(0.1)
+    assert out["seat_0"]["kept_most"] == 0.0
+    holder[:] = 1
+    kept = diagnose._possession(t, holder, [near_0, near_1], 30.0)
+    assert kept["seat_1"]["kept_most"] == 1.0 and kept["seat_0"]["held_within_other_reach"] is None
+    # Over sessions, the share within reach is weighted by the time held.
+    agg = diagnose.aggregate([{"ball": {"session_s": 30.0, "possession": p}} for p in (out, kept)])
+    pooled = agg["pooled"]
+    assert pooled["possession.seat_1.held_fraction"] == pytest.approx(33 / 60)
+    assert pooled["possession.seat_1.held_within_other_reach"] == pytest.approx(
+        (1 + 30 * 1 / 30) / 33
+    )
+    assert agg["sessions_with"]["ball.possession.seat_1.kept_most"] == 1
+
+
 def _decisions_table() -> Trajectory:
     n = 6
     column = {
@@ -110,6 +135,8 @@ def test_passing_back_and_forth_is_offered_taken_repeated_reciprocated_then_chan
     assert s0["actions"]["roll"] == 1 and s0["responses"]["pick_up"] == 1
     assert s0["changes_after_confirmed"] == 1 and s1["changes_after_confirmed"] == 0
     assert funnel["reciprocated"]["passing"] == 1 and funnel["reciprocated"]["any"] == 1
+    for seat in ("seat_0", "seat_1"):  # handed over in the middle, carried home
+        assert 0.0 < funnel["ball"]["possession"][seat]["held_within_other_reach"] < 1.0
 
 
 def test_a_feint_is_an_offer_the_other_reaches_for_and_does_not_get():
@@ -159,6 +186,7 @@ def test_diagnose_command_on_a_run_and_on_fresh_sessions(tmp_path, capsys):
     assert cli.main([*argv, "--seat0", "random", "--first-seed", "7"]) == 0
     text = capsys.readouterr().out
     assert "rolling (random vs " in text and "seeds 7-8" in text and "n = 2" in text
+    assert "seat 0 holds the ball" in text and "most of the session in" in text
     assert cli.main([*argv[:3], "1", *argv[4:], "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["sources"] == ["seed 0"]
     for bad, words in (
