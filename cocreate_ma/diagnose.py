@@ -426,6 +426,13 @@ def flatten(funnel: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
     return out
 
 
+def _weighted_mean(flat: Sequence[Mapping[str, float]], key: str, weight: str) -> float | None:
+    """``key`` over the sessions that have it, weighted by each one's ``weight``."""
+    pairs = [(f[key], f[weight]) for f in flat if key in f]
+    total = sum(w for _, w in pairs)
+    return sum(v * w for v, w in pairs) / total if total else None
+
+
 def aggregate(funnels: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Sum, median and sessions with a positive value of every number, over sessions.
 
@@ -452,20 +459,13 @@ def aggregate(funnels: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "dead_reachable.either",
         "dead_at_rest",
     ):
-        pairs = [(f[f"ball.{name}"], f["ball.out_of_play_s"]) for f in flat if f"ball.{name}" in f]
-        weight = sum(w for _, w in pairs)
-        pooled[name] = sum(v * w for v, w in pairs) / weight if weight else None
+        pooled[name] = _weighted_mean(flat, f"ball.{name}", "ball.out_of_play_s")
     for seat in ("seat_0", "seat_1"):
         key = f"ball.possession.{seat}"
         held = agg["sum"].get(f"{key}.held_s", 0.0)
         pooled[f"possession.{seat}.held_fraction"] = held / session if session else None
-        pairs = [
-            (f[f"{key}.held_within_other_reach"], f[f"{key}.held_s"])
-            for f in flat
-            if f"{key}.held_within_other_reach" in f
-        ]
-        pooled[f"possession.{seat}.held_within_other_reach"] = (
-            sum(v * w for v, w in pairs) / held if held else None
+        pooled[f"possession.{seat}.held_within_other_reach"] = _weighted_mean(
+            flat, f"{key}.held_within_other_reach", f"{key}.held_s"
         )
     agg["pooled"] = pooled
     return agg
