@@ -10,6 +10,8 @@ from typing import Final
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
+
 #: Posture levels of each dimension (reach, height, grasp).
 LEVELS: Final[tuple[float, ...]] = (0.1, 0.3, 0.5, 0.7, 0.9)
 #: Number of levels per dimension.
@@ -48,6 +50,6 @@ def action_kernel(bandwidth: float | None) -> np.ndarray:
         return np.eye(N_ACTIONS)
     g = action_grid()
     d2 = ((g[:, None, :] - g[None, :, :]) ** 2).sum(axis=2)
-    k: np.ndarray = np.exp(-0.5 * d2 / bandwidth**2)
+    k: np.ndarray = fx.exp(-0.5 * d2 / (bandwidth * bandwidth))
     k /= k.sum(axis=0, keepdims=True)
     return k

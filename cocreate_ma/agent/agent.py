@@ -94,7 +94,7 @@ def motion_path(motion: str, start: np.ndarray, action: np.ndarray, frac: float)
     if motion == "min_jerk":
         # Flash & Hogan's minimum-jerk profile: bell-shaped speed, peak
         # 1.875 times the mean at mid-move, as in human reaching.
-        frac = frac**3 * (10.0 - 15.0 * frac + 6.0 * frac**2)
+        frac = frac * frac * frac * (10.0 - 15.0 * frac + 6.0 * frac * frac)
     out: np.ndarray = start + frac * (action - start)
     return out
 

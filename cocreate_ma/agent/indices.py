@@ -31,6 +31,7 @@ from functools import partial
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
 
 __all__ = [
@@ -66,7 +67,7 @@ def trust(log_count: np.ndarray, n_total: int, beta: float) -> np.ndarray:
     log_count = np.asarray(log_count, dtype=float)
     if n_total <= 0:
         return np.zeros_like(log_count)
-    out: np.ndarray = np.exp(beta * (log_count - np.log(n_total)))
+    out: np.ndarray = fx.exp(beta * (log_count - fx.log(n_total)))
     return out
 
 
@@ -78,7 +79,7 @@ def ruled(info: np.ndarray, trust_: np.ndarray) -> np.ndarray:
 
 def motiv(ruled_: np.ndarray, habit: np.ndarray) -> np.ndarray:
     """Return motivation ``motiv = ruled · exp(-habit)`` (eq. 1)."""
-    out: np.ndarray = np.asarray(ruled_, dtype=float) * np.exp(-np.asarray(habit, dtype=float))
+    out: np.ndarray = np.asarray(ruled_, dtype=float) * fx.exp(-np.asarray(habit, dtype=float))
     return out
 
 
@@ -93,7 +94,7 @@ def _linear(x: np.ndarray, gamma: float) -> np.ndarray:
 
 
 def _tanh(x: np.ndarray, gamma: float) -> np.ndarray:
-    out: np.ndarray = gamma * np.tanh(np.asarray(x, dtype=float))
+    out: np.ndarray = gamma * fx.tanh(np.asarray(x, dtype=float))
     return out
 
 
@@ -201,11 +202,11 @@ class HabitTrace:
         if not n:
             return np.zeros(N_ACTIONS)
         z = np.asarray(context, dtype=float) / self._h
-        d2 = self._z_sq[:n] - 2.0 * (self._z[:n] @ z) + float(z @ z)
-        w = np.exp(-0.5 * np.maximum(d2, 0.0)) * self._d[:n]
+        d2 = self._z_sq[:n] - 2.0 * fx.matvec(self._z[:n], z) + float((z * z).sum())
+        w = fx.exp(-0.5 * np.maximum(d2, 0.0)) * self._d[:n]
         per_action = np.bincount(self._a[:n], weights=w, minlength=N_ACTIONS)
         if not self._exact:
-            per_action = self._ka @ per_action
+            per_action = fx.matvec(self._ka, per_action)
         out: np.ndarray = np.maximum(per_action, 0.0)
         return out
 

@@ -25,8 +25,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import blas
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS
 
 __all__ = ["PACK_MIN", "BlockStore", "Layout", "gram_rows"]
@@ -42,7 +42,7 @@ def gram_rows(z: np.ndarray, rows: np.ndarray) -> np.ndarray:
     Written as an explicit difference so that a block's Gram matrix is bitwise
     the same whether built incrementally or in one go.
     """
-    out: np.ndarray = np.exp(-0.5 * ((rows[:, None, :] - z[None, :, :]) ** 2).sum(axis=2))
+    out: np.ndarray = fx.exp(-0.5 * ((rows[:, None, :] - z[None, :, :]) ** 2).sum(axis=2))
     return out
 
 
@@ -142,8 +142,8 @@ class _Packed:
 
     def products(self, n: int, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G @ π, prior Gram @ π)`` for the block's ``n`` entries."""
-        q: np.ndarray = blas.dspmv(n, 1.0, self.gp[: _tri(n)], pi)
-        return q, self.pgram[:, :n] @ pi
+        q = fx.packed_symv(n, self.gp[: _tri(n)], pi)
+        return q, fx.matvec(self.pgram[:, :n], pi)
 
 
 @dataclass(frozen=True)
@@ -203,8 +203,8 @@ class BlockStore:
         bucket = self._buckets[int(self._width[action])]
         row = int(self._row[action])
         out: tuple[np.ndarray, np.ndarray] = (
-            bucket.gram[row, :n, :n] @ pi,
-            bucket.pgram[row, :, :n] @ pi,
+            fx.matvec(bucket.gram[row, :n, :n], pi),
+            fx.matvec(bucket.pgram[row, :, :n], pi),
         )
         return out
 
@@ -393,8 +393,8 @@ class BlockStore:
         qp = []
         for bucket, off, k in layout.segments:
             seg = pi[off : off + k * bucket.width].reshape(k, bucket.width, 1)
-            q[off : off + k * bucket.width] = np.matmul(bucket.gram[:k], seg).ravel()
-            qp.append(np.matmul(bucket.pgram[:k], seg)[:, :, 0])
+            q[off : off + k * bucket.width] = fx.batched_matvec(bucket.gram[:k], seg).ravel()
+            qp.append(fx.batched_matvec(bucket.pgram[:k], seg))
         for block, off, n in layout.packed:
             q[off : off + n], qp_row = block.products(n, pi[off : off + n])
             qp.append(qp_row[None, :])

@@ -10,13 +10,12 @@ actions by all samples).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import csr_matrix
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS
 
 __all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise"]
@@ -65,9 +64,9 @@ def flat_stats(
             prior-point Gram @ π, (R, M)).
     """
     m = np.maximum.reduceat(lw, starts)
-    u = np.exp(lw - m[row_of])
+    u = fx.exp(lw - m[row_of])
     total = np.add.reduceat(u, starts)
-    log_count = m + np.log(total)
+    log_count = m + fx.log(total)
     ess = total**2 / np.add.reduceat(u * u, starts)
     pi0, scale = normalise(s, m, log_count, total)
     pi = u * scale[row_of]
@@ -92,8 +91,8 @@ def normalise(
     """Prior share ``π_0`` and the factor from row-max-shifted weights to ``π``."""
     w0 = s.prior_weight
     if w0 > 0:
-        log_z = np.logaddexp(log_count, math.log(w0))
-        return np.exp(math.log(w0) - log_z), np.exp(m - log_z)
+        log_z = fx.logaddexp(log_count, fx.log(w0))
+        return fx.exp(fx.log(w0) - log_z), fx.exp(m - log_z)
     return np.zeros(len(m)), 1.0 / total
 
 
@@ -121,20 +120,20 @@ def finish(
     q -= s.ck * pi
     q /= np.maximum(1.0 - pi, _TINY)
     # A zero weight meets a zero density only where the product must be 0.
-    log_q = np.log(np.maximum(q, _TINY))
+    log_q = fx.log(np.maximum(q, _TINY))
     s_q = reduce(pi * log_q)
     info = s_q - reduce(pi * log_marg)
     entropy = -s_q
     if w0 > 0:
         qp *= s.ck
         qp += pi0[:, None] * s.u_box
-        mean_log_qp = np.add.reduce(np.log(qp), axis=1) / qp.shape[1]
+        mean_log_qp = np.add.reduce(fx.log(qp), axis=1) / qp.shape[1]
         info += pi0 * (mean_log_qp - s.mean_log_pmarg)
         entropy -= pi0 * mean_log_qp
     # The entropy of a mixture is at least the weighted entropies of its
     # components.
     h_k = s.kernel_entropy
-    entropy = np.maximum(entropy, h_k + pi0 * (-math.log(s.u_box) - h_k))
+    entropy = np.maximum(entropy, h_k + pi0 * (-fx.log(s.u_box) - h_k))
     return info, entropy
 
 
@@ -191,25 +190,23 @@ def dense_stats(
     col = np.full(N_ACTIONS, -1, dtype=np.intp)
     col[blocks] = np.arange(len(blocks))
     cols = col[acts]
-    w = np.exp(ev - m_b[acts])
-    a_mat = np.exp(big[rows] - m_rows[:, None])
+    w = fx.exp(ev - m_b[acts])
+    a_mat = fx.exp(big[rows] - m_rows[:, None])
     u_sum = np.bincount(cols, weights=w, minlength=len(blocks))
     u_sq = np.bincount(cols, weights=w * w, minlength=len(blocks))
-    total = a_mat @ u_sum
-    log_count = m_rows + np.log(total)
-    ess = total**2 / ((a_mat * a_mat) @ u_sq)
+    total = fx.matvec(a_mat, u_sum)
+    log_count = m_rows + fx.log(total)
+    ess = total**2 / fx.matvec(a_mat * a_mat, u_sq)
     pi0, scale = normalise(s, m_rows, log_count, total)
     pi = (scale[:, None] * a_mat[:, cols]) * w[None, :]
-    # SG = W @ G with the sparse (block x slot) weight matrix W: one pass over
-    # the Gram rows of the samples used, no gathered copy of them.
-    size = gram.shape[0]
-    w_mat = csr_matrix((w, (cols, slots)), shape=(len(blocks), size))
-    sg = np.asarray(w_mat @ gram)
+    # SG = W @ G for the (block x slot) weights W: one pass over the Gram rows
+    # of the samples used, no gathered copy of them.
+    sg = fx.weighted_row_sums(cols, slots, w, gram, len(blocks))
     if len(slots) < gram.shape[1] or np.any(slots != np.arange(len(slots))):
         sg = sg[:, slots]
-    sgp = np.asarray(w_mat @ pgram[:, :size].T)
-    q = scale[:, None] * (a_mat @ sg)
-    qp = scale[:, None] * (a_mat @ sgp)
+    sgp = fx.weighted_row_sums(cols, slots, w, pgram[:, : gram.shape[0]].T, len(blocks))
+    q = scale[:, None] * fx.matmul(a_mat, sg)
+    qp = scale[:, None] * fx.matmul(a_mat, sgp)
     info, entropy = finish(
         s, pi, pi0, pi0[:, None], q, qp, log_marg, u_at, lambda x: np.add.reduce(x, axis=1)
     )

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import action_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
@@ -33,7 +34,7 @@ class JointMemory(KernelMemory):
         if not self.config.action_bandwidth > 0:
             raise ValueError("JointMemory needs action_bandwidth > 0")
         with np.errstate(divide="ignore"):
-            self._log_ka = np.log(action_kernel(self.config.action_bandwidth))
+            self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
         # Grown on demand (see _reserve): a full-capacity Gram is large.
         self._gram = np.zeros((0, 0))
         self._pgram = np.zeros((len(self._prior_pts), 0))
@@ -131,6 +132,6 @@ class JointMemory(KernelMemory):
             np.zeros(len(lw), dtype=np.intp),
             self._log_marg_loo[slots],
             self._u_at[slots],
-            lambda pi: (gram @ pi, (pgram @ pi)[None, :]),
+            lambda pi: (fx.matvec(gram, pi), fx.matvec(pgram, pi)[None, :]),
         )
         return float(res[0][0]), float(res[1][0]), float(res[2][0])

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import action_kernel
 from cocreate_ma.agent.memory.blocks import BlockStore, Layout
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
@@ -108,9 +109,9 @@ class PooledMemory(KernelMemory):
         """I averaged over neighbouring actions, each weighted by K[a, b] (count_b + w0)."""
         assert self._count_ka is not None
         with np.errstate(over="ignore"):
-            mass = np.exp(log_count) + self.config.prior_weight
+            mass = fx.exp(log_count) + self.config.prior_weight
         weights = self._count_ka * mass[None, :]
-        pooled: np.ndarray = (weights @ info) / weights.sum(axis=1)
+        pooled: np.ndarray = fx.matvec(weights, info) / weights.sum(axis=1)
         return pooled
 
     def _smooth_log_count(self, log_count: np.ndarray) -> np.ndarray:
@@ -119,15 +120,15 @@ class PooledMemory(KernelMemory):
         if not np.isfinite(top):
             return log_count
         assert self._count_ka is not None
-        mass = self._count_ka @ np.exp(log_count - top)
+        mass = fx.matvec(self._count_ka, fx.exp(log_count - top))
         with np.errstate(divide="ignore"):
-            out: np.ndarray = np.log(mass) + top
+            out: np.ndarray = fx.log(mass) + top
             lost = ~np.isfinite(out)
             if np.any(lost):
                 # Counts more than ~745 nats below the largest underflow in the
                 # product above; redo those rows in the log domain.
-                terms = np.log(self._count_ka[lost]) + log_count[None, :]
-                out[lost] = np.logaddexp.reduce(terms, axis=1)
+                terms = fx.log(self._count_ka[lost]) + log_count[None, :]
+                out[lost] = fx.logsumexp(terms, axis=1)
         return out
 
     def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:

@@ -16,6 +16,7 @@ from collections import deque
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig, saved_config
@@ -24,7 +25,7 @@ from cocreate_ma.agent.memory.estimator import Scales
 __all__ = ["KernelMemory"]
 
 _TINY = 1e-300
-_LOG_2PI = math.log(2.0 * math.pi)
+_LOG_2PI = fx.log(2.0 * math.pi)
 _CHUNK = 512
 
 
@@ -89,7 +90,7 @@ class KernelMemory:
         self._order: deque[int] = deque()
         self._low = _as_vector(cfg.response_low, dr)
         self._high = _as_vector(cfg.response_high, dr)
-        self._u_box = float(np.exp(-np.log(self._high - self._low).sum()))
+        self._u_box = fx.exp(-float(fx.log(self._high - self._low).sum()))
         m = cfg.prior_points_per_dim
         grid = (np.arange(m) + 0.5) / m
         mesh = np.meshgrid(*([grid] * dr), indexing="ij")
@@ -180,9 +181,9 @@ class KernelMemory:
 
     def _set_constants(self) -> None:
         dc, dr = self.config.context_dim, self.config.response_dim
-        self._log_vc = 0.5 * dc * _LOG_2PI + float(np.log(self._h_c).sum())
-        self._log_ck = -(0.5 * dr * _LOG_2PI + float(np.log(self._h_r).sum()))
-        self._ck = math.exp(self._log_ck)
+        self._log_vc = 0.5 * dc * _LOG_2PI + float(fx.log(self._h_c).sum())
+        self._log_ck = -(0.5 * dr * _LOG_2PI + float(fx.log(self._h_r).sum()))
+        self._ck = fx.exp(self._log_ck)
         self._kernel_entropy = 0.5 * dr - self._log_ck
         self._zp = (self._prior_pts - self._r0) / self._h_r
 
@@ -283,8 +284,8 @@ class KernelMemory:
         """
         hi = self._hi
         z = self._zr[slot]
-        d2 = self._zr_sq[:hi] - 2.0 * (self._zr[:hi] @ z) + self._zr_sq[slot]
-        g: np.ndarray = np.exp(-0.5 * np.maximum(d2, 0.0))
+        d2 = self._zr_sq[:hi] - 2.0 * fx.matvec(self._zr[:hi], z) + self._zr_sq[slot]
+        g: np.ndarray = fx.exp(-0.5 * np.maximum(d2, 0.0))
         g[~self._valid[:hi]] = 0.0
         g[slot] = 0.0
         return g
@@ -314,7 +315,9 @@ class KernelMemory:
     def _estimate_bandwidths(self) -> None:
         cfg = self.config
         s = np.fromiter(self._order, dtype=np.intp, count=len(self._order))
-        factor = cfg.bandwidth_scale * len(s) ** (-1.0 / (cfg.context_dim + cfg.response_dim + 4))
+        factor = cfg.bandwidth_scale * fx.power(
+            len(s), -1.0 / (cfg.context_dim + cfg.response_dim + 4)
+        )
         if self._auto_c:
             self._h_c = np.maximum(self._c[s].std(axis=0) * factor, cfg.bandwidth_floor)
         if self._auto_r:
@@ -355,14 +358,14 @@ class KernelMemory:
         if not self._marg_dirty:
             return
         hi, w0 = self._hi, self.config.prior_weight
-        log_norm = math.log(self._n + w0)
-        self._log_pmarg = np.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
+        log_norm = fx.log(self._n + w0)
+        self._log_pmarg = fx.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
         self._mean_log_pmarg = float(self._log_pmarg.mean())
         if self._n:
             n_loo = self._n - 1 + w0
-            self._log_marg_loo[:hi] = np.log(
+            self._log_marg_loo[:hi] = fx.log(
                 np.maximum(self._ck * (self._gsum[:hi] - 1.0) + w0 * self._u_at[:hi], _TINY)
-            ) - math.log(n_loo)
+            ) - fx.log(n_loo)
             self._log_marg_loo[:hi][~self._valid[:hi]] = 0.0
         self._marg_dirty = False
 
@@ -370,15 +373,15 @@ class KernelMemory:
         hi = self._hi
         z = (np.asarray(context, dtype=float) - self._c0) / self._h_c
         e = self._e
-        d2 = self._zc_sq[:hi] - 2.0 * (self._zc[:hi] @ z) + float(z @ z)
+        d2 = self._zc_sq[:hi] - 2.0 * fx.matvec(self._zc[:hi], z) + float((z * z).sum())
         np.multiply(np.maximum(d2, 0.0), -0.5, out=e[:hi])
         e[:hi][~self._valid[:hi]] = -np.inf
         return e
 
     def _empty_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Values for actions without any sample: the prior alone."""
-        info0 = float(np.mean(math.log(self._u_box) - self._log_pmarg))
-        h0 = -math.log(self._u_box)
+        info0 = float(np.mean(fx.log(self._u_box) - self._log_pmarg))
+        h0 = -fx.log(self._u_box)
         return (
             np.full(N_ACTIONS, info0),
             np.full(N_ACTIONS, h0),
@@ -390,7 +393,7 @@ class KernelMemory:
         self, info: np.ndarray, entropy: np.ndarray, ess: np.ndarray, log_count: np.ndarray
     ) -> ActionStats:
         with np.errstate(divide="ignore"):
-            log_n = math.log(self._n) if self._n else np.inf
+            log_n = fx.log(self._n) if self._n else np.inf
         return ActionStats(
             info=info,
             entropy=entropy,
@@ -414,13 +417,13 @@ class KernelMemory:
         log_kr = self._log_ck - 0.5 * ((self._zr[slots] - zr) ** 2).sum(axis=1)
         u = self._prior_density(r)
         if not np.isfinite(m):
-            return math.log(u) if u > 0 else -math.inf
-        log_count = m + math.log(float(np.exp(lw - m).sum()))
-        terms = [float(np.logaddexp.reduce(lw + log_kr))]
+            return fx.log(u) if u > 0 else -math.inf
+        log_count = m + fx.log(float(fx.exp(lw - m).sum()))
+        terms = [float(fx.logsumexp(lw + log_kr))]
         if u > 0:
-            terms.append(math.log(w0 * u))
-        log_z = float(np.logaddexp(log_count, math.log(w0)))
-        return float(np.logaddexp.reduce(np.asarray(terms))) - log_z
+            terms.append(fx.log(w0 * u))
+        log_z = float(fx.logaddexp(log_count, fx.log(w0)))
+        return float(fx.logsumexp(np.asarray(terms))) - log_z
 
     def surprise(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
         """Return ``-log p(r|c, a)`` for an observed response, before adding it."""

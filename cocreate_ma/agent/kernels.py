@@ -1,0 +1,461 @@
+"""Arithmetic that gives the same bits on every x86-64 CPU.
+
+Three things in a plain numpy program change their last bits with the CPU:
+BLAS picks its kernel (and with it the order of a dot product's sums) by
+CPU; numpy's ``exp``, ``log`` and ``power`` take an AVX-512 path where the CPU
+has one; and the C library's ``exp``, ``log`` and ``pow`` (behind ``math.*``
+and numpy's other paths) have a variant for CPUs with FMA. One flipped bit
+can flip one of the agent's choices, and the session then takes another
+path. Everything the agent's state depends on therefore goes through this
+module:
+
+* :func:`exp` and :func:`log` are fdlibm's algorithms written out with
+  ``+ - * /`` only, each rounded as IEEE 754 requires (numba without
+  fastmath emits no fused multiply-add, and vector lanes are independent, so
+  the vector width the CPU offers does not matter). Both are within one
+  unit in the last place of the exact value.
+* :func:`matmul` and :func:`matvec` sum over the inner index in ascending
+  order, for every CPU, instead of calling BLAS; :func:`packed_symv` is the
+  symmetric packed product in a fixed order.
+
+numpy's own element-wise arithmetic and reductions (``+``, ``*``,
+``add.reduce``, ``maximum``, ``bincount``) already give the same bits
+everywhere and are used as they are. Compiled functions are cached on disk
+(numba ``cache=True``), so a new process does not compile them again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numba
+import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
+
+__all__ = [
+    "batched_matvec",
+    "exp",
+    "log",
+    "log1p",
+    "logaddexp",
+    "logsumexp",
+    "matmul",
+    "matvec",
+    "packed_symv",
+    "power",
+    "tanh",
+    "weighted_row_sums",
+]
+
+_jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+_inline = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", inline="always")
+#: A float or an array of floats: what the element-wise functions take and give back.
+X = TypeVar("X", float, np.ndarray)
+
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.44269504088896338700e00
+_EXP_HI = 709.782712893383973096
+_EXP_LO = -745.13321910194110842
+_P1 = 1.66666666666666019037e-01
+_P2 = -2.77777777770155933842e-03
+_P3 = 6.61375632143793436117e-05
+_P4 = -1.65339022054652515390e-06
+_P5 = 4.13813679705723846039e-08
+_LG1 = 6.666666666666735130e-01
+_LG2 = 3.999999999940941908e-01
+_LG3 = 2.857142874366239149e-01
+_LG4 = 2.222219843214978396e-01
+_LG5 = 1.818357216161805012e-01
+_LG6 = 1.531383769920937332e-01
+_LG7 = 1.479819860511658591e-01
+_SQRT2 = 1.41421356237309504880
+_MIN_NORMAL = 2.2250738585072014e-308
+#: 2**k for k in [-1074, 1023], exact: ``_POW2[k + 1074]``.
+_POW2 = np.array([math.ldexp(1.0, k) for k in range(-1074, 1024)])
+_OFF = 1074
+#: Columns of b per pass of :func:`matmul` (b's rows of one pass stay in cache).
+_TILE = 256
+
+
+@_inline
+def _exp1(x: float, pow2: np.ndarray) -> float:
+    if not x < _EXP_HI:
+        return x if x != x else math.inf
+    if x < _EXP_LO:
+        return 0.0
+    k = int(_INV_LN2 * x + (0.5 if x >= 0.0 else -0.5))
+    hi = x - k * _LN2_HI
+    lo = k * _LN2_LO
+    r = hi - lo
+    t = r * r
+    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    # y * 2**k, rounded once (the first factor of each split product is exact).
+    if k > 1023:
+        return float((y * 2.0) * pow2[1023 + _OFF])
+    if k < -1021:
+        return float((y * pow2[k + 1000 + _OFF]) * pow2[-1000 + _OFF])
+    return float(y * pow2[k + _OFF])
+
+
+@_inline
+def _log1(x: float, bits: np.uint64, pow2: np.ndarray) -> float:
+    e = int((bits >> np.uint64(52)) & np.uint64(0x7FF))
+    if e == 0 or e == 0x7FF or x <= 0.0:
+        if x != x or x < 0.0:
+            return math.nan
+        if x == 0.0:
+            return -math.inf
+        if x == math.inf:
+            return math.inf
+        # Subnormal (rare): frexp splits it exactly.
+        m, e2 = math.frexp(x)
+        m = m * 2.0
+        k = e2 - 1
+    else:
+        k = e - 1023
+        m = x * pow2[-k + _OFF]
+    if m > _SQRT2:
+        m = m * 0.5
+        k += 1
+    f = m - 1.0
+    s = f / (2.0 + f)
+    z = s * s
+    w = z * z
+    t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
+    t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+    r = t2 + t1
+    hfsq = 0.5 * f * f
+    return k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
+
+
+_SHIFT = 6755399441055744.0  # 1.5 * 2**52: adding it rounds to an integer in the low bits
+_SHIFT_BITS = 0x4338000000000000
+_MANT = 0x000FFFFFFFFFFFFF
+_SQRT2_MANT = 0x6A09E667F3BCD  # mantissa bits of sqrt(2)
+_ONE_BITS = 0x3FF0000000000000
+
+
+def _bits_intrinsic(typingctx: object, x: types.Type) -> tuple[object, object]:
+    """The int64 with the bits of float64 ``x``."""
+
+    def codegen(context: Any, builder: Any, signature: object, args: Any) -> Any:
+        return builder.bitcast(args[0], context.get_value_type(types.int64))
+
+    return types.int64(types.float64), codegen
+
+
+def _float_intrinsic(typingctx: object, b: types.Type) -> tuple[object, object]:
+    """The float64 with the bits of int64 ``b``."""
+
+    def codegen(context: Any, builder: Any, signature: object, args: Any) -> Any:
+        return builder.bitcast(args[0], context.get_value_type(types.float64))
+
+    return types.float64(types.int64), codegen
+
+
+# Called from compiled code only, as plain functions of one argument.
+_bits: Callable[[float], int] = cast(Any, intrinsic(_bits_intrinsic))
+_float: Callable[[int], float] = cast(Any, intrinsic(_float_intrinsic))
+
+
+@_jit
+def _exp_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    # One branch-free pass over the common range, so that it vectorises; the
+    # rest (huge, tiny, NaN) is redone by the scalar form.
+    n = x.size
+    for i in range(n):
+        xi = x[i]
+        xc = xi if (xi > -708.0) & (xi < 709.0) else 0.0
+        t = xc * _INV_LN2 + _SHIFT
+        kf = t - _SHIFT
+        hi = xc - kf * _LN2_HI
+        lo = kf * _LN2_LO
+        r = hi - lo
+        u = r * r
+        c = r - u * (_P1 + u * (_P2 + u * (_P3 + u * (_P4 + u * _P5))))
+        y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+        out[i] = y * _float((_bits(t) - _SHIFT_BITS + 1023) << 52)
+    for i in range(n):
+        xi = x[i]
+        if not ((xi > -708.0) & (xi < 709.0)):
+            out[i] = _exp1(xi, pow2)
+
+
+@_jit
+def _log_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    # As _exp_flat: positive normal numbers branch-free, the rest scalar.
+    n = x.size
+    for i in range(n):
+        b = _bits(x[i])
+        mant = b & _MANT
+        up = int(mant > _SQRT2_MANT)
+        f = _float(mant | (_ONE_BITS - (up << 52))) - 1.0
+        k = float(((b >> 52) & 0x7FF) - 1023 + up)
+        s = f / (2.0 + f)
+        z = s * s
+        w = z * z
+        t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
+        t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+        r = t2 + t1
+        hfsq = 0.5 * f * f
+        out[i] = k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
+    for i in range(n):
+        b = _bits(x[i])
+        e = (b >> 52) & 0xFFF  # with the sign bit
+        if (e == 0) | (e >= 0x7FF):
+            out[i] = _log1(x[i], np.uint64(b), pow2)
+
+
+@_jit
+def _exp_scalar(x: float) -> float:
+    return _exp1(x, _POW2)
+
+
+@_jit
+def _log_scalar(x: float) -> float:
+    return _log1(x, np.uint64(_bits(x)), _POW2)
+
+
+def _as_c(x: float | np.ndarray) -> np.ndarray:
+    return np.array(x, dtype=np.float64, copy=None, order="C")
+
+
+def exp(x: X) -> X:
+    """``e**x``, element-wise; a float for a Python or numpy scalar."""
+    if isinstance(x, float | int):
+        value: object = _exp_scalar(float(x))
+        return cast(X, value)
+    a = _as_c(x)
+    out = np.empty_like(a)
+    _exp_flat(a.reshape(-1), out.reshape(-1), _POW2)
+    return cast(X, float(out) if out.ndim == 0 else out)
+
+
+def log(x: X) -> X:
+    """Natural logarithm, element-wise (``-inf`` at 0, NaN below); a float for a scalar."""
+    if isinstance(x, float | int):
+        value: object = _log_scalar(float(x))
+        return cast(X, value)
+    a = _as_c(x)
+    out = np.empty_like(a)
+    _log_flat(a.reshape(-1), out.reshape(-1), _POW2)
+    return cast(X, float(out) if out.ndim == 0 else out)
+
+
+def log1p(x: X) -> X:
+    """``log(1 + x)``, accurate for small ``x`` (Goldberg's correction)."""
+    a = np.asarray(x, dtype=np.float64)
+    u = 1.0 + a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(u == 1.0, a, log(u) - ((u - 1.0) - a) / u)
+    return cast(X, float(out) if np.ndim(x) == 0 else np.asarray(out))
+
+
+def logaddexp(a: X, b: X | float) -> X:
+    """``log(e**a + e**b)``, element-wise, as ``numpy.logaddexp``."""
+    a_, b_ = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        # Equal arguments (infinities among them) differ by 0, not by NaN.
+        gap = np.where(a_ == b_, 0.0, -np.abs(a_ - b_))
+    out = np.maximum(a_, b_) + log1p(exp(gap))
+    return cast(X, float(out) if np.ndim(out) == 0 else np.asarray(out))
+
+
+def logsumexp(x: np.ndarray, axis: int | None = None) -> np.ndarray | float:
+    """``log Σ e**x`` over ``axis`` (all entries for None); ``-inf`` for no mass."""
+    a = np.asarray(x, dtype=np.float64)
+    top = np.max(a, axis=axis, keepdims=True, initial=-np.inf)
+    shift = np.where(np.isfinite(top), top, 0.0)
+    with np.errstate(divide="ignore"):
+        out = log(np.add.reduce(exp(a - shift), axis=axis, keepdims=True)) + shift
+    out = np.where(np.isfinite(top), out, top)
+    out = np.squeeze(out, axis=axis) if axis is not None else out.reshape(())
+    return float(out) if out.ndim == 0 else np.asarray(out)
+
+
+def power(x: X, p: float) -> X:
+    """``x**p`` for ``x > 0``, as ``exp(p log x)``."""
+    if isinstance(x, float | int):
+        value: object = exp(p * log(float(x)))
+        return cast(X, value)
+    return cast(X, exp(p * log(np.asarray(x, dtype=np.float64))))
+
+
+def tanh(x: X) -> X:
+    """Hyperbolic tangent from :func:`exp` (odd, accurate near 0 through expm1)."""
+    a = np.asarray(x, dtype=np.float64)
+    t = np.abs(a)
+    u = exp(np.minimum(2.0 * t, 40.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # expm1(2t) = (u - 1) * 2t / log(u) (Kahan), exact enough where u rounds to 1.
+        em1 = np.where(u == 1.0, 2.0 * t, (u - 1.0) * (2.0 * t) / log(u))
+    out = np.copysign(em1 / (em1 + 2.0), a)
+    return cast(X, float(out) if np.ndim(x) == 0 else out)
+
+
+# ---------------------------------------------------------------- products
+
+
+@_jit
+def _matmul(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    # out[i, j] = (((0 + a[i, 0] b[0, j]) + a[i, 1] b[1, j]) + ...), in this
+    # order for every element. Eight terms are added per load and store of
+    # out[i, j] (the same additions in the same order), two rows share each
+    # load of b, and the inner loop runs along j, so it vectorises.
+    m, k = a.shape
+    n = b.shape[1]
+    k8 = k - k % 8
+    m2 = m - m % 2
+    for j0 in range(0, n, _TILE):
+        j1 = min(j0 + _TILE, n)
+        w = j1 - j0
+        for i in range(0, m2, 2):
+            o = out[i, j0:j1]
+            u = out[i + 1, j0:j1]
+            for j in range(w):
+                o[j] = 0.0
+                u[j] = 0.0
+            for p in range(0, k8, 8):
+                c0, c1, c2, c3 = a[i, p], a[i, p + 1], a[i, p + 2], a[i, p + 3]
+                c4, c5, c6, c7 = a[i, p + 4], a[i, p + 5], a[i, p + 6], a[i, p + 7]
+                d0, d1, d2, d3 = a[i + 1, p], a[i + 1, p + 1], a[i + 1, p + 2], a[i + 1, p + 3]
+                d4, d5, d6, d7 = a[i + 1, p + 4], a[i + 1, p + 5], a[i + 1, p + 6], a[i + 1, p + 7]
+                b0, b1, b2, b3 = b[p, j0:j1], b[p + 1, j0:j1], b[p + 2, j0:j1], b[p + 3, j0:j1]
+                b4, b5, b6, b7 = b[p + 4, j0:j1], b[p + 5, j0:j1], b[p + 6, j0:j1], b[p + 7, j0:j1]
+                for j in range(w):
+                    x0, x1, x2, x3 = b0[j], b1[j], b2[j], b3[j]
+                    x4, x5, x6, x7 = b4[j], b5[j], b6[j], b7[j]
+                    o[j] = (
+                        ((((((o[j] + c0 * x0) + c1 * x1) + c2 * x2) + c3 * x3) + c4 * x4) + c5 * x5)
+                        + c6 * x6
+                    ) + c7 * x7
+                    u[j] = (
+                        ((((((u[j] + d0 * x0) + d1 * x1) + d2 * x2) + d3 * x3) + d4 * x4) + d5 * x5)
+                        + d6 * x6
+                    ) + d7 * x7
+            for p in range(k8, k):
+                c, d, bp = a[i, p], a[i + 1, p], b[p, j0:j1]
+                for j in range(w):
+                    o[j] = o[j] + c * bp[j]
+                    u[j] = u[j] + d * bp[j]
+        for i in range(m2, m):
+            o = out[i, j0:j1]
+            for j in range(w):
+                o[j] = 0.0
+            for p in range(k):
+                c, bp = a[i, p], b[p, j0:j1]
+                for j in range(w):
+                    o[j] = o[j] + c * bp[j]
+
+
+@_jit
+def _row_sums(
+    rows: np.ndarray, src: np.ndarray, w: np.ndarray, g: np.ndarray, out: np.ndarray
+) -> None:
+    out[:, :] = 0.0
+    for e in range(len(w)):
+        o = out[rows[e]]
+        gr = g[src[e]]
+        c = w[e]
+        for i in range(g.shape[1]):
+            o[i] = o[i] + c * gr[i]
+
+
+def weighted_row_sums(
+    rows: np.ndarray, src: np.ndarray, w: np.ndarray, g: np.ndarray, n_rows: int
+) -> np.ndarray:
+    """``out[r] = Σ_e [rows[e] = r] w[e] g[src[e]]``, the entries ``e`` in ascending order.
+
+    The sparse-times-dense product ``W @ g`` for ``W[rows[e], src[e]] = w[e]``,
+    reading each used row of ``g`` once.
+
+    Args:
+        rows: (E,) output row of each entry.
+        src: (E,) row of ``g`` of each entry.
+        w: (E,) weights.
+        g: (S, n) rows to sum.
+        n_rows: Number of output rows.
+    """
+    out = np.empty((n_rows, g.shape[1]))
+    _row_sums(rows, src, np.ascontiguousarray(w, dtype=np.float64), g, out)
+    return out
+
+
+@_jit
+def _matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    m, k = a.shape
+    for i in range(m):
+        s = 0.0
+        for p in range(k):
+            s += a[i, p] * x[p]
+        out[i] = s
+
+
+def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` for 2-D ``a`` and 1-D or 2-D ``b``, summed over the inner index in order."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if b.ndim == 1:
+        return matvec(a, b)
+    if a.shape[1] != b.shape[0]:
+        raise ValueError(f"matmul: shapes {a.shape} and {b.shape} do not align")
+    out = np.empty((a.shape[0], b.shape[1]))
+    _matmul(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
+    return out
+
+
+@_jit
+def _batched_matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    for b in range(a.shape[0]):
+        for i in range(a.shape[1]):
+            s = 0.0
+            for p in range(a.shape[2]):
+                s += a[b, i, p] * x[b, p, 0]
+            out[b, i] = s
+
+
+def batched_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``(a @ x)[:, :, 0]`` for a stack ``a`` (B, m, k) and ``x`` (B, k, 1), in order."""
+    if a.shape[0] != x.shape[0] or a.shape[2] != x.shape[1]:
+        raise ValueError(f"batched_matvec: shapes {a.shape} and {x.shape} do not align")
+    out = np.empty(a.shape[:2])
+    _batched_matvec(a, x, out)
+    return out
+
+
+def matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``a @ x`` for 2-D ``a`` and 1-D ``x``: each row's sum over its columns in order."""
+    a = np.asarray(a, dtype=np.float64)
+    x = np.asarray(x, dtype=np.float64)
+    if a.shape[1] != x.shape[0]:
+        raise ValueError(f"matvec: shapes {a.shape} and {x.shape} do not align")
+    out = np.empty(a.shape[0])
+    _matvec(a, np.ascontiguousarray(x), out)
+    return out
+
+
+@_jit
+def _packed_symv(n: int, gp: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    for i in range(n):
+        out[i] = 0.0
+    for i in range(n):
+        row = i * (i + 1) // 2
+        s = 0.0
+        xi = x[i]
+        for j in range(i):
+            g = gp[row + j]
+            s += g * x[j]
+            out[j] += g * xi
+        out[i] += s + gp[row + i] * xi
+
+
+def packed_symv(n: int, gp: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``G @ x`` for the symmetric (n, n) ``G`` stored as its lower triangle row by row."""
+    out = np.empty(n)
+    _packed_symv(n, gp, np.ascontiguousarray(x, dtype=np.float64), out)
+    return out
