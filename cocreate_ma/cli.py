@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import cli_records, cli_study, play_cli, roster, run_summary, scenario
+from cocreate_ma import cli_records, cli_study, fpenv, play_cli, roster, run_summary, scenario
 from cocreate_ma.cli_common import USER_ERROR, UserError, agent_params, check_duration
 from cocreate_ma.trajectory import TrajectoryError
 
@@ -101,7 +101,14 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit code (141 if the reader of stdout went away)."""
+    """Entry point; returns the exit code (141 if the reader of stdout went away).
+
+    Run as the ``cocreate`` command (``argv`` None), it first makes sure that
+    the process has the baseline C maths (:func:`cocreate_ma.fpenv.ensure_canonical`),
+    so that a session gives the same bytes on every x86-64 CPU.
+    """
+    if argv is None:
+        fpenv.ensure_canonical()
     code = _main(argv)
     try:
         sys.stdout.flush()  # here rather than at exit, where a closed pipe would be reported

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.interfaces import Decision, Step
 from cocreate_ma.observation import View
 
@@ -185,7 +186,7 @@ class HumanLikePartner:
     def _in_lapse(self) -> bool:
         if self.t_s < self._lapse_until:
             return True
-        p_lapse = 1.0 - math.exp(-self.lapse_rate_per_s * self._dt_s)
+        p_lapse = 1.0 - fx.exp(-self.lapse_rate_per_s * self._dt_s)
         if self.lapse_rate_per_s > 0 and self.rng.random() < p_lapse:
             self._lapse_until = self.t_s + self.rng.exponential(self.lapse_mean_s)
             return True
@@ -196,7 +197,7 @@ class HumanLikePartner:
             self._pending = None
             return
         if self._pending is None or self._pending[0] != mode:
-            delay = self.reaction_median_s * math.exp(self.reaction_sigma * self.rng.normal())
+            delay = self.reaction_median_s * fx.exp(self.reaction_sigma * self.rng.normal())
             self._pending = (mode, self.t_s + delay)
         if self.t_s >= self._pending[1]:
             self.mode, self._pending = mode, None

@@ -70,6 +70,7 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma.agent import kernels as fx
 from cocreate_ma.interfaces import Decision
 from cocreate_ma.observation import View
 from partners.human import (
@@ -224,10 +225,10 @@ class NaiveParticipant(HumanLikePartner):
     def draw(rng: np.random.Generator) -> dict[str, float]:
         """One participant's parameters from the population (see :data:`POPULATION`)."""
         return {
-            "reaction_median_s": float(np.clip(0.42 * math.exp(0.25 * rng.normal()), 0.22, 0.9)),
+            "reaction_median_s": float(np.clip(0.42 * fx.exp(0.25 * rng.normal()), 0.22, 0.9)),
             "motor_noise": float(rng.uniform(0.015, 0.05)),
             "lapse_rate_per_s": float(rng.uniform(0.0, 0.05)),
-            "proposal_rate_per_s": float(np.clip(0.2 * math.exp(0.5 * rng.normal()), 0.05, 0.6)),
+            "proposal_rate_per_s": float(np.clip(0.2 * fx.exp(0.5 * rng.normal()), 0.05, 0.6)),
             "learning_rate": float(rng.uniform(0.15, 0.45)),
             "boredom_rate": float(rng.uniform(0.1, 0.5)),
             "roll_preference": float(rng.beta(2.0, 3.0)),
@@ -266,7 +267,7 @@ class NaiveParticipant(HumanLikePartner):
 
     def act(self, observation: np.ndarray) -> Decision:
         """The human-timed decision, with the learning state in its info."""
-        decay = math.exp(-self._dt_s / self.recovery_s)
+        decay = fx.exp(-self._dt_s / self.recovery_s)
         for o in self.habits:
             self.habits[o] *= decay
         self._proposed = False
@@ -357,16 +358,16 @@ class NaiveParticipant(HumanLikePartner):
         return now if before is not None else None
 
     def _proposal_due(self) -> bool:
-        return bool(self.rng.random() < 1.0 - math.exp(-self.proposal_rate_per_s * self._dt_s))
+        return bool(self.rng.random() < 1.0 - fx.exp(-self.proposal_rate_per_s * self._dt_s))
 
     # ------------------------------------------------------------ learning
     def _start(self, group: str, view: View, proposal: bool) -> str:
         """Choose an option of ``group``, get a little bored of it, watch the answer."""
         names = OPTIONS[group]
         scores = np.array(
-            [(self.prior[o] + self.values[o]) * math.exp(-self.habits[o]) for o in names]
+            [(self.prior[o] + self.values[o]) * fx.exp(-self.habits[o]) for o in names]
         )
-        weights = np.exp((scores - scores.max()) / self.choice_temperature)
+        weights = fx.exp((scores - scores.max()) / self.choice_temperature)
         option = names[int(self.rng.choice(len(names), p=weights / weights.sum()))]
         self.habits[option] += self.boredom_rate
         self.uses.append((self.t_s, option, proposal))
