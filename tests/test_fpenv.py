@@ -9,10 +9,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_golden import HASHES, column_hashes
 
 from cocreate_ma import fpenv
 from cocreate_ma.trajectory import Trajectory
-from test_golden import HASHES, column_hashes
 
 COCREATE = Path(sys.executable).parent / "cocreate"
 X86_LINUX = sys.platform.startswith("linux") and os.uname().machine == "x86_64"
@@ -66,8 +66,10 @@ def test_the_command_restarts_with_baseline_maths_and_gives_the_golden_bytes(
     # otherwise on a CPU with FMA: the command must restart itself.
     out = tmp_path / "run"
     done = subprocess.run(
-        [str(COCREATE), "run", "paper_condition_2", "--seed", "5", "--duration", "60"]
-        + ["--quiet", "--no-decisions", "--out", str(out)],
+        [
+            *(str(COCREATE), "run", "paper_condition_2", "--seed", "5", "--duration", "60"),
+            *("--quiet", "--no-decisions", "--out", str(out)),
+        ],
         env=_bare_environ(),
         capture_output=True,
         text=True,
