@@ -38,7 +38,9 @@ actions uniform over the 125), and a habit trace of N increments per memory.
   estimator in ``tests/agent/test_density.py``.
 * ``growth_exponent``: the pooled variant's local exponent k.
 
-One BLAS thread (``threadpoolctl``), as the agent runs in a session. Run:
+The agent's products are its own single-threaded kernels
+(:mod:`cocreate_ma.agent.kernels`, no BLAS); scipy's reference runs on one
+BLAS thread (``threadpoolctl``). Run:
 ``python benchmarks/decision.py [N ...]`` (one JSON line per N).
 """
 
@@ -273,8 +275,8 @@ def growth_exponent(
 def main() -> None:
     """Print one JSON line per size (``SIZES``, or the sizes given as arguments)."""
     sizes = [int(x) for x in sys.argv[1:]] or list(SIZES)
-    # One core, as the targets say and as a session runs the agent: a
-    # multithreaded BLAS makes these small products slower, not faster.
+    # One core, as the targets say and as a session runs the agent (the naive
+    # reference's BLAS would otherwise take both).
     with threadpool_limits(1):
         previous: dict[str, object] | None = None
         for n in sizes:

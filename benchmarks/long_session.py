@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import scenario
+from cocreate_ma import fpenv, scenario
 from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.session import run_session
 
@@ -79,4 +79,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    fpenv.ensure_canonical()  # the C maths `cocreate run` has
     main()

@@ -50,7 +50,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 # sessions), paid here before the clocks start so it is not one session's record.
 import pandas  # noqa: E402, F401
 
-from cocreate_ma import scenario  # noqa: E402
+from cocreate_ma import fpenv, scenario  # noqa: E402
 from cocreate_ma.decisions import DecisionRecorder  # noqa: E402
 from cocreate_ma.session import run_session  # noqa: E402
 from cocreate_ma.trajectory import TrajectoryWriter  # noqa: E402
@@ -187,4 +187,5 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
+    fpenv.ensure_canonical()  # the C maths `cocreate run` has
     main()

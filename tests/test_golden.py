@@ -5,8 +5,9 @@ compares a SHA-256 of every recorded column with ``tests/golden/hashes.json``.
 The sessions run in subprocesses started as the ``cocreate`` command starts
 them (the baseline C maths, :mod:`cocreate_ma.fpenv`), once with this CPU's
 own kernels and once under each setting that picks other ones: OpenBLAS's
-kernels for older CPUs, numpy without its AVX2 and AVX-512 paths. The agent
-must give the same bytes under all of them (:mod:`cocreate_ma.agent.kernels`).
+kernels for older CPUs, numpy without its AVX2 and AVX-512 paths, the agent's
+numba kernels compiled for other CPUs. A session must give the same bytes
+under all of them (:mod:`cocreate_ma.agent.kernels`).
 
 A change that is meant to alter behaviour (a new default, cheaper physics)
 regenerates the file and says in its commit message why and which columns
@@ -51,7 +52,12 @@ SETTINGS: dict[str, dict[str, str]] = {
     "openblas-Sandybridge": {"OPENBLAS_CORETYPE": "Sandybridge"},
     "openblas-Haswell": {"OPENBLAS_CORETYPE": "Haswell"},
     "numpy-no-avx2-avx512": {"NPY_DISABLE_CPU_FEATURES": _NO_SIMD},
+    # The agent's kernels compiled for the baseline x86-64 (SSE2) and for AVX2 + FMA.
+    "numba-generic": {"NUMBA_CPU_NAME": "generic"},
+    "numba-haswell": {"NUMBA_CPU_NAME": "haswell"},
 }
+#: Settings that need AVX2 on this CPU.
+_AVX2_ONLY = ("openblas-Haswell", "numba-haswell")
 
 
 def column_hashes(table: pa.Table) -> dict[str, str]:
@@ -114,8 +120,8 @@ def run_in_subprocess(setting: dict[str, str]) -> dict[str, object]:
 
 @pytest.mark.parametrize("setting", SETTINGS, ids=str)
 def test_sessions_match_golden(setting: str) -> None:
-    if setting == "openblas-Haswell" and not _has_avx2():
-        pytest.skip("this CPU has no AVX2: OpenBLAS cannot run its Haswell kernels")
+    if setting in _AVX2_ONLY and not _has_avx2():
+        pytest.skip("this CPU has no AVX2 to run Haswell kernels")
     report = run_in_subprocess(SETTINGS[setting])
     assert report["libm"] in ("baseline", "not-x86-64-linux")
     if "NPY_DISABLE_CPU_FEATURES" in SETTINGS[setting]:

@@ -77,6 +77,7 @@ _MIN_NORMAL = 2.2250738585072014e-308
 #: 2**k for k in [-1074, 1023], exact: ``_POW2[k + 1074]``.
 _POW2 = np.array([math.ldexp(1.0, k) for k in range(-1074, 1024)])
 _OFF = 1074
+_LN2 = 6.93147180559945286227e-01  # log(2), correctly rounded
 #: Columns of b per pass of :func:`matmul` (b's rows of one pass stay in cache).
 _TILE = 256
 
@@ -222,7 +223,17 @@ def _log_scalar(x: float) -> float:
 
 
 def _as_c(x: float | np.ndarray) -> np.ndarray:
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous:
+        return x
     return np.array(x, dtype=np.float64, copy=None, order="C")
+
+
+def _unary(kernel: Any, x: float | np.ndarray) -> float | np.ndarray:
+    """Apply a flat array kernel to ``x`` of any shape; a float for a scalar."""
+    a = _as_c(x)
+    out = np.empty(a.shape)
+    kernel(a.reshape(-1), out.reshape(-1), _POW2)
+    return float(out[()]) if out.ndim == 0 else out
 
 
 def exp(x: X) -> X:
@@ -230,10 +241,7 @@ def exp(x: X) -> X:
     if isinstance(x, float | int):
         value: object = _exp_scalar(float(x))
         return cast(X, value)
-    a = _as_c(x)
-    out = np.empty_like(a)
-    _exp_flat(a.reshape(-1), out.reshape(-1), _POW2)
-    return cast(X, float(out) if out.ndim == 0 else out)
+    return cast(X, _unary(_exp_flat, x))
 
 
 def log(x: X) -> X:
@@ -241,41 +249,122 @@ def log(x: X) -> X:
     if isinstance(x, float | int):
         value: object = _log_scalar(float(x))
         return cast(X, value)
-    a = _as_c(x)
-    out = np.empty_like(a)
-    _log_flat(a.reshape(-1), out.reshape(-1), _POW2)
-    return cast(X, float(out) if out.ndim == 0 else out)
+    return cast(X, _unary(_log_flat, x))
+
+
+@_inline
+def _log1p1(y: float, pow2: np.ndarray) -> float:
+    # Goldberg: log(u) * (u - 1 - y) correction, exact where u rounds to 1.
+    u = 1.0 + y
+    if u == 1.0:
+        return y
+    return _log1(u, np.uint64(_bits(u)), pow2) - ((u - 1.0) - y) / u
+
+
+@_inline
+def _logaddexp1(a: float, b: float, pow2: np.ndarray) -> float:
+    if a == b:  # equal infinities among them: their difference is no number
+        return a + _LN2
+    if a != a or b != b:
+        return math.nan
+    top = a if a > b else b
+    return top + _log1p1(_exp1(-abs(a - b), pow2), pow2)
+
+
+@_jit
+def _logaddexp_scalar(a: float, b: float) -> float:
+    return _logaddexp1(a, b, _POW2)
+
+
+@_jit
+def _log1p_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    for i in range(x.size):
+        out[i] = _log1p1(x[i], pow2)
+
+
+@_jit
+def _tanh_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    for i in range(x.size):
+        xi = x[i]
+        t = abs(xi)
+        if t > 20.0:
+            r = 1.0
+        else:
+            u = _exp1(2.0 * t, pow2)
+            # expm1(2t) after Kahan, then tanh = expm1(2t) / (expm1(2t) + 2).
+            em1 = (
+                2.0 * t if u == 1.0 else (u - 1.0) * (2.0 * t) / _log1(u, np.uint64(_bits(u)), pow2)
+            )
+            r = em1 / (em1 + 2.0)
+        out[i] = -r if xi < 0.0 else (r if xi > 0.0 else xi)
+
+
+@_jit
+def _logaddexp_flat(a: np.ndarray, b: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    for i in range(a.size):
+        out[i] = _logaddexp1(a[i], b[i], pow2)
+
+
+@_jit
+def _logsumexp_rows(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
+    for r in range(x.shape[0]):
+        top = -math.inf
+        for j in range(x.shape[1]):
+            if x[r, j] > top or x[r, j] != x[r, j]:
+                top = x[r, j]
+        if not (top > -math.inf and top < math.inf):
+            out[r] = top
+            continue
+        s = 0.0
+        for j in range(x.shape[1]):
+            s += _exp1(x[r, j] - top, pow2)
+        out[r] = top + _log1(s, np.uint64(_bits(s)), pow2)
 
 
 def log1p(x: X) -> X:
     """``log(1 + x)``, accurate for small ``x`` (Goldberg's correction)."""
-    a = np.asarray(x, dtype=np.float64)
-    u = 1.0 + a
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(u == 1.0, a, log(u) - ((u - 1.0) - a) / u)
-    return cast(X, float(out) if np.ndim(x) == 0 else np.asarray(out))
+    return cast(X, _unary(_log1p_flat, x))
+
+
+def tanh(x: X) -> X:
+    """Hyperbolic tangent from :func:`exp` (through expm1, so accurate near 0)."""
+    return cast(X, _unary(_tanh_flat, x))
 
 
 def logaddexp(a: X, b: X | float) -> X:
-    """``log(e**a + e**b)``, element-wise, as ``numpy.logaddexp``."""
-    a_, b_ = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    with np.errstate(invalid="ignore"):
-        # Equal arguments (infinities among them) differ by 0, not by NaN.
-        gap = np.where(a_ == b_, 0.0, -np.abs(a_ - b_))
-    out = np.maximum(a_, b_) + log1p(exp(gap))
-    return cast(X, float(out) if np.ndim(out) == 0 else np.asarray(out))
+    """``log(e**a + e**b)``, element-wise with broadcasting, as ``numpy.logaddexp``."""
+    if isinstance(a, float | int) and isinstance(b, float | int):
+        value: object = _logaddexp_scalar(float(a), float(b))
+        return cast(X, value)
+    x, y = _as_c(a), _as_c(b)
+    if x.shape != y.shape:
+        if y.ndim == 0:
+            y = np.full(x.shape, float(y))
+        elif x.ndim == 0:
+            x = np.full(y.shape, float(x))
+        else:
+            x, y = (_as_c(v) for v in np.broadcast_arrays(x, y))
+    out = np.empty(x.shape)
+    _logaddexp_flat(x.reshape(-1), y.reshape(-1), out.reshape(-1), _POW2)
+    return cast(X, float(out[()]) if out.ndim == 0 else out)
 
 
 def logsumexp(x: np.ndarray, axis: int | None = None) -> np.ndarray | float:
-    """``log Σ e**x`` over ``axis`` (all entries for None); ``-inf`` for no mass."""
-    a = np.asarray(x, dtype=np.float64)
-    top = np.max(a, axis=axis, keepdims=True, initial=-np.inf)
-    shift = np.where(np.isfinite(top), top, 0.0)
-    with np.errstate(divide="ignore"):
-        out = log(np.add.reduce(exp(a - shift), axis=axis, keepdims=True)) + shift
-    out = np.where(np.isfinite(top), out, top)
-    out = np.squeeze(out, axis=axis) if axis is not None else out.reshape(())
-    return float(out) if out.ndim == 0 else np.asarray(out)
+    """``log Σ e**x`` over ``axis`` (0 or 1 of a 2-D array; None: all), summed in order.
+
+    ``-inf`` where there is no mass; NaN where an entry is NaN.
+    """
+    a = _as_c(x)
+    if axis is None:
+        out = np.empty(1)
+        _logsumexp_rows(a.reshape(1, -1), out, _POW2)
+        return float(out[0])
+    if a.ndim != 2 or axis not in (0, 1, -1):
+        raise ValueError(f"logsumexp: axis {axis} of a {a.ndim}-D array is not supported")
+    rows = np.ascontiguousarray(a if axis in (1, -1) else a.T)
+    res = np.empty(rows.shape[0])
+    _logsumexp_rows(rows, res, _POW2)
+    return res
 
 
 def power(x: X, p: float) -> X:
@@ -284,18 +373,6 @@ def power(x: X, p: float) -> X:
         value: object = exp(p * log(float(x)))
         return cast(X, value)
     return cast(X, exp(p * log(np.asarray(x, dtype=np.float64))))
-
-
-def tanh(x: X) -> X:
-    """Hyperbolic tangent from :func:`exp` (odd, accurate near 0 through expm1)."""
-    a = np.asarray(x, dtype=np.float64)
-    t = np.abs(a)
-    u = exp(np.minimum(2.0 * t, 40.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # expm1(2t) = (u - 1) * 2t / log(u) (Kahan), exact enough where u rounds to 1.
-        em1 = np.where(u == 1.0, 2.0 * t, (u - 1.0) * (2.0 * t) / log(u))
-    out = np.copysign(em1 / (em1 + 2.0), a)
-    return cast(X, float(out) if np.ndim(x) == 0 else out)
 
 
 # ---------------------------------------------------------------- products
