@@ -46,6 +46,7 @@ __all__ = [
     "matvec",
     "packed_symv",
     "power",
+    "symv",
     "tanh",
     "weighted_row_sums",
 ]
@@ -407,14 +408,22 @@ def _matmul(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
                 for j in range(w):
                     x0, x1, x2, x3 = b0[j], b1[j], b2[j], b3[j]
                     x4, x5, x6, x7 = b4[j], b5[j], b6[j], b7[j]
-                    o[j] = (
-                        ((((((o[j] + c0 * x0) + c1 * x1) + c2 * x2) + c3 * x3) + c4 * x4) + c5 * x5)
-                        + c6 * x6
-                    ) + c7 * x7
-                    u[j] = (
-                        ((((((u[j] + d0 * x0) + d1 * x1) + d2 * x2) + d3 * x3) + d4 * x4) + d5 * x5)
-                        + d6 * x6
-                    ) + d7 * x7
+                    v = o[j] + c0 * x0
+                    v = v + c1 * x1
+                    v = v + c2 * x2
+                    v = v + c3 * x3
+                    v = v + c4 * x4
+                    v = v + c5 * x5
+                    v = v + c6 * x6
+                    o[j] = v + c7 * x7
+                    v = u[j] + d0 * x0
+                    v = v + d1 * x1
+                    v = v + d2 * x2
+                    v = v + d3 * x3
+                    v = v + d4 * x4
+                    v = v + d5 * x5
+                    v = v + d6 * x6
+                    u[j] = v + d7 * x7
             for p in range(k8, k):
                 c, d, bp = a[i, p], a[i + 1, p], b[p, j0:j1]
                 for j in range(w):
@@ -465,8 +474,19 @@ def weighted_row_sums(
 
 @_jit
 def _matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    # Four rows at a time: four independent sums in flight, each still in order.
     m, k = a.shape
-    for i in range(m):
+    m4 = m - m % 4
+    for i in range(0, m4, 4):
+        s0 = s1 = s2 = s3 = 0.0
+        for p in range(k):
+            xp = x[p]
+            s0 += a[i, p] * xp
+            s1 += a[i + 1, p] * xp
+            s2 += a[i + 2, p] * xp
+            s3 += a[i + 3, p] * xp
+        out[i], out[i + 1], out[i + 2], out[i + 3] = s0, s1, s2, s3
+    for i in range(m4, m):
         s = 0.0
         for p in range(k):
             s += a[i, p] * x[p]
@@ -502,6 +522,48 @@ def batched_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
         raise ValueError(f"batched_matvec: shapes {a.shape} and {x.shape} do not align")
     out = np.empty(a.shape[:2])
     _batched_matvec(a, x, out)
+    return out
+
+
+@_jit
+def _vecmat(x: np.ndarray, g: np.ndarray, out: np.ndarray) -> None:
+    # out[j] = (((0 + x[0] g[0, j]) + x[1] g[1, j]) + ...), eight rows per
+    # load and store of out[j], as in _matmul.
+    k, n = g.shape
+    k8 = k - k % 8
+    for j in range(n):
+        out[j] = 0.0
+    for p in range(0, k8, 8):
+        c0, c1, c2, c3 = x[p], x[p + 1], x[p + 2], x[p + 3]
+        c4, c5, c6, c7 = x[p + 4], x[p + 5], x[p + 6], x[p + 7]
+        g0, g1, g2, g3 = g[p], g[p + 1], g[p + 2], g[p + 3]
+        g4, g5, g6, g7 = g[p + 4], g[p + 5], g[p + 6], g[p + 7]
+        for j in range(n):
+            v = out[j] + c0 * g0[j]
+            v = v + c1 * g1[j]
+            v = v + c2 * g2[j]
+            v = v + c3 * g3[j]
+            v = v + c4 * g4[j]
+            v = v + c5 * g5[j]
+            v = v + c6 * g6[j]
+            out[j] = v + c7 * g7[j]
+    for p in range(k8, k):
+        c, gp = x[p], g[p]
+        for j in range(n):
+            out[j] = out[j] + c * gp[j]
+
+
+def symv(g: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``g @ x`` for a symmetric ``g``, computed as ``x @ g``: ``Σ_p x[p] g[p, j]`` in order.
+
+    Reads ``g`` row by row and vectorises along them, so it runs at the speed
+    of reading ``g`` once; :func:`matvec`'s sums run along rows instead.
+    """
+    g = np.asarray(g, dtype=np.float64)
+    if g.ndim != 2 or g.shape[0] != g.shape[1] or g.shape[0] != len(x):
+        raise ValueError(f"symv: shapes {g.shape} and {np.shape(x)} do not align")
+    out = np.empty(g.shape[1])
+    _vecmat(np.ascontiguousarray(x, dtype=np.float64), g, out)
     return out
 
 

@@ -143,3 +143,16 @@ def test_weighted_row_sums_in_entry_order() -> None:
     assert not got[4].any()
     # Rows of a transposed view, as the prior-point Gram is passed.
     assert np.array_equal(fx.weighted_row_sums(rows, src, w, g.T.copy().T, 5), want)
+
+
+def test_symv_sums_rows_in_order() -> None:
+    g = RNG.normal(size=(203, 203))
+    g = g + g.T
+    x = RNG.normal(size=203)
+    want = np.zeros(203)
+    for p in range(203):
+        want = want + x[p] * g[p]
+    assert np.array_equal(fx.symv(g, x), want)
+    assert np.max(np.abs(fx.symv(g, x) - g @ x)) < 1e-12
+    with pytest.raises(ValueError, match="do not align"):
+        fx.symv(g[:5], x)

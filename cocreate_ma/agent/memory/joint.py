@@ -132,6 +132,6 @@ class JointMemory(KernelMemory):
             np.zeros(len(lw), dtype=np.intp),
             self._log_marg_loo[slots],
             self._u_at[slots],
-            lambda pi: (fx.matvec(gram, pi), fx.matvec(pgram, pi)[None, :]),
+            lambda pi: (fx.symv(gram, pi), fx.matvec(pgram, pi)[None, :]),
         )
         return float(res[0][0]), float(res[1][0]), float(res[2][0])
