@@ -1,6 +1,7 @@
 """The co-creation model: kernel memories, the paper's indices and the agent.
 
-Pure numpy; never imports the physics.
+numpy, and numba for the kernels whose bits must not depend on the CPU
+(:mod:`cocreate_ma.agent.kernels`); never imports the physics.
 """
 
 from cocreate_ma.agent.actions import LEVELS, N_ACTIONS, action_grid, action_index, action_kernel

@@ -1,0 +1,62 @@
+"""Arithmetic that gives the same bits on every x86-64 CPU.
+
+Three things in a plain numpy program change their last bits with the CPU:
+BLAS picks its kernel (and with it the order of a dot product's sums) by
+CPU; numpy's ``exp``, ``log`` and ``power`` take an AVX-512 path where the CPU
+has one; and the C library's ``exp``, ``log`` and ``pow`` (behind ``math.*``
+and numpy's other paths) have a variant for CPUs with FMA. One flipped bit
+can flip one of the agent's choices, and the session then takes another
+path. Everything the agent's state depends on therefore goes through this
+package:
+
+* :func:`exp` and :func:`log` are fdlibm's algorithms written out with
+  ``+ - * /`` only, each rounded as IEEE 754 requires (numba without
+  fastmath emits no fused multiply-add, and vector lanes are independent, so
+  the vector width the CPU offers does not matter). Both are within one
+  unit in the last place of the exact value
+  (:mod:`~cocreate_ma.agent.kernels.elementwise`).
+* :func:`matmul`, :func:`matvec`, :func:`symv` and the other products sum
+  over the inner index in ascending order, for every CPU, instead of calling
+  BLAS (:mod:`~cocreate_ma.agent.kernels.products`).
+
+numpy's own element-wise arithmetic and reductions (``+``, ``*``,
+``add.reduce``, ``maximum``, ``bincount``) already give the same bits
+everywhere and are used as they are. Compiled functions are cached on disk
+(numba ``cache=True``), so a new process does not compile them again.
+"""
+
+from cocreate_ma.agent.kernels.elementwise import (
+    X,
+    exp,
+    log,
+    log1p,
+    logaddexp,
+    logsumexp,
+    power,
+    tanh,
+)
+from cocreate_ma.agent.kernels.products import (
+    batched_matvec,
+    matmul,
+    matvec,
+    packed_symv,
+    symv,
+    weighted_row_sums,
+)
+
+__all__ = [
+    "X",
+    "batched_matvec",
+    "exp",
+    "log",
+    "log1p",
+    "logaddexp",
+    "logsumexp",
+    "matmul",
+    "matvec",
+    "packed_symv",
+    "power",
+    "symv",
+    "tanh",
+    "weighted_row_sums",
+]
