@@ -52,18 +52,37 @@ _LN2 = 6.93147180559945286227e-01  # log(2), correctly rounded
 
 
 @inline
+def _log_core(f: float, k: float) -> float:
+    """log((1 + f) 2**k) for 1 + f in [sqrt(2)/2, sqrt(2)] (fdlibm's e_log)."""
+    s = f / (2.0 + f)
+    z = s * s
+    w = z * z
+    t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
+    t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+    r = t2 + t1
+    hfsq = 0.5 * f * f
+    return k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
+
+
+@inline
+def _exp_core(x: float, kf: float) -> float:
+    """e**(x - kf ln 2) for |x - kf ln 2| <= ln(2)/2 (fdlibm's e_exp)."""
+    hi = x - kf * _LN2_HI
+    lo = kf * _LN2_LO
+    r = hi - lo
+    t = r * r
+    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    return 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+
+
+@inline
 def _exp1(x: float, pow2: np.ndarray) -> float:
     if not x < _EXP_HI:
         return x if x != x else math.inf
     if x < _EXP_LO:
         return 0.0
     k = int(_INV_LN2 * x + (0.5 if x >= 0.0 else -0.5))
-    hi = x - k * _LN2_HI
-    lo = k * _LN2_LO
-    r = hi - lo
-    t = r * r
-    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
-    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    y = _exp_core(x, float(k))
     # y * 2**k, rounded once (the first factor of each split product is exact).
     if k > 1023:
         return float((y * 2.0) * pow2[1023 + _OFF])
@@ -92,15 +111,7 @@ def _log1(x: float, bits: np.uint64, pow2: np.ndarray) -> float:
     if m > _SQRT2:
         m = m * 0.5
         k += 1
-    f = m - 1.0
-    s = f / (2.0 + f)
-    z = s * s
-    w = z * z
-    t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
-    t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
-    r = t2 + t1
-    hfsq = 0.5 * f * f
-    return k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
+    return _log_core(m - 1.0, float(k))
 
 
 _SHIFT = 6755399441055744.0  # 1.5 * 2**52: adding it rounds to an integer in the low bits
@@ -142,13 +153,7 @@ def _exp_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
         xi = x[i]
         xc = xi if (xi > -708.0) & (xi < 709.0) else 0.0
         t = xc * _INV_LN2 + _SHIFT
-        kf = t - _SHIFT
-        hi = xc - kf * _LN2_HI
-        lo = kf * _LN2_LO
-        r = hi - lo
-        u = r * r
-        c = r - u * (_P1 + u * (_P2 + u * (_P3 + u * (_P4 + u * _P5))))
-        y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+        y = _exp_core(xc, t - _SHIFT)
         out[i] = y * _float((_bits(t) - _SHIFT_BITS + 1023) << 52)
     for i in range(n):
         xi = x[i]
@@ -165,15 +170,7 @@ def _log_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
         mant = b & _MANT
         up = int(mant > _SQRT2_MANT)
         f = _float(mant | (_ONE_BITS - (up << 52))) - 1.0
-        k = float(((b >> 52) & 0x7FF) - 1023 + up)
-        s = f / (2.0 + f)
-        z = s * s
-        w = z * z
-        t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
-        t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
-        r = t2 + t1
-        hfsq = 0.5 * f * f
-        out[i] = k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
+        out[i] = _log_core(f, float(((b >> 52) & 0x7FF) - 1023 + up))
     for i in range(n):
         b = _bits(x[i])
         e = (b >> 52) & 0xFFF  # with the sign bit
