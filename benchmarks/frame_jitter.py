@@ -1,6 +1,6 @@
 """Frame-time jitter of ``cocreate play`` while the other player decides.
 
-Plays a scenario in the real play loop (:func:`cocreate_ma.play.play`, SDL's
+Plays a scenario in the real play loop (:func:`cocreate_ma.live.play.play`, SDL's
 dummy video driver: the frames are drawn and flipped as in a window, only
 not shown) with a scripted person at the keyboard: every 2 s of session
 time it reaches out for 0.6 s holding the grasp key, then comes back and
@@ -54,8 +54,9 @@ def run(
     seconds: float = 30.0, scenario: str = "paper_condition_2", fps: float = 30.0
 ) -> dict[str, Any]:
     """Play ``seconds`` of ``scenario`` in seat 1 with the scripted person; the numbers."""
-    from cocreate_ma import play, render, viewer
-    from cocreate_ma import scenario as scenarios
+    from cocreate_ma.live import play, viewer
+    from cocreate_ma.scenario import spec as scenarios
+    from cocreate_ma.world import render
 
     spec = scenarios.load(scenario)
     with tempfile.TemporaryDirectory() as tmp:

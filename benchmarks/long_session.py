@@ -19,8 +19,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import fpenv, scenario
+from cocreate_ma import fpenv
 from cocreate_ma.agent import CoCreationAgent
+from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.session import run_session
 
 

@@ -13,7 +13,7 @@ splits the wall time into disjoint parts, each timed around its calls:
 - ``record``: the trajectory writer (building rows, part files, the final
   file, sidecar);
 - ``decisions``: the decision snapshots ``cocreate run`` keeps beside it
-  (:class:`~cocreate_ma.decisions.DecisionRecorder`, asking the agent for
+  (:class:`~cocreate_ma.record.decisions.DecisionRecorder`, asking the agent for
   its snapshot after every step);
 - ``other``: the rest (the loop itself, reset, provenance, timers).
 
@@ -50,10 +50,11 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 # sessions), paid here before the clocks start so it is not one session's record.
 import pandas  # noqa: E402, F401
 
-from cocreate_ma import fpenv, scenario  # noqa: E402
-from cocreate_ma.decisions import DecisionRecorder  # noqa: E402
+from cocreate_ma import fpenv  # noqa: E402
+from cocreate_ma.record.decisions import DecisionRecorder  # noqa: E402
+from cocreate_ma.record.trajectory import TrajectoryWriter  # noqa: E402
+from cocreate_ma.scenario import spec as scenario  # noqa: E402
 from cocreate_ma.session import run_session  # noqa: E402
-from cocreate_ma.trajectory import TrajectoryWriter  # noqa: E402
 
 #: (scenario, simulated seconds) of the issue's targets: a 3-minute agent +
 #: partner session and a 14-minute session of two agents.

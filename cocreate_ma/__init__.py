@@ -16,14 +16,14 @@ __version__ = "0.1.0"
 if TYPE_CHECKING:
     from pettingzoo import AECEnv
 
-    from cocreate_ma.environment import CoCreationEnv
+    from cocreate_ma.environment.parallel import CoCreationEnv
 
 ENV_ID = "cocreate/CoCreation-v0"
 
 
 def parallel_env(**kwargs: Any) -> CoCreationEnv:
-    """Make the parallel environment; see :class:`cocreate_ma.environment.CoCreationEnv`."""
-    from cocreate_ma.environment import CoCreationEnv
+    """Make the parallel environment (:class:`~cocreate_ma.environment.parallel.CoCreationEnv`)."""
+    from cocreate_ma.environment.parallel import CoCreationEnv
 
     return CoCreationEnv(**kwargs)
 
@@ -35,7 +35,7 @@ def env(**kwargs: Any) -> AECEnv[str, Any, Any]:
     """
     from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-    from cocreate_ma.environment import CheckedAEC
+    from cocreate_ma.environment.parallel import CheckedAEC
 
     return OrderEnforcingWrapper(CheckedAEC(parallel_env(**kwargs)))
 

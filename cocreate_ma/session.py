@@ -25,13 +25,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from cocreate_ma.environment import AGENTS, CoCreationEnv
-from cocreate_ma.interfaces import Decision, Player, Step
-from cocreate_ma.provenance import env_parameters, player_parameters, versions
-from cocreate_ma.trajectory import Trajectory, TrajectoryWriter, row_info
+from cocreate_ma.environment.parallel import AGENTS, CoCreationEnv
+from cocreate_ma.players.contracts import Decision, Player, Step
+from cocreate_ma.record.provenance import env_parameters, player_parameters, versions
+from cocreate_ma.record.trajectory import Trajectory, TrajectoryWriter, row_info
 
 if TYPE_CHECKING:
-    from cocreate_ma.scenario import Scenario
+    from cocreate_ma.scenario.spec import Scenario
 
 
 def spawn_seeds(seed: int) -> tuple[int, np.random.SeedSequence, np.random.SeedSequence]:
@@ -74,7 +74,7 @@ def run_session(
             that is a ``FileExistsError``).
         resume: Continue the interrupted trajectory in ``out_dir`` (see the
             module docstring); a replayed step that differs from the record
-            raises :class:`~cocreate_ma.trajectory.TrajectoryError`.
+            raises :class:`~cocreate_ma.record.trajectory.TrajectoryError`.
     """
     env_seed, *seat_seeds = spawn_seeds(seed)
     step = 0
@@ -169,7 +169,7 @@ def run_scenario(
         out_dir: Directory to write the trajectory to, or None for memory only.
         meta: Further sidecar content.
         decisions: With ``out_dir``, also write each decision's snapshot
-            (:class:`~cocreate_ma.decisions.DecisionRecorder`).
+            (:class:`~cocreate_ma.record.decisions.DecisionRecorder`).
         progress: Show a progress bar on stderr.
         overwrite: Replace a trajectory already in ``out_dir``.
         resume: Continue the interrupted trajectory in ``out_dir``.
@@ -178,7 +178,7 @@ def run_scenario(
     env = spec.make_env(duration_s=duration_s)
     recorder = None
     if decisions and out_dir is not None:
-        from cocreate_ma.decisions import DecisionRecorder
+        from cocreate_ma.record.decisions import DecisionRecorder
 
         recorder = DecisionRecorder(players, out_dir)
     recorded = {

@@ -3,7 +3,7 @@
 ``check_player(MyPartner)`` plays your player in ordinary sessions
 (:func:`cocreate_ma.session.run_session`, in memory) against a
 random-action player, in each seat, and checks the contract of
-:class:`cocreate_ma.interfaces.Player`:
+:class:`cocreate_ma.players.contracts.Player`:
 
 - it has ``reset``, ``act`` and ``observe`` methods;
 - every action is a finite float array of shape (3,) within [0, 1];
@@ -34,9 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from cocreate_ma.baseline_players import RandomPlayer, Still
-from cocreate_ma.interfaces import Decision, Player, Step
-from cocreate_ma.trajectory import Trajectory, to_json
+from cocreate_ma.players.baselines import RandomPlayer, Still
+from cocreate_ma.players.contracts import Decision, Player, Step
+from cocreate_ma.record.trajectory import Trajectory, to_json
 
 #: Grasp targets of a script: a closed hand (holds a ball it touches), an open one.
 CLOSED, OPEN = 0.8, 0.0
@@ -274,7 +274,7 @@ def mirror_trajectory(trajectory: Any) -> Any:
     """
     import pyarrow as pa
 
-    from cocreate_ma.trajectory import Trajectory
+    from cocreate_ma.record.trajectory import Trajectory
 
     table = trajectory.table
     swap = {0: 1, 1: 0, -1: -1}
@@ -394,7 +394,7 @@ def check_detector(
 def _check_detections(detect: Callable[[Any], Any], trajectory: Trajectory, name: str) -> list[Any]:
     """Check the detections' form, determinism and seat symmetry; return them."""
     from cocreate_ma.games.base import Detection
-    from cocreate_ma.trajectory import tables_equal
+    from cocreate_ma.record.trajectory import tables_equal
 
     before = trajectory.table
     found = detect(trajectory)

@@ -18,7 +18,7 @@ import numpy as np
 import supersuit as ss
 
 import cocreate_ma
-from cocreate_ma.state import WorldState
+from cocreate_ma.world.state import WorldState
 
 
 class HandAtBall:

@@ -1,7 +1,7 @@
 """Template for a new partner model: copy this file, rename, fill in.
 
 A partner is any class with ``reset(seed)``, ``act(observation) ->
-Decision`` and ``observe(step)`` (:class:`cocreate_ma.interfaces.Player`).
+Decision`` and ``observe(step)`` (:class:`cocreate_ma.players.contracts.Player`).
 The easiest start is :class:`~partners.human.HumanLikePartner`, which gives
 you human timing (reaction delays, motor noise, lapses) and asks two
 questions: which *mode* does the situation call for (``choose``), and what
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cocreate_ma.observation import View
+from cocreate_ma.world.observation import View
 from partners.human import RELEASED, HumanLikePartner
 
 

@@ -1,6 +1,6 @@
 """Baseline players: the same seat filled by something that does not co-create.
 
-The random-action and still players are core (:mod:`cocreate_ma.baseline_players`,
+The random-action and still players are core (:mod:`cocreate_ma.players.baselines`,
 which the conformance checks play against) and named here for scenarios.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cocreate_ma.baseline_players import RandomPlayer, Still
+from cocreate_ma.players.baselines import RandomPlayer, Still
 
 __all__ = ["RandomPlayer", "Still", "no_habituation_agent"]
 

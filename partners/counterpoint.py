@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cocreate_ma.observation import View
+from cocreate_ma.world.observation import View
 from partners.human import RELEASED, HumanLikePartner
 
 

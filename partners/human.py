@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.interfaces import Decision, Step
-from cocreate_ma.observation import View
+from cocreate_ma.players.contracts import Decision, Step
+from cocreate_ma.world.observation import View
 
 #: Grasp targets of the game pad's button.
 PRESSED, RELEASED = 0.8, 0.2

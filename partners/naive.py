@@ -71,8 +71,8 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.interfaces import Decision
-from cocreate_ma.observation import View
+from cocreate_ma.players.contracts import Decision
+from cocreate_ma.world.observation import View
 from partners.human import (
     PRESSED,
     RELEASED,

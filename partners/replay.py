@@ -6,8 +6,8 @@ import os
 
 import numpy as np
 
-from cocreate_ma.interfaces import Decision, Step
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.players.contracts import Decision, Step
+from cocreate_ma.record.trajectory import Trajectory
 
 
 class ReplayPlayer:

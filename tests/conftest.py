@@ -11,7 +11,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 import cocreate_ma
-from cocreate_ma.environment import CoCreationEnv
+from cocreate_ma.environment.parallel import CoCreationEnv
 
 
 @pytest.fixture

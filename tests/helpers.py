@@ -9,9 +9,9 @@ from types import ModuleType
 
 import numpy as np
 
-from cocreate_ma.environment import CoCreationEnv
-from cocreate_ma.events import Event
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.environment.parallel import CoCreationEnv
+from cocreate_ma.players.contracts import Decision
+from cocreate_ma.world.events import Event
 
 #: One segment of a script: (seconds, seat_0 target, seat_1 target).
 Segment = tuple[float, Sequence[float], Sequence[float]]

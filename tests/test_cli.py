@@ -10,8 +10,9 @@ import sys
 import pandas as pd
 import pytest
 
-from cocreate_ma import cli, results
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.studies import results
 
 SCENARIO = """
 description = "random player and a picker"

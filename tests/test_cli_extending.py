@@ -10,7 +10,8 @@ import textwrap
 
 import pytest
 
-from cocreate_ma import cli, games
+from cocreate_ma import games
+from cocreate_ma.cli import main as cli
 from cocreate_ma.testing import CLOSED, OPEN, perform, swap_seats
 
 PLUGIN = '''
@@ -180,7 +181,7 @@ def test_a_closed_pipe_ends_quietly(argv):
         [
             sys.executable,
             "-c",
-            "import sys; from cocreate_ma.cli import main; sys.exit(main())",
+            "import sys; from cocreate_ma.cli.main import main; sys.exit(main())",
             *argv,
         ],
         stdout=subprocess.PIPE,

@@ -7,9 +7,9 @@ import math
 
 import pytest
 
-from cocreate_ma import cocreation, results
-from cocreate_ma.cli import main
-from cocreate_ma.sweep import check_jobs
+from cocreate_ma.cli.main import main
+from cocreate_ma.studies import cocreation, results
+from cocreate_ma.studies.sweep import check_jobs
 
 
 def test_fisher_one_sided_known_values():

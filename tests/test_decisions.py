@@ -6,10 +6,11 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from cocreate_ma import cli, decisions
 from cocreate_ma.agent.actions import N_ACTIONS
 from cocreate_ma.agent.agent import SNAPSHOT_KEYS
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record import decisions
+from cocreate_ma.record.trajectory import Trajectory
 
 pytestmark = pytest.mark.integration
 

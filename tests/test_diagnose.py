@@ -10,9 +10,10 @@ import numpy as np
 import pyarrow as pa
 import pytest
 
-from cocreate_ma import cli, diagnose
-from cocreate_ma.sweep import Job, run_job
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.analysis import diagnose
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.studies.sweep import Job, run_job
 
 DT = 0.05
 

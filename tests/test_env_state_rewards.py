@@ -9,10 +9,10 @@ import pytest
 from pettingzoo.test import parallel_api_test, state_test
 
 import cocreate_ma
-from cocreate_ma.interfaces import Step
-from cocreate_ma.observation import STATE_FIELDS, STATE_INDEX
-from cocreate_ma.rewards import ReciprocatedPass
+from cocreate_ma.environment.rewards import ReciprocatedPass
+from cocreate_ma.players.contracts import Step
 from cocreate_ma.testing import CLOSED, OPEN, Scripted, swap_seats
+from cocreate_ma.world.observation import STATE_FIELDS, STATE_INDEX
 
 
 def test_pettingzoo_state_test():

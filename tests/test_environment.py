@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import data_equivalence
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, render_test
 
 import cocreate_ma
-from cocreate_ma import observation as layout
+from cocreate_ma.world import observation as layout
 
 
 def test_parallel_api():

@@ -7,7 +7,7 @@ import pytest
 from helpers import kinds, run_script
 from test_world import CLOSED, OPEN, handover_script, low_roll_script
 
-from cocreate_ma.events import KINDS, EventDetector, detect_events
+from cocreate_ma.world.events import KINDS, EventDetector, detect_events
 
 
 @pytest.mark.parametrize("giver", [0, 1])

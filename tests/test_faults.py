@@ -25,8 +25,9 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import cocreate_ma
-from cocreate_ma import cli, scenario
-from cocreate_ma.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, tables_equal
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, tables_equal
+from cocreate_ma.scenario import spec as scenario
 
 DURATION_S = 10.0
 STEPS = round(DURATION_S * 20)
@@ -87,7 +88,7 @@ def cocreate(root: Path, *argv: str, kill: str = "") -> subprocess.CompletedProc
     env = {k: v for k, v in os.environ.items() if k != "FAULT_KILL"}
     if kill:
         env["FAULT_KILL"] = kill
-    command = [sys.executable, "-m", "cocreate_ma.cli", *argv, "--quiet"]
+    command = [sys.executable, "-m", "cocreate_ma.cli.main", *argv, "--quiet"]
     if argv[0] == "run":
         command += ["--plugin-path", str(root / "plugins")]
     return subprocess.run(command, cwd=root, env=env, capture_output=True, text=True, timeout=120)

@@ -12,7 +12,7 @@ import pytest
 from test_golden import HASHES, column_hashes
 
 from cocreate_ma import fpenv
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 COCREATE = Path(sys.executable).parent / "cocreate"
 X86_LINUX = sys.platform.startswith("linux") and os.uname().machine == "x86_64"

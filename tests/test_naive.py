@@ -10,8 +10,9 @@ import pytest
 from helpers import Script
 
 import cocreate_ma
-from cocreate_ma import games, roster
-from cocreate_ma.environment import CoCreationEnv
+from cocreate_ma import games
+from cocreate_ma.environment.parallel import CoCreationEnv
+from cocreate_ma.players import registry as roster
 from cocreate_ma.session import run_session
 from cocreate_ma.testing import check_player
 from partners.baselines import RandomPlayer, Still

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import cocreate_ma
-from cocreate_ma.observation import DEFAULT_GEOMETRY, Geometry, View
-from cocreate_ma.world_config import WorldConfig
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.observation import DEFAULT_GEOMETRY, Geometry, View
 
 REST = [0.3, 0.5, 0.2]
 

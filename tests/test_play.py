@@ -1,7 +1,7 @@
 """cocreate play: a person in a seat, driven by synthetic pygame events (dummy SDL drivers).
 
 Sessions run the real world, the real play loop and real files; ``speed``
-runs them faster than real time (documented in cocreate_ma.play as for tests).
+runs them faster than real time (documented in cocreate_ma.live.play as for tests).
 """
 
 from __future__ import annotations
@@ -12,11 +12,12 @@ import numpy as np
 import pygame
 import pytest
 
-from cocreate_ma import cli, play, play_session, play_window
-from cocreate_ma.input_map import InputMapping, InputState, MappingError, load_mapping
-from cocreate_ma.person import PRESSED, RELEASED, LiveInput, LoggedInput, Person
-from cocreate_ma.render import Renderer
-from cocreate_ma.trajectory import Trajectory, tables_equal
+from cocreate_ma.cli import main as cli
+from cocreate_ma.live import play, play_session, play_window
+from cocreate_ma.live.input_map import InputMapping, InputState, MappingError, load_mapping
+from cocreate_ma.live.person import PRESSED, RELEASED, LiveInput, LoggedInput, Person
+from cocreate_ma.record.trajectory import Trajectory, tables_equal
+from cocreate_ma.world.render import Renderer
 
 SPEED = 3.0
 
@@ -64,7 +65,7 @@ def test_keyboard_session_is_recorded_and_its_input_log_replays_it_identically(t
     assert script.posted == 4 and result.status == "complete"
     meta = json.loads((out / "trajectory.json").read_text())
     assert meta["status"] == "complete" and meta["play"]["input"] == "keyboard"
-    assert meta["players"][1]["class"] == "cocreate_ma.person:Person"
+    assert meta["players"][1]["class"] == "cocreate_ma.live.person:Person"
     assert meta["seat_names"][1] == "person (keyboard)"
     assert (out / "summary.json").exists()
     traj = Trajectory.load(out)
@@ -110,7 +111,7 @@ def test_grasp_ramps_to_08_while_held_and_back_to_02_after():
 
 
 def test_hand_colours_follow_the_paper(make_env):
-    from cocreate_ma.render import COLOURS, hand_colour, state_row
+    from cocreate_ma.world.render import COLOURS, hand_colour, state_row
 
     assert hand_colour(0.49, False) == COLOURS["open"]  # yellow below 0.5
     assert hand_colour(0.8, True) == COLOURS["holding"]  # red: closed on the ball
@@ -313,7 +314,7 @@ def test_with_the_mouse_the_hand_goes_to_the_pointer():
 
 def test_the_panel_reads_the_agents_values_of_its_chosen_action():
     from cocreate_ma.agent import CoCreationAgent
-    from cocreate_ma.render import GameSpan
+    from cocreate_ma.world.render import GameSpan
 
     agent = CoCreationAgent(preset="fast")
     agent.reset(0)
@@ -334,7 +335,7 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
 
 def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_path):
     """The recorded steps are replayed; the person plays on from where the hand is."""
-    from cocreate_ma.environment import CoCreationEnv
+    from cocreate_ma.environment.parallel import CoCreationEnv
     from cocreate_ma.session import run_session
     from partners.passer import ResponsivePasser
 

@@ -8,10 +8,12 @@ import shutil
 import pytest
 from matplotlib.figure import Figure
 
-from cocreate_ma import cli, decisions, games
+from cocreate_ma import games
+from cocreate_ma.cli import main as cli
 from cocreate_ma.games.base import Cycle, Detection
-from cocreate_ma.plots import action_space, study, timeline
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record import decisions
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.reports.plots import action_space, study, timeline
 
 pytestmark = pytest.mark.integration
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

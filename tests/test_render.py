@@ -12,11 +12,13 @@ import pygame
 import pytest
 
 import cocreate_ma
-from cocreate_ma import cli, render, viewer
-from cocreate_ma.render import COLOURS, GameSpan, Renderer
-from cocreate_ma.run_summary import write_video
-from cocreate_ma.trajectory import Trajectory
-from cocreate_ma.world_config import WorldConfig
+from cocreate_ma.cli import main as cli
+from cocreate_ma.live import viewer
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.reports.run_summary import write_video
+from cocreate_ma.world import render
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.render import COLOURS, GameSpan, Renderer
 
 
 def _row(cfg, t_s=1.0, reach=(0.7, 0.2), height=(0.3, 0.6), grasp=(0.8, 0.2), holder=0):

@@ -8,8 +8,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from cocreate_ma import roster
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.players import registry as roster
+from cocreate_ma.players.contracts import Decision
 from cocreate_ma.testing import check_player
 from partners.naive import NaiveParticipant
 from partners.passer import ResponsivePasser
@@ -17,7 +17,7 @@ from partners.passer import ResponsivePasser
 OUTSIDE_PARTNER = '''
 """A partner written only against the documented contract."""
 import numpy as np
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.players.contracts import Decision
 
 
 class Echo:
@@ -140,7 +140,7 @@ def test_a_callable_that_is_no_player_is_never_called(tmp_path, monkeypatch, nam
 
 
 MARKED = """
-from cocreate_ma.roster import player_factory
+from cocreate_ma.players.registry import player_factory
 from partners.baselines import Still
 
 
@@ -230,7 +230,7 @@ def test_check_player_catches_defects(cls, match):
 
 
 def test_outside_partner_runs_in_a_scenario(outside_module, tmp_path):
-    from cocreate_ma import scenario
+    from cocreate_ma.scenario import spec as scenario
 
     path = tmp_path / "echo.toml"
     path.write_text(

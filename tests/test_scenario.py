@@ -7,8 +7,8 @@ import textwrap
 
 import pytest
 
-from cocreate_ma import scenario
-from cocreate_ma.scenario import ScenarioError
+from cocreate_ma.scenario import spec as scenario
+from cocreate_ma.scenario.spec import ScenarioError
 
 VALID = """
 description = "random player and a passer"

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import cocreate_ma
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.players.contracts import Decision
+from cocreate_ma.record.trajectory import Trajectory, TrajectoryError, tables_equal
 from cocreate_ma.session import run_session, spawn_seeds
-from cocreate_ma.trajectory import Trajectory, TrajectoryError, tables_equal
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 from partners.replay import ReplayPlayer
@@ -138,7 +138,7 @@ def _old_split(info, fields):
 def test_a_record_of_the_older_writer_resumes(tmp_path, monkeypatch):
     env = cocreate_ma.parallel_env(duration_s=4)
     with monkeypatch.context() as m:
-        m.setattr("cocreate_ma.trajectory_writer.split_info", _old_split)
+        m.setattr("cocreate_ma.record.writer.split_info", _old_split)
         recorded = interrupted(env, [Scored(), ResponsivePasser()], tmp_path / "r")
     assert '"score"' in recorded.table.column("seat0_info")[5].as_py()  # the old text
     resumed = run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",

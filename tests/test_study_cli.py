@@ -18,8 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from cocreate_ma import cli, results
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.studies import results
 
 pytestmark = pytest.mark.integration
 
@@ -228,7 +229,7 @@ def _interruptible() -> None:
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path):
     out = tmp_path / "out"
-    argv = [sys.executable, "-m", "cocreate_ma.cli", "sweep", "paper_condition_2"]
+    argv = [sys.executable, "-m", "cocreate_ma.cli.main", "sweep", "paper_condition_2"]
     argv += ["--seeds", "60", "--duration", "4", "--workers", "2", "--out", str(out)]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
@@ -252,7 +253,7 @@ def test_a_signal_keeps_finished_sessions_and_leaves_no_worker(signum, tmp_path)
 def test_a_study_on_dask_killed_and_resumed_equals_the_pool(full, tmp_path):
     distributed = pytest.importorskip("distributed")
     out = tmp_path / "out"
-    argv = [sys.executable, "-m", "cocreate_ma.cli", "sweep", str(full.parent / "quick.toml")]
+    argv = [sys.executable, "-m", "cocreate_ma.cli.main", "sweep", str(full.parent / "quick.toml")]
     argv += ["--seeds", "4", "--out", str(out)]
     with distributed.LocalCluster(
         n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from cocreate_ma import study
-from cocreate_ma.sweep import Job, run_job, run_jobs
+from cocreate_ma.studies import study
+from cocreate_ma.studies.sweep import Job, run_job, run_jobs
 
 SCENARIO = """
 description = "random player and a picker"

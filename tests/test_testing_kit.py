@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cocreate_ma.games import passing
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.players.contracts import Decision
 from cocreate_ma.testing import CLOSED, OPEN, check_detector, check_player, perform, swap_seats
 
 
@@ -104,7 +104,7 @@ def test_the_kit_needs_no_content_package():
 
     code = (
         "import sys\n"
-        "from cocreate_ma.baseline_players import Still\n"
+        "from cocreate_ma.players.baselines import Still\n"
         "from cocreate_ma.testing import check_player, perform\n"
         "check_player(Still, steps=20)\n"
         "perform([(0.5, (0.5, 0.5, 0.0), (0.5, 0.5, 0.0))])\n"

@@ -16,11 +16,11 @@ import pyarrow.parquet as pq
 import pytest
 
 import cocreate_ma
-from cocreate_ma.events import detect_events
-from cocreate_ma.interfaces import Decision
+from cocreate_ma.players.contracts import Decision
+from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, to_json
+from cocreate_ma.record.writer import TrajectoryWriter
 from cocreate_ma.session import run_session
-from cocreate_ma.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, to_json
-from cocreate_ma.trajectory_writer import TrajectoryWriter
+from cocreate_ma.world.events import detect_events
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 
@@ -333,9 +333,9 @@ def test_a_session_never_imports_pandas(tmp_path):
     code = textwrap.dedent(
         f"""
         import sys
-        from cocreate_ma import scenario
+        from cocreate_ma.scenario import spec as scenario
         from cocreate_ma.session import run_scenario
-        from cocreate_ma.trajectory import Trajectory
+        from cocreate_ma.record.trajectory import Trajectory
         spec = scenario.load("paper_condition_2")
         run_scenario(spec, 0, duration_s=3.0, out_dir={str(tmp_path / "run")!r}, decisions=True)
         Trajectory.load({str(tmp_path / "run")!r}).infos(0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from helpers import kinds, run_script
 
-from cocreate_ma.world import World, WorldConfig
+from cocreate_ma.world.physics import World, WorldConfig
 
 OPEN, CLOSED = 0.0, 0.8
 
@@ -172,10 +172,10 @@ def test_validating_a_scenario_never_imports_the_physics_engine(tmp_path):
 
     code = (
         "import sys\n"
-        "from cocreate_ma.cli import main\n"
+        "from cocreate_ma.cli.main import main\n"
         "rc = main(['validate', 'paper_condition_2'])\n"
         "assert rc == 0, rc\n"
-        "from cocreate_ma.world_config import WorldConfig\n"
+        "from cocreate_ma.world.config import WorldConfig\n"
         "WorldConfig(floor_slope_deg=3.0).rest_z(0.2)\n"
         "print('pybullet' in sys.modules)\n"
     )

@@ -16,7 +16,7 @@ Observation timing (paper IV.A):
 
 Context and response (DESIGN open point 4):
     Each :class:`RuleSpec` names observation fields (see
-    :mod:`cocreate_ma.observation`) for ``c`` and ``r``; since observations are
+    :mod:`cocreate_ma.world.observation`) for ``c`` and ``r``; since observations are
     ego-centric, one spec serves either seat. Defaults: the partner rule sees
     both postures and predicts the other's posture; the ball rule sees the own
     posture, the ball's position and whether it holds the ball, and predicts
@@ -65,8 +65,8 @@ from cocreate_ma.agent.indices import (
     ruled,
     trust,
 )
-from cocreate_ma.interfaces import Decision, Step
-from cocreate_ma.observation import FIELDS, INDEX, OWN_POSTURE
+from cocreate_ma.players.contracts import Decision, Step
+from cocreate_ma.world.observation import FIELDS, INDEX, OWN_POSTURE
 
 __all__ = [
     "BALL_RULE",
@@ -120,7 +120,7 @@ class _Rule:
 
 
 class CoCreationAgent:
-    """The paper's robot model as a :class:`~cocreate_ma.interfaces.Player`.
+    """The paper's robot model as a :class:`~cocreate_ma.players.contracts.Player`.
 
     Args:
         config: The whole configuration; or None to compose one from ``params``.
@@ -287,7 +287,7 @@ class CoCreationAgent:
 
     def action_entropy(self, last: int | None = None) -> float:
         """Entropy (nats) of the action distribution, over the ``last`` decisions or all."""
-        from cocreate_ma.measures import action_entropy
+        from cocreate_ma.analysis.measures import action_entropy
 
         hist = self.action_history[-last:] if last else self.action_history
         return action_entropy(hist, unit="nats")
@@ -350,7 +350,7 @@ def _finite(x: float | np.floating[Any]) -> float:
 
 
 # The parameters by name, so that a scenario's keys are checked when the file
-# is read (cocreate_ma.roster reads the signature), not only when the seat is built.
+# is read (cocreate_ma.players.registry reads the signature), not only when the seat is built.
 setattr(  # noqa: B010 (mypy refuses a plain assignment to a function attribute)
     CoCreationAgent.__init__,
     "__signature__",

@@ -2,7 +2,7 @@
 
 :meth:`AgentConfig.from_params` is the single composition point. It turns the
 plain parameters of a scenario seat (``params = {...}`` in a TOML file, which
-:func:`cocreate_ma.roster.build` passes on as keyword arguments) or of a Python
+:func:`cocreate_ma.players.registry.build` passes on as keyword arguments) or of a Python
 call ``CoCreationAgent(**params)`` into an :class:`AgentConfig`, in this order:
 
 1. ``preset`` (``"fast"``, the default: γ = 3; ``"slow"``: γ = 1) sets the
@@ -17,7 +17,7 @@ call ``CoCreationAgent(**params)`` into an :class:`AgentConfig`, in this order:
 
 Every key and every observation field is checked by name; an unknown one is a
 one-line :class:`ValueError` naming it and the nearest valid name, as scenario
-keys are (:mod:`cocreate_ma.scenario` adds the file and the seat). A TOML seat
+keys are (:mod:`cocreate_ma.scenario.spec` adds the file and the seat). A TOML seat
 with its own rule types::
 
     [seats.seat_0]
@@ -42,7 +42,7 @@ from typing import Any
 
 from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.agent.indices import HABIT_FUNCTIONS
-from cocreate_ma.observation import FIELDS
+from cocreate_ma.world.observation import FIELDS
 
 __all__ = [
     "BALL_RULE",
@@ -84,7 +84,7 @@ class RuleSpec:
         target: Whose turn/stop events trigger an observation: ``"other"`` (the
             other seat's hand) or ``"ball"``.
         context: Observation fields of the context ``c`` (see
-            :data:`cocreate_ma.observation.FIELDS`).
+            :data:`cocreate_ma.world.observation.FIELDS`).
         response: Observation fields of the response ``r``.
         response_low: Lower corner of the response box (the prior's support).
         response_high: Upper corner of the response box.

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
-from cocreate_ma import roster
 from cocreate_ma.games import complementary, drop_take, feint, passing, rolling
 from cocreate_ma.games.base import Cycle, Detection
 from cocreate_ma.games.motifs import Candidate, discover
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.players import registry as roster
+from cocreate_ma.record.trajectory import Trajectory
 
 __all__ = [
     "DETECTORS",
@@ -69,7 +69,7 @@ def load(target: str) -> tuple[str, Detector]:
     modules and the template do), else ``target``. The module is looked up
     as a player's is: on ``sys.path``, then in the plugin directories
     (``--plugin-path``, ``COCREATE_PLUGIN_PATH``) and the working directory
-    (:func:`cocreate_ma.roster.plugin_search_path`).
+    (:func:`cocreate_ma.players.registry.plugin_search_path`).
 
     Raises:
         DetectorError: One line naming the detector, where it was looked

@@ -26,7 +26,7 @@ not part of the bundled catalogue.
 from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Unit, next_move, runs
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "mirroring"
 

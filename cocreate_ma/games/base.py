@@ -1,6 +1,6 @@
 """What every detector shares: the detection record and views of a trajectory.
 
-Detectors are pure functions of a :class:`~cocreate_ma.trajectory.Trajectory`
+Detectors are pure functions of a :class:`~cocreate_ma.record.trajectory.Trajectory`
 (its event stream and its state columns); they never run physics. This module
 turns a trajectory into the few things the games are made of:
 
@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from cocreate_ma.events import Event
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.world.events import Event
 
 #: Prefixes of the co-creation agent's Decision.info keys that detections
 #: report per cycle (``ruled_partner``, ``pred_error_ball``, ...).

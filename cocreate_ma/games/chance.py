@@ -45,7 +45,7 @@ import numpy as np
 import pyarrow as pa
 
 from cocreate_ma.games import Catalogue, detect
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 #: Least time between the two records, both ways round the circle.
 MIN_SHIFT_S = 10.0

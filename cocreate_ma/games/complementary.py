@@ -56,7 +56,7 @@ from dataclasses import dataclass
 
 from cocreate_ma.games import feint
 from cocreate_ma.games.base import ArmMove, Detection, Series
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "complementary"
 

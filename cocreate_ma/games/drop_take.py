@@ -22,7 +22,7 @@ or returned any other way ends the run. The initiator is the dropper.
 from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Transfer, Unit, runs, transfers
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "drop_take"
 

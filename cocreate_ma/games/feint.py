@@ -25,7 +25,7 @@ or takes the ball) ends the run. The initiator is A.
 from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Unit, next_move, runs
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "feint"
 

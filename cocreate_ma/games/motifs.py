@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.games.base import Detection, Series
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "motifs"
 _KINDS = {"grasp", "release", "cross", "land", "roll_start"}

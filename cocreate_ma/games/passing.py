@@ -12,7 +12,7 @@ initiator is the first giver.
 from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Unit, runs, transfers
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "passing"
 

@@ -13,7 +13,7 @@ fetched back, a throw) ends the run. The initiator is the first roller.
 from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Unit, runs, transfers
-from cocreate_ma.trajectory import Trajectory
+from cocreate_ma.record.trajectory import Trajectory
 
 NAME = "rolling"
 

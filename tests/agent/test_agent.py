@@ -11,9 +11,9 @@ import pytest
 
 from cocreate_ma.agent import AgentConfig, CoCreationAgent
 from cocreate_ma.agent.actions import action_grid
-from cocreate_ma.events import Event
-from cocreate_ma.interfaces import Step
-from cocreate_ma.observation import FIELDS, INDEX
+from cocreate_ma.players.contracts import Step
+from cocreate_ma.world.events import Event
+from cocreate_ma.world.observation import FIELDS, INDEX
 
 CONTINGENT = (12, 87)
 

@@ -12,8 +12,8 @@ import pytest
 
 from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.agent.indices import HabitTrace
-from cocreate_ma.interfaces import Step
-from cocreate_ma.observation import FIELDS
+from cocreate_ma.players.contracts import Step
+from cocreate_ma.world.observation import FIELDS
 
 
 def _same_decision(d1: Any, d2: Any) -> None:

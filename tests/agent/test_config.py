@@ -9,7 +9,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from cocreate_ma import scenario
 from cocreate_ma.agent import (
     BALL_RULE,
     MEMORY_VARIANTS,
@@ -20,7 +19,8 @@ from cocreate_ma.agent import (
     RuleSpec,
 )
 from cocreate_ma.agent.config import PARAMS, PRESETS
-from cocreate_ma.scenario import ScenarioError
+from cocreate_ma.scenario import spec as scenario
+from cocreate_ma.scenario.spec import ScenarioError
 
 HAND_RULE = {
     "name": "hand",

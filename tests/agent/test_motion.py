@@ -10,10 +10,10 @@ from helpers import kinds, run_script
 
 from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.agent.agent import motion_path
-from cocreate_ma.environment import CoCreationEnv
-from cocreate_ma.events import Event
-from cocreate_ma.interfaces import Step
-from cocreate_ma.observation import FIELDS
+from cocreate_ma.environment.parallel import CoCreationEnv
+from cocreate_ma.players.contracts import Step
+from cocreate_ma.world.events import Event
+from cocreate_ma.world.observation import FIELDS
 
 
 def commands(motion: str) -> tuple[np.ndarray, list[np.ndarray]]:

@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from cocreate_ma.agent import CoCreationAgent
-from cocreate_ma.interfaces import Step
-from cocreate_ma.observation import FIELDS, INDEX
+from cocreate_ma.players.contracts import Step
+from cocreate_ma.world.observation import FIELDS, INDEX
 
 CONTINGENT = (62, 112)
 ANSWER = np.array([0.9, 0.2, 0.8])

@@ -1,0 +1,200 @@
+"""``cocreate games`` and ``cocreate diagnose``: what recorded runs (or fresh sessions) show."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from cocreate_ma import games
+from cocreate_ma.cli.common import UserError, check_duration, check_seeds, parse_pairs
+from cocreate_ma.players import registry as roster
+from cocreate_ma.reports import run_summary
+from cocreate_ma.scenario import spec as scenario
+
+COMMANDS = ("games", "diagnose")
+
+#: What the columns of ``cocreate games`` mean (its --help; a short form is printed).
+GAMES_LEGEND = """\
+Columns: game = the detector's name; initiator = the seat that began the first
+cycle; start_s, end_s = simulated seconds from the first cycle's start to the
+last one's end; cycles = cycles in a row; reciprocated = yes when the cycle
+repeated (2 or more in a row).
+
+Candidate new games are motifs that recur and no detector names. A line
+'x7 (chance 0.1): A:in A:out cross>B' reads: the motif occurred 7 times, where
+0.1 was expected by chance (seat 1's events shifted in time); its tokens, with
+A the seat that acts first in it and B the other: A:out / A:in = A's arm goes
+out / in; A:grasp / A:release = A takes / lets go of the ball; cross>B = the
+ball passes the middle toward B; land = the ball lands; roll = it starts to
+roll. See cocreate_ma/games/motifs.py."""
+_GAMES_KEY = (
+    "key: initiator = the seat that began; start_s, end_s in simulated s; cycles in a row; "
+    "reciprocated = 2 or more"
+)
+_MOTIFS_KEY = (
+    "key: xN = occurrences, chance = expected by chance; A = the seat acting first, B = the "
+    "other; A:out/A:in arm out/in, A:grasp/A:release, cross>B ball toward B, land, roll "
+    "(cocreate games --help)"
+)
+
+
+def add_parsers(sub: Any) -> None:
+    """Add the ``games`` and ``diagnose`` subcommands to ``sub``."""
+    games_cmd = sub.add_parser(
+        "games",
+        help="the games that emerged in a trajectory",
+        description="The games that emerged in a trajectory, as a table.\n\n" + GAMES_LEGEND,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    games_cmd.add_argument(
+        "trajectory", nargs="?", help="a run directory or its trajectory.parquet"
+    )
+    games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    games_cmd.add_argument(
+        "--detector",
+        action="append",
+        default=[],
+        metavar="MODULE:ATTR",
+        help="also run this detector function (e.g. mygames:detect; the working directory"
+        " is searched, as for players); repeatable",
+    )
+    games_cmd.add_argument(
+        "--list", action="store_true", help="list the detectors (no trajectory needed)"
+    )
+    games_cmd.add_argument(
+        "--plugin-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="also look for --detector modules in DIR (repeatable; see COCREATE_PLUGIN_PATH)",
+    )
+    diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
+    diag.add_argument(
+        "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
+    )
+    diag.add_argument("--seeds", type=int, help="run this many sessions of the scenario")
+    diag.add_argument("--first-seed", type=int, default=0)
+    diag.add_argument(
+        "--duration", type=float, help="simulated s per session (default: scenario's)"
+    )
+    diag.add_argument("--workers", type=int, help="local processes (default: CPU count)")
+    diag.add_argument("--scheduler", help="Dask scheduler address, to run on a cluster")
+    for seat in (0, 1):
+        diag.add_argument(f"--seat{seat}", metavar="ALIAS", help=f"another player for seat {seat}")
+        diag.add_argument(
+            f"--seat{seat}-param",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
+        )
+    diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run ``games`` or ``diagnose``; return the exit code."""
+    return _games(args) if args.command == "games" else _diagnose(args)
+
+
+def _games(args: argparse.Namespace) -> int:
+    from cocreate_ma.record.trajectory import Trajectory
+
+    with roster.plugin_path(args.plugin_path):
+        for target in args.detector:
+            try:
+                name, detector = games.load(target)
+            except games.DetectorError as exc:
+                raise UserError(str(exc)) from exc
+            games.register(name, detector)
+    if args.list:
+        for name, origin, doc in games.available():
+            print(f"{name}  {origin}  {doc}")
+        return 0
+    if args.trajectory is None:
+        raise UserError("give a trajectory (a run directory or its trajectory.parquet), or --list")
+    trajectory = Trajectory.load(args.trajectory)
+    catalogue = games.detect(trajectory)  # skipped plugins: a line of the table, a JSON key
+    if args.json:
+        print(json.dumps(catalogue.as_dict(), indent=2))
+    else:
+        print(run_summary.catalogue_table(catalogue))
+        if catalogue.detections:
+            print(_GAMES_KEY)
+        if any(c.matches is None for c in catalogue.candidates):
+            print(_MOTIFS_KEY)
+    return 0
+
+
+def _diagnose(args: argparse.Namespace) -> int:
+    from cocreate_ma.analysis import diagnose
+    from cocreate_ma.analysis.funnel_table import format_funnel
+    from cocreate_ma.record.trajectory import Trajectory
+
+    seats: list[Any] = []
+    for seat in (0, 1):
+        alias, params = (
+            getattr(args, f"seat{seat}"),
+            parse_pairs(f"--seat{seat}-param", getattr(args, f"seat{seat}_param")),
+        )
+        if params and alias is None:
+            raise UserError(f"--seat{seat}-param needs --seat{seat}")
+        if alias is not None:
+            roster.build(alias, params)  # a bad name or keyword fails here, in one line
+        seats.append(None if alias is None else (alias, params))
+    if args.seeds is None:
+        if any(s is not None for s in seats) or args.duration is not None:
+            raise UserError("--seat0, --seat1 and --duration need --seeds (to run sessions)")
+        funnels = []
+        for target in args.targets:
+            if not Path(target).exists():
+                raise UserError(
+                    f"{target}: no run directory or trajectory file "
+                    "(to run sessions of a scenario, give --seeds)"
+                )
+            funnels.append(diagnose.diagnose(Trajectory.load(target)))
+        title = f"{len(funnels)} trajectories" if len(funnels) > 1 else args.targets[0]
+        sources: list[Any] = list(args.targets)
+    else:
+        funnels, title, sources = _diagnose_sessions(args, tuple(seats))
+    agg = diagnose.aggregate(funnels)
+    if args.json:
+        print(json.dumps({"aggregate": agg, "sources": sources, "sessions": funnels}, indent=1))
+    else:
+        print(title)
+        print(format_funnel(agg))
+    return 0
+
+
+def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str, list[str]]:
+    from cocreate_ma.studies.sweep import Job, run_jobs
+
+    if len(args.targets) != 1:
+        raise UserError("--seeds runs one scenario: give exactly one")
+    if args.seeds <= 0:
+        raise UserError(f"--seeds must be positive, got {args.seeds}")
+    check_seeds(args.first_seed, args.seeds, args.workers)
+    if args.duration is not None:
+        check_duration(args.duration)
+    spec = scenario.load(args.targets[0])
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    jobs = [
+        Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
+    ]
+
+    from cocreate_ma.studies.progress import Progress
+
+    progress = Progress([1.0] * len(jobs))
+    results = run_jobs(
+        jobs,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        on_result=lambda i, _: progress.update(i),
+    )
+    progress.close()
+    names = " vs ".join(results[0]["seats"]) if results else ""
+    title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
+    if args.duration is not None:
+        title += f", {args.duration:g} s sessions"
+    return [r["diagnose"] for r in results], title, [f"seed {r['seed']}" for r in results]

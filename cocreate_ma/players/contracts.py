@@ -1,0 +1,75 @@
+"""Every extension contract of cocreate_ma in one place.
+
+A *player* is anything that sits in a seat: the co-creation agent, a
+human-modelled partner, a replay of a recorded seat, or a person at a game
+pad. The session loop only ever calls the three methods of :class:`Player`,
+so it never needs to know who sits where.
+
+This module is pure (no pybullet): players import it without the physics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from cocreate_ma.world.events import Event
+
+__all__ = ["Decision", "Event", "Player", "Step"]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What a player does at one control step.
+
+    Attributes:
+        action: Target posture ``(reach, height, grasp)`` in [0, 1], shape (3,).
+        info: Free-form introspection (for the agent: ruled, habit, motiv of the
+            chosen action, prediction error, ...). Values should be plain
+            numbers, strings or small sequences so trajectories can store them.
+    """
+
+    action: np.ndarray
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Step:
+    """What a seat learns after the env advanced one control step.
+
+    Attributes:
+        t_s: Simulated time at the end of the step, in seconds.
+        seat: The observing seat's index (0 or 1).
+        observation: The seat's new observation (see :mod:`cocreate_ma.world.observation`).
+        events: Symbolic events that happened during the step, in time order,
+            in world terms (seats by index).
+    """
+
+    t_s: float
+    seat: int
+    observation: np.ndarray
+    events: tuple[Event, ...] = ()
+
+
+@runtime_checkable
+class Player(Protocol):
+    """Anything that can sit in a seat.
+
+    A player owns its randomness: ``reset(seed)`` must make everything it does
+    afterwards a function of the seed and of what it observed.
+    """
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Start a new session; seed all of the player's randomness."""
+        ...
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """Return the target posture for the coming control step."""
+        ...
+
+    def observe(self, step: Step) -> None:
+        """Take in the outcome of the last control step."""
+        ...

@@ -1,0 +1,8 @@
+"""The records of a session on disk and how to read them.
+
+Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`), its
+crash-safe writer (:mod:`.writer`), the per-decision snapshots
+(:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`) and the
+provenance every sidecar carries (:mod:`.provenance`). May import
+:mod:`cocreate_ma.world` and :mod:`cocreate_ma.fpenv`.
+"""

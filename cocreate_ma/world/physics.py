@@ -1,0 +1,499 @@
+"""The pybullet ball world in the sagittal plane.
+
+One :class:`World` owns one pybullet client in DIRECT mode; nothing else in
+the package calls pybullet. Bodies are looked up by name (``"floor"``,
+``"wall_0"``, ``"wall_1"``, ``"hand_0"``, ``"hand_1"``, ``"ball"``).
+
+Geometry (world frame, metres): x runs from seat 0 (left, body at
+``-seat_distance_m``) to seat 1 (right, body at ``+seat_distance_m``); z is
+up; nothing moves in y. Each seat's body is a wall the ball bounces off.
+
+The floor is a shallow valley: two planes sloping down from each wall to
+the middle at ``floor_slope_deg``, as two people sitting on the floor facing
+each other make a hollow between them. A ball let go anywhere rolls down and
+comes to rest in the middle, the one place both hands reach (their ranges
+overlap only there); on a flat floor a dropped ball lies where it fell,
+mostly within one hand's reach only (measurements: ``docs/experiments.md``).
+The rolling friction is low enough for a resting ball to roll down that
+slope. Heights are measured from the floor beneath the point: a hand at
+height 0 is where the centre of a ball resting there would be (one radius
+from the slope, ``rest_z``), and a ball at rest anywhere has height 0, so
+"height 0 = floor" holds on the slope too. A ball held low in front of a
+hand lies nearer the middle than the hand, where the floor is lower, so it
+is a few millimetres above the floor. The old flat world is
+``WorldConfig(floor_slope_deg=0, rolling_friction=0.014)``, bit for bit.
+
+Planar motion without a planar joint: every moving body is a multibody whose
+fixed, massless base sits at the origin, with a prismatic x joint and a
+prismatic z joint chained from it (the ball adds a revolute joint about y, so
+it can really roll). The joint values *are* the world x and z, so reading
+state is one ``getJointStates`` call per body.
+
+Hands are driven by velocity motors: at each control step the commanded
+velocity is ``clip((target - current) / tau, +-speed_limit)``, which finishes
+a full-range move well within one second (see :class:`WorldConfig`). Grasp is
+a number in [0, 1] that ramps toward its target at ``grasp_rate_per_s``;
+above 0.5 the hand is closed. A closed hand touching the ball (centre
+distance at most ``hand_radius + ball_radius + touch_margin``) holds it: a
+point-to-point constraint pins the ball in front of the hand. Opening the
+hand removes the constraint, so the ball leaves with the hand's velocity.
+While the ball is held it does not collide with the hands (so the other hand
+can reach in to take it); a hand's collision with the ball comes back once
+the two no longer overlap. Grasp is checked at the control rate.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import math
+from typing import Any
+
+import numpy as np
+import pybullet
+
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.state import WorldState
+
+__all__ = ["World", "WorldConfig"]
+
+#: Hand colours as in the paper: yellow open, orange closed and empty, red holding.
+COLOUR_OPEN = (1.0, 0.85, 0.1, 1.0)
+COLOUR_CLOSED = (1.0, 0.5, 0.0, 1.0)
+COLOUR_HOLDING = (0.9, 0.1, 0.1, 1.0)
+COLOUR_BALL = (0.2, 0.4, 1.0, 1.0)
+COLOUR_WALL = (0.6, 0.6, 0.6, 1.0)
+
+
+class _Client:
+    """pybullet functions bound to one physics client.
+
+    Like ``pybullet_utils.bullet_client.BulletClient``, but each bound function
+    is made once and cached, because BulletClient builds a new partial on
+    every attribute access, which costs more than a physics step here.
+    """
+
+    def __init__(self) -> None:
+        self.id = int(pybullet.connect(pybullet.DIRECT))
+
+    def __getattr__(self, name: str) -> Any:
+        bound = functools.partial(getattr(pybullet, name), physicsClientId=self.id)
+        setattr(self, name, bound)
+        return bound
+
+
+class World:
+    """The ball world: one pybullet client, two hands, one ball.
+
+    The client connects lazily on :meth:`reset` and is dropped from pickled
+    and deep-copied state, so copies never share (and never disconnect) the
+    original's physics server.
+
+    Args:
+        config: Physical parameters.
+    """
+
+    def __init__(self, config: WorldConfig | None = None) -> None:
+        self.config = config or WorldConfig()
+        self._client: _Client | None = None
+        self._last: WorldState | None = None
+        self.bodies: dict[str, int] = {}
+        self._grasp = np.zeros(2)
+        self._grasp_target = np.zeros(2)
+        self._target = np.zeros((2, 2))
+        self._holder = -1
+        self._constraint = -1
+        self._ball_hand_collides = [True, True]
+        self._colour_state = ["", ""]
+        self._t_s = 0.0
+        self._steps = 0
+        self._step_start_x: tuple[float, float] | None = None
+
+    # ----------------------------------------------------------------- life cycle
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_client"] = None
+        state["bodies"] = {}
+        state["_last"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    @property
+    def client(self) -> _Client:
+        """The pybullet client; connects (DIRECT mode) on first use."""
+        if self._client is None:
+            self._client = _Client()
+        return self._client
+
+    @property
+    def connected(self) -> bool:
+        """Whether this world holds a physics client."""
+        return self._client is not None
+
+    def close(self) -> None:
+        """Disconnect from the physics server (safe to call twice)."""
+        if self._client is not None:
+            with contextlib.suppress(pybullet.error):
+                pybullet.disconnect(physicsClientId=self._client.id)
+            self._client = None
+            self.bodies = {}
+
+    def reset(self, postures: np.ndarray, ball_holder: int, ball_pos_m: np.ndarray) -> None:
+        """Rebuild the world from scratch in a fully specified state.
+
+        Args:
+            postures: Initial (reach, height, grasp) of each seat, shape (2, 3).
+            ball_holder: Seat that starts holding the ball, or -1 for a free ball.
+            ball_pos_m: Initial ball centre (x, z) when no seat holds it.
+        """
+        cfg = self.config
+        p = self.client
+        p.resetSimulation()
+        p.setGravity(0, 0, -cfg.gravity_m_s2)
+        p.setTimeStep(1.0 / cfg.physics_hz)
+        p.setPhysicsEngineParameter(
+            numSubSteps=0,
+            numSolverIterations=cfg.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
+        self.bodies = {}
+        self._build_static()
+        postures = np.clip(np.asarray(postures, dtype=float), 0.0, 1.0)
+        for seat in (0, 1):
+            self._build_hand(seat, cfg.hand_xz(seat, postures[seat, :2]))
+        self._grasp = postures[:, 2].copy()
+        self._grasp_target = self._grasp.copy()
+        self._target = postures[:, :2].copy()
+        self._holder = -1
+        self._constraint = -1
+        self._ball_hand_collides = [True, True]
+        self._colour_state = ["", ""]
+        self._t_s = 0.0
+        self._steps = 0
+        self._last = None
+        self._step_start_x = None
+        if ball_holder in (0, 1):
+            start = cfg.grip_point(ball_holder, cfg.hand_xz(ball_holder, postures[ball_holder]))
+        else:
+            start = np.asarray(ball_pos_m, dtype=float)
+        self._build_ball(start)
+        self._hand_ids = (self.bodies["hand_0"], self.bodies["hand_1"])
+        self._ball_id = self.bodies["ball"]
+        self._gradient = cfg.floor_gradient
+        # A resting ball's centre above the floor beneath it (see WorldConfig.rest_z).
+        self._rest_lift = cfg.ball_radius_m * math.sqrt(1.0 + self._gradient**2)
+        if ball_holder in (0, 1):
+            self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
+            self._grasp_target[ball_holder] = self._grasp[ball_holder]
+            self._attach(ball_holder)
+        self._update_colours()
+        self.state()
+
+    # ----------------------------------------------------------------- building
+    def _build_static(self) -> None:
+        cfg, p = self.config, self.client
+        half_len = cfg.seat_distance_m + 0.5
+        floor_rgba = [0.85, 0.85, 0.8, 1]
+        if cfg.floor_slope_deg == 0:
+            floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
+            floor_vis = p.createVisualShape(
+                pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=floor_rgba
+            )
+            self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
+        else:
+            self.bodies["floor"] = self._build_valley(half_len / 2, floor_rgba)
+        wall_half = [0.05, 0.5, 0.75]
+        wall_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=wall_half)
+        wall_vis = p.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL
+        )
+        for seat, sign in ((0, -1.0), (1, 1.0)):
+            x = sign * (cfg.seat_distance_m + wall_half[0])
+            self.bodies[f"wall_{seat}"] = p.createMultiBody(0, wall_col, wall_vis, [x, 0, 0.75])
+        for name in ("floor", "wall_0", "wall_1"):
+            p.changeDynamics(
+                self.bodies[name],
+                -1,
+                restitution=cfg.restitution,
+                lateralFriction=cfg.lateral_friction,
+            )
+
+    def _build_valley(self, half_len: float, rgba: list[float]) -> int:
+        """One static body: two slabs whose top faces meet in the middle (x = 0).
+
+        A single base with a compound shape, so the floor is one body (link
+        -1) to collision filters and dynamics alike.
+        """
+        cfg, p = self.config, self.client
+        theta = math.radians(cfg.floor_slope_deg)
+        extents = [half_len, 0.5, 0.05]
+        positions, orientations = [], []
+        for side in (-1.0, 1.0):
+            # The slab's top face runs from the middle up to the wall: its centre
+            # is half a length along the face and half a thickness below it.
+            along = np.array([side * math.cos(theta), math.sin(theta)]) * half_len
+            normal = np.array([-side * math.sin(theta), math.cos(theta)])
+            centre = along - extents[2] * normal
+            positions.append([float(centre[0]), 0.0, float(centre[1])])
+            orientations.append(pybullet.getQuaternionFromEuler([0.0, -side * theta, 0.0]))
+        col = p.createCollisionShapeArray(
+            shapeTypes=[pybullet.GEOM_BOX] * 2,
+            halfExtents=[extents] * 2,
+            collisionFramePositions=positions,
+            collisionFrameOrientations=orientations,
+        )
+        vis = p.createVisualShapeArray(
+            shapeTypes=[pybullet.GEOM_BOX] * 2,
+            halfExtents=[extents] * 2,
+            rgbaColors=[rgba] * 2,
+            visualFramePositions=positions,
+            visualFrameOrientations=orientations,
+        )
+        return int(p.createMultiBody(0, col, vis, [0, 0, 0]))
+
+    def _planar_chain(self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool) -> int:
+        """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
+        p = self.client
+        n = 3 if spin else 2
+        # Intermediate links carry a token mass so the tree is well-posed; the
+        # last link carries the body.
+        masses = [1e-4] * (n - 1) + [mass]
+        cols = [-1] * (n - 1) + [col]
+        viss = [-1] * (n - 1) + [vis]
+        types = [pybullet.JOINT_PRISMATIC, pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE][:n]
+        axes = [[1, 0, 0], [0, 0, 1], [0, 1, 0]][:n]
+        body = p.createMultiBody(
+            baseMass=0,
+            basePosition=[0, 0, 0],
+            linkMasses=masses,
+            linkCollisionShapeIndices=cols,
+            linkVisualShapeIndices=viss,
+            linkPositions=[[0, 0, 0]] * n,
+            linkOrientations=[[0, 0, 0, 1]] * n,
+            linkInertialFramePositions=[[0, 0, 0]] * n,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+            linkParentIndices=list(range(n)),
+            linkJointTypes=types,
+            linkJointAxis=axes,
+        )
+        for j in range(n):
+            # Default joint motors would hold the body still: disable them.
+            p.setJointMotorControl2(body, j, pybullet.VELOCITY_CONTROL, force=0)
+            p.changeDynamics(body, j, linearDamping=0, angularDamping=0, jointDamping=0)
+        p.resetJointState(body, 0, float(start[0]))
+        p.resetJointState(body, 1, float(start[1]))
+        return int(body)
+
+    def _build_hand(self, seat: int, xz: np.ndarray) -> None:
+        cfg, p = self.config, self.client
+        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m)
+        vis = p.createVisualShape(
+            pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN
+        )
+        hand = self._planar_chain(1.0, col, vis, xz, spin=False)
+        self.bodies[f"hand_{seat}"] = hand
+        for name in ("floor", "wall_0", "wall_1"):
+            p.setCollisionFilterPair(hand, self.bodies[name], 1, -1, 0)
+        if seat == 1:
+            p.setCollisionFilterPair(self.bodies["hand_0"], hand, 1, 1, 0)
+
+    def _build_ball(self, xz: np.ndarray) -> None:
+        cfg, p = self.config, self.client
+        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m)
+        vis = p.createVisualShape(
+            pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL
+        )
+        ball = self._planar_chain(cfg.ball_mass_kg, col, vis, xz, spin=True)
+        p.changeDynamics(
+            ball,
+            2,
+            restitution=cfg.restitution,
+            lateralFriction=cfg.lateral_friction,
+            rollingFriction=cfg.rolling_friction,
+        )
+        self.bodies["ball"] = ball
+
+    # ----------------------------------------------------------------- control
+    def set_targets(self, postures: np.ndarray) -> None:
+        """Set both seats' target postures, shape (2, 3), values in [0, 1]."""
+        postures = np.asarray(postures, dtype=float)
+        self._target = postures[:, :2].copy()
+        self._grasp_target = postures[:, 2].copy()
+
+    def step(self) -> WorldState:
+        """Advance one control step: grasp logic, hand motors, physics substeps."""
+        cfg, p = self.config, self.client
+        dt = cfg.control_dt_s
+        last = self.state() if self._last is None else self._last
+        hands = last.hand_pos_m.tolist()
+        posture = last.posture.tolist()
+        target = self._target.tolist()
+        self._step_start_x = (hands[0][0], hands[1][0])
+        step_g = cfg.grasp_rate_per_s * dt
+        for seat in (0, 1):
+            change = float(self._grasp_target[seat] - self._grasp[seat])
+            self._grasp[seat] += min(max(change, -step_g), step_g)
+        ball = last.ball_pos_m.tolist()
+        self._update_grasp(hands, ball[0], ball[1])
+        vmax = cfg.hand_speed_limit_per_s
+        gain = 1.0 / max(cfg.hand_tau_s, dt)
+        g = self._gradient
+        for seat in (0, 1):
+            world_vel = [0.0, 0.0]
+            for dim, scale in ((0, cfg.reach_range_m), (1, cfg.height_range_m)):
+                err = target[seat][dim] - posture[seat][dim]
+                vel = min(max(err * gain, -vmax), vmax)
+                if abs(vel * dt) > abs(err):  # never overshoot within one control step
+                    vel = err / dt
+                world_vel[dim] = vel * scale
+            if seat == 1:
+                world_vel[0] = -world_vel[0]
+            # Heights are above the floor beneath the hand: follow its rise over
+            # this step (exact across the valley's crease, unlike the local slope).
+            x_now = hands[seat][0]
+            world_vel[1] += (abs(x_now + world_vel[0] * dt) * g - abs(x_now) * g) / dt
+            p.setJointMotorControlArray(
+                self._hand_ids[seat],
+                [0, 1],
+                pybullet.VELOCITY_CONTROL,
+                targetVelocities=world_vel,
+                forces=[500.0, 500.0],
+            )
+        step = p.stepSimulation
+        for _ in range(cfg.substeps):
+            step()
+        self._steps += 1
+        self._t_s = self._steps / cfg.control_hz  # not a running sum: no drift
+        return self.state()
+
+    def _update_grasp(self, hands: list[list[float]], bx: float, bz: float) -> None:
+        closed = self._grasp > 0.5
+        if self._holder >= 0 and not closed[self._holder]:
+            self._detach()
+        dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
+        if self._holder < 0 and (closed[0] or closed[1]):
+            cfg = self.config
+            reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+            # The nearer hand takes a ball that both could take.
+            for seat in sorted((0, 1), key=lambda s: dist[s]):
+                if closed[seat] and dist[seat] <= reach:
+                    self._attach(seat)
+                    break
+        if self._holder < 0 and not all(self._ball_hand_collides):
+            self._restore_collisions(dist)
+        self._update_colours()
+
+    def _attach(self, seat: int) -> None:
+        cfg, p = self.config, self.client
+        hand, ball = self.bodies[f"hand_{seat}"], self.bodies["ball"]
+        sign = 1.0 if seat == 0 else -1.0
+        offset = [sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0, 0.0]
+        for s in (0, 1):
+            p.setCollisionFilterPair(self.bodies[f"hand_{s}"], ball, 1, 2, 0)
+            self._ball_hand_collides[s] = False
+        self._constraint = p.createConstraint(
+            hand, 1, ball, 2, pybullet.JOINT_POINT2POINT, [0, 0, 0], offset, [0, 0, 0]
+        )
+        p.changeConstraint(self._constraint, maxForce=60.0)
+        self._holder = seat
+
+    def _detach(self) -> None:
+        if self._constraint >= 0:
+            self.client.removeConstraint(self._constraint)
+        self._constraint = -1
+        self._holder = -1
+
+    def _restore_collisions(self, dist: list[float]) -> None:
+        cfg = self.config
+        clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005
+        for s in (0, 1):
+            if not self._ball_hand_collides[s] and dist[s] > clear:
+                self.client.setCollisionFilterPair(
+                    self.bodies[f"hand_{s}"], self.bodies["ball"], 1, 2, 1
+                )
+                self._ball_hand_collides[s] = True
+
+    def _update_colours(self) -> None:
+        for seat in (0, 1):
+            if self._holder == seat:
+                name, rgba = "holding", COLOUR_HOLDING
+            elif self._grasp[seat] > 0.5:
+                name, rgba = "closed", COLOUR_CLOSED
+            else:
+                name, rgba = "open", COLOUR_OPEN
+            if self._colour_state[seat] != name:
+                self.client.changeVisualShape(self.bodies[f"hand_{seat}"], 1, rgbaColor=rgba)
+                self._colour_state[seat] = name
+
+    # ----------------------------------------------------------------- state
+    def state(self) -> WorldState:
+        """Read a snapshot of the world now (and keep it for the next step)."""
+        cfg, p = self.config, self.client
+        (hx0, hvx0, *_), (hz0, hvz0, *_) = p.getJointStates(self._hand_ids[0], [0, 1])
+        (hx1, hvx1, *_), (hz1, hvz1, *_) = p.getJointStates(self._hand_ids[1], [0, 1])
+        (bx, bvx, *_), (bz, bvz, *_), (_, spin, *_) = p.getJointStates(self._ball_id, [0, 1, 2])
+        d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
+        g, lift = self._gradient, self._rest_lift
+        grasp = self._grasp.tolist()
+        rise0, rise1 = self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)
+        # One array holds every field (contiguous views into it): creating
+        # arrays costs more here than the arithmetic.
+        v = np.array(
+            [
+                *(hx0, hz0, hx1, hz1),
+                *(hvx0, hvz0, hvx1, hvz1),
+                *(hvx0 / rr, (hvz0 - rise0) / hr, -(hvx1 / rr), (hvz1 - rise1) / hr),
+                *(bx, bz, bvx, bvz),
+                *((hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr, grasp[0]),
+                *((-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr, grasp[1]),
+            ]
+        )
+        self._last = WorldState(
+            t_s=self._t_s,
+            hand_pos_m=v[0:4].reshape(2, 2),
+            hand_vel_m_s=v[4:8].reshape(2, 2),
+            posture=v[16:22].reshape(2, 3),
+            posture_vel=v[8:12].reshape(2, 2),
+            ball_pos_m=v[12:14],
+            ball_vel_m_s=v[14:16],
+            ball_spin_rad_s=float(spin),
+            holder=self._holder,
+            # Touching the floor: within 2 mm of a ball resting there.
+            ball_on_floor=bool(bz <= abs(bx) * g + lift + 0.002),
+        )
+        return self._last
+
+    def _floor_rise(self, seat: int, x: float, vx: float) -> float:
+        """Rate at which the floor beneath a hand rises as the hand moves."""
+        cfg = self.config
+        if self._step_start_x is not None:
+            # Over the step just taken: exact across the crease in the middle.
+            x_prev = self._step_start_x[seat]
+            return (abs(x) * self._gradient - abs(x_prev) * self._gradient) * cfg.control_hz
+        return cfg.floor_dz_dx(x) * vx
+
+    # ----------------------------------------------------------------- rendering
+    def render(self, width: int = 320, height: int = 240) -> np.ndarray:
+        """Return an RGB side view (looking along +y), shape (height, width, 3), uint8."""
+        cfg, p = self.config, self.client
+        # A distant camera with a narrow field of view: close to an orthographic
+        # side view, so the walls show as walls and not as boxes in depth.
+        distance = 8.0
+        view = p.computeViewMatrix(
+            cameraEyePosition=[0, -distance, 0.5],
+            cameraTargetPosition=[0, 0, 0.5],
+            cameraUpVector=[0, 0, 1],
+        )
+        half_width = cfg.seat_distance_m + 0.15
+        vertical = 2 * math.atan(half_width / distance * height / width)
+        proj = p.computeProjectionMatrixFOV(
+            fov=math.degrees(vertical), aspect=width / height, nearVal=1.0, farVal=20.0
+        )
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
+        )
+        img: np.ndarray = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
+        frame: np.ndarray = np.ascontiguousarray(img[:, :, :3])
+        return frame
