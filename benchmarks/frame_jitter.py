@@ -54,8 +54,8 @@ def run(
     seconds: float = 30.0, scenario: str = "paper_condition_2", fps: float = 30.0
 ) -> dict[str, Any]:
     """Play ``seconds`` of ``scenario`` in seat 1 with the scripted person; the numbers."""
+    from cocreate_ma import scenario as scenarios
     from cocreate_ma.live import play, viewer
-    from cocreate_ma.scenario import spec as scenarios
     from cocreate_ma.world import render
 
     spec = scenarios.load(scenario)

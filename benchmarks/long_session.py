@@ -19,9 +19,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import fpenv
+from cocreate_ma import fpenv, scenario
 from cocreate_ma.agent import CoCreationAgent
-from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.session import run_session
 
 

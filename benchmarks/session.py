@@ -50,10 +50,9 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 # sessions), paid here before the clocks start so it is not one session's record.
 import pandas  # noqa: E402, F401
 
-from cocreate_ma import fpenv  # noqa: E402
+from cocreate_ma import fpenv, scenario  # noqa: E402
 from cocreate_ma.record.decisions import DecisionRecorder  # noqa: E402
-from cocreate_ma.record.trajectory import TrajectoryWriter  # noqa: E402
-from cocreate_ma.scenario import spec as scenario  # noqa: E402
+from cocreate_ma.record.writer import TrajectoryWriter  # noqa: E402
 from cocreate_ma.session import run_session  # noqa: E402
 
 #: (scenario, simulated seconds) of the issue's targets: a 3-minute agent +

@@ -28,7 +28,8 @@ from threadpoolctl import threadpool_limits
 from cocreate_ma.environment.parallel import AGENTS, CoCreationEnv
 from cocreate_ma.players.contracts import Decision, Player, Step
 from cocreate_ma.record.provenance import env_parameters, player_parameters, versions
-from cocreate_ma.record.trajectory import Trajectory, TrajectoryWriter, row_info
+from cocreate_ma.record.trajectory import Trajectory, row_info
+from cocreate_ma.record.writer import TrajectoryWriter
 
 if TYPE_CHECKING:
     from cocreate_ma.scenario.spec import Scenario

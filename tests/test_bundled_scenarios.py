@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from cocreate_ma import scenario
 from cocreate_ma.players import registry as roster
-from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.session import run_session
 
 BUNDLED = sorted(scenario.bundled())

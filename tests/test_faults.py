@@ -25,9 +25,9 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import cocreate_ma
+from cocreate_ma import scenario
 from cocreate_ma.cli import main as cli
 from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, tables_equal
-from cocreate_ma.scenario import spec as scenario
 
 DURATION_S = 10.0
 STEPS = round(DURATION_S * 20)

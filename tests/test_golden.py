@@ -76,7 +76,7 @@ def column_hashes(table: pa.Table) -> dict[str, str]:
 
 def session_hashes(name: str, seed: int, duration_s: float) -> dict[str, str]:
     """The column hashes of one in-memory session, in this process."""
-    from cocreate_ma.scenario import spec as scenario
+    from cocreate_ma import scenario
     from cocreate_ma.session import run_session
 
     sc = scenario.load(name)

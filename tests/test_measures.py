@@ -1,4 +1,4 @@
-"""cocreate_ma.analysis.measures: entropy in closed form, decisions read from a real record."""
+"""cocreate_ma.record.measures: entropy in closed form, decisions read from a real record."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from cocreate_ma.analysis import measures
-from cocreate_ma.scenario import spec as scenario
+from cocreate_ma import scenario
+from cocreate_ma.record import measures
 from cocreate_ma.session import run_session
 
 

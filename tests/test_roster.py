@@ -230,7 +230,7 @@ def test_check_player_catches_defects(cls, match):
 
 
 def test_outside_partner_runs_in_a_scenario(outside_module, tmp_path):
-    from cocreate_ma.scenario import spec as scenario
+    from cocreate_ma import scenario
 
     path = tmp_path / "echo.toml"
     path.write_text(

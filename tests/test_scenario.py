@@ -7,7 +7,7 @@ import textwrap
 
 import pytest
 
-from cocreate_ma.scenario import spec as scenario
+from cocreate_ma import scenario
 from cocreate_ma.scenario.spec import ScenarioError
 
 VALID = """

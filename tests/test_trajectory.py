@@ -333,7 +333,7 @@ def test_a_session_never_imports_pandas(tmp_path):
     code = textwrap.dedent(
         f"""
         import sys
-        from cocreate_ma.scenario import spec as scenario
+        from cocreate_ma import scenario
         from cocreate_ma.session import run_scenario
         from cocreate_ma.record.trajectory import Trajectory
         spec = scenario.load("paper_condition_2")

@@ -287,7 +287,7 @@ class CoCreationAgent:
 
     def action_entropy(self, last: int | None = None) -> float:
         """Entropy (nats) of the action distribution, over the ``last`` decisions or all."""
-        from cocreate_ma.analysis.measures import action_entropy
+        from cocreate_ma.record.measures import action_entropy
 
         hist = self.action_history[-last:] if last else self.action_history
         return action_entropy(hist, unit="nats")

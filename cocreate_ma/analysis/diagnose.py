@@ -70,8 +70,8 @@ from typing import Any
 
 import numpy as np
 
-from cocreate_ma.analysis.measures import action_entropy, decisions
 from cocreate_ma.games.base import Series, transfers
+from cocreate_ma.record.measures import action_entropy, decisions
 from cocreate_ma.record.trajectory import Trajectory
 
 KINDS = ("offer", "extend", "drop", "roll")

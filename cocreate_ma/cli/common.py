@@ -7,7 +7,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from cocreate_ma.scenario import spec as scenario
+from cocreate_ma import scenario
 
 #: The exit code of a user's mistake (as argparse's).
 USER_ERROR = 2

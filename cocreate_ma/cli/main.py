@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import fpenv
+from cocreate_ma import fpenv, scenario
 from cocreate_ma.cli import play as play_cli
 from cocreate_ma.cli import records as cli_records
 from cocreate_ma.cli import study as cli_study
@@ -32,7 +32,6 @@ from cocreate_ma.cli.common import USER_ERROR, UserError, agent_params, check_du
 from cocreate_ma.players import registry as roster
 from cocreate_ma.record.trajectory import TrajectoryError
 from cocreate_ma.reports import run_summary
-from cocreate_ma.scenario import spec as scenario
 
 
 class _Parser(argparse.ArgumentParser):

@@ -7,11 +7,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma import games
+from cocreate_ma import games, scenario
 from cocreate_ma.cli.common import UserError, check_duration, check_seeds, parse_pairs
 from cocreate_ma.players import registry as roster
 from cocreate_ma.reports import run_summary
-from cocreate_ma.scenario import spec as scenario
 
 COMMANDS = ("games", "diagnose")
 

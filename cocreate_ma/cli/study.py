@@ -338,8 +338,8 @@ def _parse_seat(text: str) -> tuple[int, str, dict[str, Any]]:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from cocreate_ma import scenario
     from cocreate_ma.players import registry as roster
-    from cocreate_ma.scenario import spec as scenario
     from cocreate_ma.studies import cocreation
 
     extra = agent_params(args.agent)
@@ -434,6 +434,7 @@ def _plain(options: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _paper(args: argparse.Namespace) -> int:
+    from cocreate_ma.reports import paper_report
     from cocreate_ma.studies import paper_study
 
     start = time.monotonic()
@@ -466,7 +467,7 @@ def _paper(args: argparse.Namespace) -> int:
         if args.scheduler
         else f"{args.workers or __import__('os').cpu_count()} local workers"
     )
-    report = paper_study.write_report(
+    report = paper_report.write_report(
         args.out,
         results,
         failed,

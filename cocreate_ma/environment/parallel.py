@@ -13,8 +13,8 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from cocreate_ma import ENV_ID
-from cocreate_ma.scenario.spec import MAX_SUBSTEPS
 from cocreate_ma.world import observation as obs_layout
+from cocreate_ma.world.config import MAX_SUBSTEPS
 from cocreate_ma.world.events import Event, EventConfig, EventDetector
 from cocreate_ma.world.physics import World, WorldConfig
 from cocreate_ma.world.state import WorldState

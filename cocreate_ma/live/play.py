@@ -49,6 +49,7 @@ from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
 
+from cocreate_ma import scenario
 from cocreate_ma.live.input_map import INPUTS, InputMapping
 from cocreate_ma.live.play_session import (
     INPUT_LOG,
@@ -75,7 +76,6 @@ from cocreate_ma.live.play_window import (
 )
 from cocreate_ma.live.viewer import seat_names
 from cocreate_ma.record.trajectory import Trajectory, has_trajectory
-from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.world.render import Renderer
 
 __all__ = [

@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma import scenario
 from cocreate_ma.live.input_map import InputMapping
 from cocreate_ma.live.person import LiveInput, LoggedInput, Person, seat_label
 from cocreate_ma.live.viewer import seat_names
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports import run_summary
-from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.world.render import state_row
 
 INPUT_LOG = "input_log.jsonl"

@@ -2,7 +2,8 @@
 
 Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`), its
 crash-safe writer (:mod:`.writer`), the per-decision snapshots
-(:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`) and the
-provenance every sidecar carries (:mod:`.provenance`). May import
-:mod:`cocreate_ma.world` and :mod:`cocreate_ma.fpenv`.
+(:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`), the
+provenance every sidecar carries (:mod:`.provenance`) and the measures of a
+record's actions (:mod:`.measures`). May import :mod:`cocreate_ma.world` and
+:mod:`cocreate_ma.fpenv`.
 """

@@ -51,7 +51,7 @@ import os
 import socket
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -59,9 +59,6 @@ import pyarrow.parquet as pq
 
 from cocreate_ma.world.events import Event
 from cocreate_ma.world.state import WorldState
-
-if TYPE_CHECKING:
-    from cocreate_ma.record.writer import TrajectoryWriter as TrajectoryWriter
 
 DATA_FILE = "trajectory.parquet"
 META_FILE = "trajectory.json"
@@ -408,12 +405,3 @@ class Trajectory:
                 holder=d["holder"][i],
                 ball_on_floor=d["ball_on_floor"][i],
             )
-
-
-def __getattr__(name: str) -> Any:
-    # The writer imports this module, so it is re-exported lazily, not imported here.
-    if name == "TrajectoryWriter":
-        from cocreate_ma.record.writer import TrajectoryWriter
-
-        return TrajectoryWriter
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -22,7 +22,6 @@ from cocreate_ma.scenario.spec import (
     MAX_DEPTH,
     MAX_DURATION_S,
     MAX_SEED,
-    MAX_SUBSTEPS,
     SEAT_KEYS,
     SEATS,
     TOP_KEYS,
@@ -31,6 +30,7 @@ from cocreate_ma.scenario.spec import (
     ScenarioError,
     SeatSpec,
 )
+from cocreate_ma.world.config import MAX_SUBSTEPS
 from cocreate_ma.world.events import EventConfig
 
 

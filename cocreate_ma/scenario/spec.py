@@ -38,19 +38,15 @@ package's own. A scenario is found by path, by name in the
 directories of ``COCREATE_SCENARIO_PATH`` (``os.pathsep``-separated), or by
 name among the bundled ones (package ``scenarios``). The file stem is the id.
 
-The checks themselves are in :mod:`cocreate_ma.scenario.checks`.
+The checks themselves are in :mod:`cocreate_ma.scenario.checks`; finding and
+reading a file in :mod:`cocreate_ma.scenario.files`.
 """
 
 from __future__ import annotations
 
-import difflib
 import inspect
-import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
@@ -69,8 +65,6 @@ SEAT_KEYS = {"player", "params"}
 MAX_DEPTH = 16
 MAX_DURATION_S = 86_400.0
 MAX_SEED = 2**63 - 1
-#: Physics steps per control step at most: beyond it one step takes seconds.
-MAX_SUBSTEPS = 500
 
 #: Ranges of the world's numbers (inclusive) beyond WorldConfig's own checks:
 #: far outside them the physics is meaningless or a step takes forever.
@@ -244,84 +238,3 @@ class Scenario:
             },
             "meta": dict(self.meta),
         }
-
-
-# ---------------------------------------------------------------------- lookup
-def bundled() -> dict[str, Path]:
-    """Bundled scenario names -> files."""
-    root = resources.files("scenarios")
-    return {
-        Path(entry.name).stem: Path(str(entry))
-        for entry in root.iterdir()
-        if entry.name.endswith(".toml")
-    }
-
-
-def search_path() -> list[Path]:
-    """Directories named by ``COCREATE_SCENARIO_PATH``."""
-    value = os.environ.get(ENV_PATH_VAR, "")
-    return [Path(p) for p in value.split(os.pathsep) if p]
-
-
-def available() -> dict[str, Path]:
-    """Every scenario name -> file; the search path shadows bundled names."""
-    found = bundled()
-    for directory in reversed(search_path()):
-        if directory.is_dir():
-            found.update({p.stem: p for p in sorted(directory.glob("*.toml"))})
-    return dict(sorted(found.items()))
-
-
-def find(name_or_path: str | os.PathLike[str]) -> Path:
-    """The file of a scenario given by path or name.
-
-    Raises:
-        ScenarioError: Not found (with the nearest names).
-    """
-    text = str(name_or_path)
-    path = Path(text)
-    if path.suffix == ".toml" or os.sep in text:
-        if not path.is_file():
-            raise ScenarioError(text, "", "no such scenario file")
-        return path
-    for directory in search_path():
-        candidate = directory / f"{text}.toml"
-        if candidate.is_file():
-            return candidate
-    known = bundled()
-    if text in known:
-        return known[text]
-    near = difflib.get_close_matches(text, list(available()), n=3)
-    hint = f"; did you mean {', '.join(map(repr, near))}?" if near else ""
-    raise ScenarioError(text, "", f"unknown scenario{hint} (see `cocreate scenarios`)")
-
-
-def load(name_or_path: str | os.PathLike[str]) -> Scenario:
-    """Find, read and validate a scenario.
-
-    Raises:
-        ScenarioError: Not found, not TOML, or invalid (file, key and reason).
-    """
-    path = find(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(str(path), "", f"not valid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(str(path), "", f"not UTF-8 text: {exc}") from None
-    except RecursionError:
-        raise ScenarioError(
-            str(path), "", f"not readable: nested too deeply (at most {MAX_DEPTH} levels)"
-        ) from None
-    return parse(data, source=str(path), scenario_id=path.stem)
-
-
-def parse(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario:
-    """Validate parsed TOML data as a scenario (:func:`cocreate_ma.scenario.checks.validate`).
-
-    Raises:
-        ScenarioError: Every problem found (``errors``), each naming the key.
-    """
-    from cocreate_ma.scenario.checks import validate
-
-    return validate(data, source, scenario_id)

@@ -175,7 +175,7 @@ CHECKPOINTS_S = (30, 60, 120, 180)
 
 def exploration_stats(actions: Sequence[int], window: int = 30) -> dict[str, Any]:
     """Distinct actions at the checkpoints and action entropy (bits) per window."""
-    from cocreate_ma.analysis.measures import windowed_entropy
+    from cocreate_ma.record.measures import windowed_entropy
 
     out: dict[str, Any] = {
         f"distinct_{t}s": len(set(actions[:t])) for t in CHECKPOINTS_S if t <= len(actions)
@@ -197,9 +197,9 @@ def exploration(
     means over seeds. ``agent_params`` are further keyword arguments of the
     agent (e.g. ``{"memory": "pooled"}``).
     """
-    from cocreate_ma.analysis.measures import decisions
+    from cocreate_ma import scenario
     from cocreate_ma.players import registry as roster
-    from cocreate_ma.scenario import spec as scenario
+    from cocreate_ma.record.measures import decisions
     from cocreate_ma.session import run_scenario
 
     spec = scenario.load("ball_passing")

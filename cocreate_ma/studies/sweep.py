@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from cocreate_ma.analysis.measures import (
+from cocreate_ma.record.measures import (
     ENTROPY_WINDOW,
     action_entropy,
     decisions,
@@ -72,7 +72,7 @@ class Job:
 
 def job_durations(jobs: Sequence[Job]) -> list[float]:
     """Each job's simulated seconds (its own, or its scenario's)."""
-    from cocreate_ma.scenario import spec as scenario
+    from cocreate_ma import scenario
 
     of: dict[str, float] = {}
     for job in jobs:
@@ -83,10 +83,9 @@ def job_durations(jobs: Sequence[Job]) -> list[float]:
 
 def run_job(job: Job) -> dict[str, Any]:
     """Run one job; return its summary (see the module docstring)."""
-    from cocreate_ma import games
+    from cocreate_ma import games, scenario
     from cocreate_ma.analysis.diagnose import diagnose
     from cocreate_ma.players import registry as roster
-    from cocreate_ma.scenario import spec as scenario
     from cocreate_ma.session import run_scenario
 
     spec = scenario.load(job.scenario)
@@ -181,9 +180,9 @@ def action_stats(trajectory: Any, seat: int) -> dict[str, Any]:
     """Distinct grid actions a seat chose and their entropy (bits), from its infos.
 
     Uses the ``action_index`` the agent and the random player report at each
-    decision (:func:`cocreate_ma.analysis.measures.decisions`); players that do not
+    decision (:func:`cocreate_ma.record.measures.decisions`); players that do not
     report one get None. Also the entropy over each run of
-    :data:`~cocreate_ma.analysis.measures.ENTROPY_WINDOW` consecutive decisions
+    :data:`~cocreate_ma.record.measures.ENTROPY_WINDOW` consecutive decisions
     (``entropy_bits_per_window``; one a second: 30 s windows).
     """
     if f"seat{seat}_action_index" not in trajectory.table.column_names:
@@ -219,9 +218,8 @@ def check_jobs(jobs: Sequence[Job]) -> None:
     Raises:
         Whatever loading or building raises (``ScenarioError``, ``PlayerError``, ...).
     """
-    from cocreate_ma import games
+    from cocreate_ma import games, scenario
     from cocreate_ma.players import registry as roster
-    from cocreate_ma.scenario import spec as scenario
 
     seen: set[str] = set()
     for job in jobs:

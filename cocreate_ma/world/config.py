@@ -12,6 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Physics steps per control step at most: beyond it one step takes seconds.
+MAX_SUBSTEPS = 500
+
 
 @dataclass(frozen=True)
 class WorldConfig:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from cocreate_ma import scenario
 from cocreate_ma.agent import (
     BALL_RULE,
     MEMORY_VARIANTS,
@@ -19,7 +20,6 @@ from cocreate_ma.agent import (
     RuleSpec,
 )
 from cocreate_ma.agent.config import PARAMS, PRESETS
-from cocreate_ma.scenario import spec as scenario
 from cocreate_ma.scenario.spec import ScenarioError
 
 HAND_RULE = {

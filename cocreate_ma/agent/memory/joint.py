@@ -29,6 +29,8 @@ class JointMemory(KernelMemory):
         config: Settings with ``action_bandwidth > 0``.
     """
 
+    joint_action_kernel = True
+
     def __init__(self, config: MemoryConfig | None = None) -> None:
         super().__init__(config)
         if not self.config.action_bandwidth > 0:

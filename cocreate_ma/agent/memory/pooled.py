@@ -31,6 +31,8 @@ class PooledMemory(KernelMemory):
         config: Settings with ``action_bandwidth == 0``.
     """
 
+    joint_action_kernel = False
+
     def __init__(self, config: MemoryConfig | None = None) -> None:
         super().__init__(config)
         if self.config.action_bandwidth > 0:

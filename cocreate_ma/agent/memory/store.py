@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -33,18 +34,6 @@ def _as_vector(value: float | tuple[float, ...], dim: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(value, dtype=float), (dim,)).copy()
 
 
-def _backend(config: MemoryConfig) -> type[KernelMemory]:
-    """The back-end class a config names."""
-    # Imported here: the back-ends subclass this module's KernelMemory.
-    if config.action_bandwidth > 0:
-        from cocreate_ma.agent.memory.joint import JointMemory
-
-        return JointMemory
-    from cocreate_ma.agent.memory.pooled import PooledMemory
-
-    return PooledMemory
-
-
 class KernelMemory:
     """Gaussian product-kernel memory over (c, a, r) samples of one rule type.
 
@@ -57,10 +46,19 @@ class KernelMemory:
         config: Settings; defaults to :class:`MemoryConfig()`.
     """
 
+    #: Whether a back-end puts the action kernel in the conditional (the
+    #: config's ``action_bandwidth > 0``); each back-end registers by it.
+    joint_action_kernel: ClassVar[bool]
+    _backends: ClassVar[dict[bool, type[KernelMemory]]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        KernelMemory._backends[cls.joint_action_kernel] = cls
+
     def __new__(cls, config: MemoryConfig | None = None) -> KernelMemory:
         """Return an instance of the back-end ``config`` names (``cls`` itself if a back-end)."""
         if cls is KernelMemory:
-            cls = _backend(config or MemoryConfig())
+            cls = KernelMemory._backends[(config or MemoryConfig()).action_bandwidth > 0]
         return super().__new__(cls)
 
     def __init__(self, config: MemoryConfig | None = None) -> None:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from cocreate_ma.analysis.measures import ENTROPY_WINDOW
+from cocreate_ma.record.measures import ENTROPY_WINDOW
 from cocreate_ma.studies.cocreation import GAMES
 from cocreate_ma.studies.study import wilson
 
