@@ -49,6 +49,9 @@ ENTRY_POINT_GROUP = "cocreate_ma.games"
 DETECTORS: dict[str, Detector] = {
     m.NAME: m.detect for m in (passing, rolling, drop_take, feint, complementary)
 }
+#: The detectors this package ships: an error in one of them is a bug and is
+#: raised; a plugin's is contained (see :func:`detect`).
+BUNDLED: dict[str, Detector] = dict(DETECTORS)
 
 
 def register(name: str, detector: Detector) -> None:
@@ -157,8 +160,9 @@ class Catalogue:
     Attributes:
         detections: Every run of a named game (reciprocated or not).
         candidates: Recurring motifs; those with ``matches`` None are new.
-        skipped: Detector plugins that failed to load, one line each (name,
-            origin, cause); their games were not looked for.
+        skipped: Detector plugins that failed to load or to run on this
+            record, one line each (name, origin, cause); their games were
+            not looked for.
     """
 
     detections: tuple[Detection, ...]
@@ -189,8 +193,10 @@ def detect(
 ) -> Catalogue:
     """Run the named detectors (all by default) and the motif discovery.
 
-    Entry-point plugins that fail to load are skipped and listed in
-    ``Catalogue.skipped``.
+    Entry-point plugins that fail to load, and plugins (registered or entry
+    points) that raise or return something else than a list of
+    :class:`Detection`, are skipped and listed in ``Catalogue.skipped``; a
+    bundled detector's error is raised.
 
     Raises:
         KeyError: A name in ``games`` that no detector has.
@@ -202,7 +208,23 @@ def detect(
         raise KeyError(f"unknown game(s) {unknown}; known: {sorted(detectors)}")
     found: list[Detection] = []
     for name in names:
-        found.extend(detectors[name](trajectory))
+        if detectors[name] is BUNDLED.get(name):
+            found.extend(detectors[name](trajectory))
+            continue
+        origin = f"{getattr(detectors[name], '__module__', '?')}:"
+        origin += getattr(detectors[name], "__qualname__", "?")
+        try:
+            got = detectors[name](trajectory)
+        except Exception as exc:  # a plugin's own error: contained, reported
+            skipped.append(f"detector {name!r} ({origin}) failed: {roster.cause(exc)}")
+            continue
+        if not isinstance(got, list) or not all(isinstance(d, Detection) for d in got):
+            skipped.append(
+                f"detector {name!r} ({origin}) returned {type(got).__name__}, "
+                "not a list of Detection"
+            )
+            continue
+        found.extend(got)
     found.sort(key=lambda d: (d.start_s, d.game))
     candidates = tuple(discover(trajectory, found)) if discover_motifs else ()
     return Catalogue(tuple(found), candidates, tuple(skipped))

@@ -237,6 +237,23 @@ def read_table(path: Path) -> pa.Table:
         raise TrajectoryError(f"{path}: not a readable Parquet file ({_one_line(exc)})") from exc
 
 
+#: Columns every trajectory has: a Parquet file without them is some other table.
+CORE_COLUMNS = ("step", "t_s", "ball_x_m", "seat0_reach", "seat1_reach")
+
+
+def _trajectory_table(path: Path) -> pa.Table:
+    """:func:`read_table`, refusing a Parquet file that is no trajectory in one line."""
+    table = read_table(path)
+    missing = [c for c in CORE_COLUMNS if c not in table.column_names]
+    if missing:
+        what = " (a run's per-decision snapshots)" if path.name == "decisions.parquet" else ""
+        raise TrajectoryError(
+            f"{path}: not a trajectory{what}, it has no column {missing[0]!r}; "
+            f"give a run directory or its {DATA_FILE}"
+        )
+    return table
+
+
 def read_metadata(path: Path) -> Any:
     """A Parquet file's metadata; a damaged file is a one-line TrajectoryError."""
     try:
@@ -307,13 +324,13 @@ class Trajectory:
             # Only a file named trajectory.parquet has the sidecar beside it.
             meta_file = path.parent / META_FILE
             has_meta = path.name == DATA_FILE and meta_file.exists()
-            return cls(read_meta(meta_file) if has_meta else {}, read_table(path))
+            return cls(read_meta(meta_file) if has_meta else {}, _trajectory_table(path))
         directory = path
         meta_file = directory / META_FILE
         meta = read_meta(meta_file) if meta_file.exists() else {}
         data = directory / DATA_FILE
         if data.exists():
-            return cls(meta, read_table(data))
+            return cls(meta, _trajectory_table(data))
         parts = sorted((directory / PARTS_DIR).glob("part-*.parquet"))
         if not parts:
             raise FileNotFoundError(f"no trajectory at {path}: neither {DATA_FILE} nor parts")

@@ -99,7 +99,8 @@ def plot_run(
     Raises:
         FileNotFoundError: No trajectory at ``run``, or ``at_s`` given for a
             run recorded without snapshots.
-        ValueError: An agent seat took no decision by one of ``at_s``.
+        ValueError: An agent seat took no decision by one of ``at_s``, or one
+            of them is after the session's end.
     """
     from cocreate_ma import games
     from cocreate_ma.record import decisions
@@ -108,6 +109,10 @@ def plot_run(
 
     run = Path(run)
     trajectory = Trajectory.load(run)
+    end_s = float(trajectory.table.column("t_s")[-1].as_py()) if trajectory.table.num_rows else 0.0
+    late = [t for t in at_s if t > end_s]
+    if late:
+        raise ValueError(f"--at {late[0]:g}: after the session's end ({end_s:g} s)")
     out = Path(out_dir) if out_dir is not None else (run if run.is_dir() else run.parent)
     if out_dir is None:
         out = out / "figures"

@@ -1,0 +1,117 @@
+"""Every command that reads a record, given the wrong file or a failing plugin: one line."""
+
+from __future__ import annotations
+
+import json
+import sys
+import textwrap
+
+import pytest
+
+from cocreate_ma import games
+from cocreate_ma.cli import main as cli
+from cocreate_ma.record.trajectory import Trajectory
+
+RAISING = '''
+"""A detector with a bug of its own."""
+NAME = "buggy"
+
+
+def detect(trajectory):
+    raise RuntimeError("my detector is unfinished")
+'''
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rec") / "run"
+    assert cli.main(["run", "ball_passing", "--duration", "4", "--quiet", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(autouse=True)
+def registry_restored():
+    """``--detector`` registers its plugin in this process; each test starts clean."""
+    saved = dict(games.DETECTORS)
+    yield
+    games.DETECTORS.clear()
+    games.DETECTORS.update(saved)
+
+
+@pytest.fixture
+def buggy_plugin(tmp_path, monkeypatch):
+    (tmp_path / "buggy.py").write_text(textwrap.dedent(RAISING))
+    monkeypatch.chdir(tmp_path)
+    yield
+    sys.modules.pop("buggy", None)
+    games.DETECTORS.pop("buggy", None)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["games"],
+        ["diagnose"],
+        ["plot"],
+        ["replay", "--video", "{tmp}/x.gif"],
+    ],
+    ids=lambda a: a[0],
+)
+def test_a_decisions_file_given_as_a_trajectory_is_one_line(recorded, tmp_path, capsys, argv):
+    wrong = str(recorded / "decisions.parquet")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    args = [args[0], wrong, *args[1:]]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert "decisions.parquet: not a trajectory (a run's per-decision snapshots)" in err
+
+
+def test_an_attribute_that_is_no_detector_is_reported_not_raised(recorded, capsys):
+    assert cli.main(["games", str(recorded), "--detector", "os:system"]) == 0
+    out = capsys.readouterr().out
+    (line,) = [x for x in out.splitlines() if x.startswith("skipped: ")]
+    assert "detector 'os:system'" in line and "TypeError" in line
+
+
+def test_a_raising_plugin_detector_is_one_line_of_the_table(buggy_plugin, recorded, capsys):
+    assert cli.main(["games", str(recorded), "--detector", "buggy:detect"]) == 0
+    out = capsys.readouterr().out
+    (line,) = [x for x in out.splitlines() if x.startswith("skipped: ")]
+    assert "detector 'buggy' (buggy:detect) failed: RuntimeError: my detector is unfinished" in line
+
+
+def _raises(trajectory):
+    raise RuntimeError("my detector is unfinished")
+
+
+def test_a_raising_detector_is_contained_and_the_record_kept(tmp_path, capsys):
+    out = tmp_path / "r"
+    argv = ["run", "ball_passing", "--duration", "2", "--quiet", "--out", str(out)]
+    games.register("buggy", _raises)
+    try:
+        assert cli.main(argv) == 0
+    finally:
+        games.DETECTORS.pop("buggy", None)
+    printed = [x for x in capsys.readouterr().out.splitlines() if x.startswith("skipped: ")]
+    assert len(printed) == 1 and "my detector is unfinished" in printed[0]
+    summary = json.loads((out / "summary.json").read_text())
+    (skipped,) = summary["games"]["skipped_detectors"]
+    assert "detector 'buggy'" in skipped and "RuntimeError" in skipped
+    assert (out / "trajectory.parquet").exists()
+
+
+def test_a_detector_returning_no_list_is_reported(recorded, capsys):
+    games.register("counts", lambda trajectory: 3)
+    try:
+        catalogue = games.detect(Trajectory.load(recorded))
+    finally:
+        games.DETECTORS.pop("counts", None)
+    (line,) = catalogue.skipped
+    assert "detector 'counts'" in line and "returned int, not a list of Detection" in line
+
+
+def test_plot_at_a_time_after_the_end_is_one_line(recorded, tmp_path, capsys):
+    assert cli.main(["plot", str(recorded), "--at", "9999", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("--at 9999: after the session's end (4 s)"), err
