@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 import cocreate_ma
 from cocreate_ma.players.contracts import Decision
-from cocreate_ma.record.trajectory import Trajectory, TrajectoryError, tables_equal
+from cocreate_ma.record.trajectory import FORMAT_VERSION, Trajectory, TrajectoryError, tables_equal
 from cocreate_ma.session import run_session, spawn_seeds
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
@@ -177,3 +179,29 @@ def test_a_live_seat_replays_its_recorded_actions_then_goes_on_live(tmp_path):
     assert person.acted == 80 - (len(recorded) - 1)  # asked only after the recorded steps
     assert tables_equal(resumed.table.slice(0, len(recorded)), recorded.table)
     assert len(resumed) == 81
+
+
+def test_a_record_of_another_package_version_is_not_resumed(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=4)
+    interrupted(env, [RandomPlayer(), ResponsivePasser()], tmp_path / "r")
+    sidecar = tmp_path / "r" / "trajectory.json"
+    meta = json.loads(sidecar.read_text())
+    meta["versions"]["cocreate_ma"] = "0.1.0"
+    sidecar.write_text(json.dumps(meta))
+    with pytest.raises(
+        TrajectoryError, match=r"recorded by cocreate_ma 0\.1\.0, this is .* --force"
+    ):
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
+                    resume=True)  # fmt: skip
+
+
+def test_a_record_of_a_newer_format_is_refused_in_one_line(tmp_path):
+    env = cocreate_ma.parallel_env(duration_s=2)
+    run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r")
+    sidecar = tmp_path / "r" / "trajectory.json"
+    meta = json.loads(sidecar.read_text())
+    assert meta["format"] == FORMAT_VERSION
+    meta["format"] = FORMAT_VERSION + 1
+    sidecar.write_text(json.dumps(meta))
+    with pytest.raises(TrajectoryError, match=r"a record of format 2 .*reads format 1 and older"):
+        Trajectory.load(tmp_path / "r")

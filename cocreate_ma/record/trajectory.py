@@ -180,8 +180,24 @@ class TrajectoryError(ValueError):
 
 
 #: Sidecar keys that say how a run went, not what was run: ignored when a
-#: resumed session's parameters are compared with the recorded ones.
-RUN_KEYS = ("run", "status", "rows", "reason", "resumed", "versions")
+#: resumed session's parameters are compared with the recorded ones (the
+#: format and the package version are checked on their own).
+RUN_KEYS = ("run", "status", "rows", "reason", "resumed", "versions", "format")
+#: The layout of a record (columns, sidecar keys) this package writes and reads;
+#: it rises when a reader of the old layout would misread the new one. A
+#: sidecar without it is format 1.
+FORMAT_VERSION = 1
+
+
+def check_format(meta: Mapping[str, Any], where: Path) -> None:
+    """Refuse a record written in a newer format than this package reads (one line)."""
+    found = meta.get("format", 1)
+    if not isinstance(found, int) or found > FORMAT_VERSION:
+        made_by = (meta.get("versions") or {}).get("cocreate_ma", "?")
+        raise TrajectoryError(
+            f"{where}: a record of format {found!r} (cocreate_ma {made_by}); this "
+            f"cocreate_ma reads format {FORMAT_VERSION} and older: upgrade it"
+        )
 
 
 def strict_value(value: Any) -> Any:
@@ -324,10 +340,13 @@ class Trajectory:
             # Only a file named trajectory.parquet has the sidecar beside it.
             meta_file = path.parent / META_FILE
             has_meta = path.name == DATA_FILE and meta_file.exists()
-            return cls(read_meta(meta_file) if has_meta else {}, _trajectory_table(path))
+            meta = read_meta(meta_file) if has_meta else {}
+            check_format(meta, meta_file)
+            return cls(meta, _trajectory_table(path))
         directory = path
         meta_file = directory / META_FILE
         meta = read_meta(meta_file) if meta_file.exists() else {}
+        check_format(meta, meta_file)
         data = directory / DATA_FILE
         if data.exists():
             return cls(meta, _trajectory_table(data))

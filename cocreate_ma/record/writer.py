@@ -21,15 +21,18 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from cocreate_ma import __version__
 from cocreate_ma.record.arrow_columns import column
 from cocreate_ma.record.trajectory import (
     DATA_FILE,
     EVENT_TYPE,
+    FORMAT_VERSION,
     META_FILE,
     PARTS_DIR,
     RUN_KEYS,
     Trajectory,
     TrajectoryError,
+    check_format,
     has_trajectory,
     read_meta,
     read_metadata,
@@ -136,7 +139,7 @@ class TrajectoryWriter:
         max_part_rows: int = 6000,
         row_group_rows: int = ROW_GROUP_ROWS,
     ) -> None:
-        self.meta = json.loads(to_json(dict(meta)))
+        self.meta = json.loads(to_json({**meta, "format": FORMAT_VERSION}))
         self.info_fields = (tuple(info_fields[0]), tuple(info_fields[1]))
         builtin = set(schema(((), ())).names)
         for s, keys in enumerate(self.info_fields):
@@ -190,6 +193,13 @@ class TrajectoryWriter:
         old = read_meta(d / META_FILE)
         if old.get("status") == "running" and writer_alive(old):
             raise TrajectoryError(f"{d}: still being written by {old['run']}")
+        check_format(old, d / META_FILE)
+        made_by = (old.get("versions") or {}).get("cocreate_ma")
+        if made_by is not None and made_by != __version__:
+            raise TrajectoryError(
+                f"{d}: recorded by cocreate_ma {made_by}, this is {__version__}, whose "
+                "sessions differ: start it again with --force"
+            )
         mine = json.loads(sidecar_json(self.meta))
         differ = sorted(k for k in {*old, *mine} if k not in RUN_KEYS and old.get(k) != mine.get(k))
         if differ:
