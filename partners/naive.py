@@ -72,7 +72,7 @@ import numpy as np
 
 from cocreate_ma.agent import kernels as fx
 from cocreate_ma.players.contracts import Decision
-from cocreate_ma.world.observation import View
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH, View
 from partners.human import (
     PRESSED,
     RELEASED,
@@ -97,7 +97,7 @@ ANSWERS: tuple[str, ...] = ("take", "out", "in", "none")
 #: Change of the other's reach that counts as an answer.
 ANSWER_STEP = 0.25
 #: The other's arm is out above this reach, in below this one (the detectors' thresholds).
-OUT_REACH, IN_REACH = 0.6, 0.45
+OUT_REACH, IN_REACH = EXTENDED_REACH, RETRACTED_REACH
 #: How long an arm answer lasts unless the other moves again.
 ARM_HOLD_S = 2.5
 #: Prior of the ball options a person thinks of less readily (drop, show).

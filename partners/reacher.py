@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from cocreate_ma.world.observation import View
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH, View
 from partners.human import GRIP_REACH, RELEASED, HumanLikePartner, take
 
 
@@ -34,8 +34,8 @@ class Reacher(HumanLikePartner):
 
     def __init__(
         self,
-        extended: float = 0.6,
-        retracted: float = 0.45,
+        extended: float = EXTENDED_REACH,
+        retracted: float = RETRACTED_REACH,
         hold_s: float = 0.8,
         fetch_after_s: float = 1.5,
         **timing: Any,

@@ -276,3 +276,14 @@ def test_checking_a_seat_never_calls_a_factory(tmp_path):
     )
     spec = scenario.load(path)
     assert spec.seats[0].check() is False and spec.seats[1].check() is True
+
+
+def test_every_unknown_key_of_a_table_is_reported(tmp_path):
+    path = tmp_path / "typos.toml"
+    path.write_text('durration_s = 10.0\nseedd = 3\n[seats.seat_0]\nplayer = "random"\n'
+                    '[seats.seat_1]\nplayer = "random"\n')  # fmt: skip
+    with pytest.raises(ScenarioError) as err:
+        scenario.load(path)
+    lines = [e.line for e in err.value.errors]
+    assert any("durration_s: unknown key; did you mean 'duration_s'?" in x for x in lines)
+    assert any("seedd: unknown key; did you mean 'seed'?" in x for x in lines), lines

@@ -32,7 +32,6 @@ with its own rule types::
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import types
 import typing
@@ -42,6 +41,7 @@ from typing import Any
 
 from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.agent.indices import HABIT_FUNCTIONS
+from cocreate_ma.suggest import did_you_mean
 from cocreate_ma.world.observation import FIELDS
 
 __all__ = [
@@ -63,8 +63,7 @@ TARGETS = ("other", "ball")
 
 
 def _hint(name: str, valid: Iterable[str]) -> str:
-    near = difflib.get_close_matches(name, sorted(valid), n=1)
-    return f"; did you mean {near[0]!r}?" if near else ""
+    return did_you_mean(name, valid)
 
 
 def _choice(key: str, value: Any, valid: Iterable[str]) -> None:

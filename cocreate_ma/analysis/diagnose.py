@@ -73,6 +73,7 @@ import numpy as np
 from cocreate_ma.games.base import Series, transfers
 from cocreate_ma.record.measures import action_entropy, decisions
 from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH
 
 KINDS = ("offer", "extend", "drop", "roll")
 RESPONSES = ("take", "pick_up", "reach", "move")
@@ -102,8 +103,8 @@ class DiagnoseConfig:
     repeat_window_s: float = 15.0
     context_tol: float = 0.25
     low_m: float = 0.25
-    out_reach: float = 0.6
-    in_reach: float = 0.45
+    out_reach: float = EXTENDED_REACH
+    in_reach: float = RETRACTED_REACH
     approach_m: float = 0.1
     gesture_s: float = 0.5
 

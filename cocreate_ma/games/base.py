@@ -21,6 +21,7 @@ import numpy as np
 
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.world.events import Event
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH
 
 #: Prefixes of the co-creation agent's Decision.info keys that detections
 #: report per cycle (``ruled_partner``, ``pred_error_ball``, ...).
@@ -204,7 +205,9 @@ class Series:
             if columns:
                 self.agent_columns[s] = columns
 
-    def arm_moves(self, out_reach: float = 0.6, in_reach: float = 0.45) -> list[ArmMove]:
+    def arm_moves(
+        self, out_reach: float = EXTENDED_REACH, in_reach: float = RETRACTED_REACH
+    ) -> list[ArmMove]:
         """Each seat's arm going out / in, in time order (hysteresis between thresholds)."""
         moves: list[ArmMove] = []
         for seat in (0, 1):

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 from cocreate_ma.games import feint
 from cocreate_ma.games.base import ArmMove, Detection, Series
 from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH
 
 NAME = "complementary"
 
@@ -166,8 +167,8 @@ def halves(
 def detect(
     trajectory: Trajectory,
     *,
-    out_reach: float = 0.6,
-    in_reach: float = 0.45,
+    out_reach: float = EXTENDED_REACH,
+    in_reach: float = RETRACTED_REACH,
     sync_s: float = 0.25,
     max_lag_s: float = 2.5,
     min_dwell_s: float = 0.3,

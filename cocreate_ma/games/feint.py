@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from cocreate_ma.games.base import Detection, Series, Unit, next_move, runs
 from cocreate_ma.record.trajectory import Trajectory
+from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH
 
 NAME = "feint"
 
@@ -47,8 +48,8 @@ def pull_back_start(series: Series, seat: int, out_s: float, in_s: float) -> flo
 def detect(
     trajectory: Trajectory,
     *,
-    out_reach: float = 0.6,
-    in_reach: float = 0.45,
+    out_reach: float = EXTENDED_REACH,
+    in_reach: float = RETRACTED_REACH,
     min_lead_s: float = 0.2,
     max_cycle_s: float = 10.0,
     max_gap_s: float = 8.0,

@@ -38,12 +38,13 @@ is held now.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from cocreate_ma.suggest import did_you_mean
 
 __all__ = ["InputMapping", "InputState", "MappingError", "load_mapping"]
 
@@ -122,9 +123,7 @@ class InputMapping:
         kwargs: dict[str, Any] = {}
         for key, value in values.items():
             if key not in known:
-                near = difflib.get_close_matches(key, list(known), n=1)
-                hint = f"; did you mean {near[0]!r}?" if near else ""
-                raise MappingError(f"unknown mapping key {key!r}{hint}")
+                raise MappingError(f"unknown mapping key {key!r}{did_you_mean(key, known)}")
             kwargs[key] = tuple(value) if isinstance(value, list) else value
         return cls(**kwargs)
 
@@ -160,13 +159,11 @@ def load_mapping(path: str | Path) -> InputMapping:
     values: dict[str, Any] = {}
     for section, table in data.items():
         if section not in _SECTIONS or not isinstance(table, dict):
-            near = difflib.get_close_matches(section, list(_SECTIONS), n=1)
-            hint = f"; did you mean [{near[0]}]?" if near else ""
+            hint = did_you_mean(section, _SECTIONS, show=lambda s: f"[{s}]")
             raise MappingError(f"{path}: unknown table [{section}]{hint}")
         for key, value in table.items():
             if key not in _SECTIONS[section]:
-                near = difflib.get_close_matches(key, list(_SECTIONS[section]), n=1)
-                hint = f"; did you mean {near[0]!r}?" if near else ""
+                hint = did_you_mean(key, _SECTIONS[section])
                 raise MappingError(f"{path}: [{section}] unknown key {key!r}{hint}")
             if section == "keys" and isinstance(value, str):
                 value = [value]

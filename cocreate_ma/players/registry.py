@@ -29,7 +29,6 @@ an error naming the nearest valid one.
 from __future__ import annotations
 
 import contextlib
-import difflib
 import importlib
 import inspect
 import os
@@ -40,6 +39,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from cocreate_ma.players.contracts import Player
+from cocreate_ma.suggest import did_you_mean
 
 ENTRY_POINT_GROUP = "cocreate_ma.players"
 PLUGIN_PATH_VAR = "COCREATE_PLUGIN_PATH"
@@ -212,8 +212,7 @@ def resolve(name: str) -> Callable[..., Player]:
             ) from exc
         return _checked(f"player plugin {name}", loaded, trusted=False)
     known = sorted({*ALIASES, *plugins})
-    near = difflib.get_close_matches(name, known, n=3)
-    hint = f"; did you mean {', '.join(map(repr, near))}?" if near else ""
+    hint = did_you_mean(name, known, n=3)
     raise PlayerError(f"unknown player {name!r}{hint} (see `cocreate players`)")
 
 
@@ -258,8 +257,7 @@ def check_params(factory: Callable[..., Any], params: Mapping[str, Any]) -> None
         return
     for key in params:
         if key not in accepted:
-            near = difflib.get_close_matches(key, sorted(accepted), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
+            hint = did_you_mean(key, accepted)
             valid = ", ".join(sorted(accepted)) or "none"
             raise PlayerError(f"unknown parameter {key!r}{hint} (valid: {valid})")
 

@@ -10,7 +10,6 @@ the others.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
@@ -30,17 +29,25 @@ from cocreate_ma.scenario.spec import (
     ScenarioError,
     SeatSpec,
 )
+from cocreate_ma.suggest import did_you_mean
 from cocreate_ma.world.config import MAX_SUBSTEPS
 from cocreate_ma.world.events import EventConfig
 
 
 def _unknown(source: str, prefix: str, keys: Any, valid: set[str]) -> None:
-    for key in keys:
-        if key not in valid:
-            near = difflib.get_close_matches(key, sorted(valid), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            valid_list = ", ".join(sorted(valid))
-            raise ScenarioError(source, prefix + key, f"unknown key{hint} (valid: {valid_list})")
+    """Raise for the table's unknown keys, all of them (one error each)."""
+    valid_list = ", ".join(sorted(valid))
+    errors = [
+        ScenarioError(
+            source, prefix + key, f"unknown key{did_you_mean(key, valid)} (valid: {valid_list})"
+        )
+        for key in keys
+        if key not in valid
+    ]
+    if len(errors) == 1:
+        raise errors[0]
+    if errors:
+        raise ScenarioError.of(errors)
 
 
 def _table(source: str, key: str, value: Any) -> dict[str, Any]:

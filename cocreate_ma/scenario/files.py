@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import os
 import tomllib
 from collections.abc import Mapping
@@ -12,6 +11,7 @@ from typing import Any
 
 from cocreate_ma.scenario.checks import validate
 from cocreate_ma.scenario.spec import ENV_PATH_VAR, MAX_DEPTH, Scenario, ScenarioError
+from cocreate_ma.suggest import did_you_mean
 
 __all__ = ["available", "bundled", "find", "load", "parse", "search_path"]
 
@@ -60,8 +60,7 @@ def find(name_or_path: str | os.PathLike[str]) -> Path:
     known = bundled()
     if text in known:
         return known[text]
-    near = difflib.get_close_matches(text, list(available()), n=3)
-    hint = f"; did you mean {', '.join(map(repr, near))}?" if near else ""
+    hint = did_you_mean(text, available(), n=3)
     raise ScenarioError(text, "", f"unknown scenario{hint} (see `cocreate scenarios`)")
 
 

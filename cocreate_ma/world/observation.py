@@ -64,6 +64,10 @@ INDEX: Final[dict[str, int]] = {name: i for i, name in enumerate(FIELDS)}
 OWN_POSTURE: Final[slice] = slice(0, 3)
 OTHER_POSTURE: Final[slice] = slice(5, 8)
 
+#: Reach beyond which an arm counts as extended, and below which as pulled
+#: back (ego units): the detectors, the funnel and the partners share them.
+EXTENDED_REACH: Final[float] = 0.6
+RETRACTED_REACH: Final[float] = 0.45
 #: Hand speed bound in posture units per second (the env's speed limit is lower).
 HAND_VEL_BOUND: Final[float] = 4.0
 #: Ball speed bound in reach units per second; faster balls are clipped.
