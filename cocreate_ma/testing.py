@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.players.baselines import RandomPlayer, Still
-from cocreate_ma.players.contracts import Decision, Player, Step
+from cocreate_ma.players.contracts import Decision, Player, Step, contract_problems
 from cocreate_ma.record.trajectory import Trajectory, to_json
 
 #: Grasp targets of a script: a closed hand (holds a ball it touches), an open one.
@@ -231,11 +231,8 @@ def _check_methods(factory: Callable[..., Player], params: Mapping[str, Any], na
         player = factory(**params)
     except Exception as exc:
         raise AssertionError(f"{name}(**{params!r}) raised {type(exc).__name__}: {exc}") from exc
-    missing = [m for m in ("reset", "act", "observe") if not callable(getattr(player, m, None))]
-    assert not missing, (
-        f"{name} is not a Player: it has no {', '.join(m + '()' for m in missing)} "
-        "(a Player needs reset(seed), act(observation) -> Decision and observe(step))"
-    )
+    problems = contract_problems(player)
+    assert not problems, f"{name} is not a Player: {'; '.join(problems)}"
 
 
 def _check_pickle(

@@ -115,3 +115,71 @@ def test_plot_at_a_time_after_the_end_is_one_line(recorded, tmp_path, capsys):
     assert cli.main(["plot", str(recorded), "--at", "9999", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith("--at 9999: after the session's end (4 s)"), err
+
+
+WRONG_SIGNATURES = """
+import numpy as np
+
+from cocreate_ma.players import Decision
+
+
+class NoSeed:
+    def reset(self):
+        pass
+
+    def act(self, observation):
+        return Decision(np.full(3, 0.5))
+
+    def observe(self, step):
+        pass
+
+
+class ActTwice:
+    def reset(self, seed=None):
+        pass
+
+    def act(self, observation, other):
+        return Decision(np.full(3, 0.5))
+
+    def observe(self, step):
+        pass
+"""
+
+
+@pytest.mark.parametrize(
+    ("cls", "message"),
+    [
+        ("NoSeed", "its reset(self) cannot be called as reset(seed)"),
+        ("ActTwice", "its act(self, observation, other) cannot be called as act(observation)"),
+    ],
+)
+def test_validate_names_a_method_of_the_wrong_signature(
+    tmp_path, monkeypatch, capsys, cls, message
+):
+    (tmp_path / "wrongsig.py").write_text(WRONG_SIGNATURES)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(
+        f'[seats.seat_0]\nplayer = "wrongsig:{cls}"\n[seats.seat_1]\nplayer = "random"\n'
+    )
+    try:
+        assert cli.main(["validate", str(tmp_path / "s.toml")]) != 0
+    finally:
+        sys.modules.pop("wrongsig", None)
+    err = capsys.readouterr().err
+    assert message in err, err
+
+
+def test_check_player_names_a_method_of_the_wrong_signature(tmp_path, monkeypatch):
+    from cocreate_ma.testing import check_player
+
+    (tmp_path / "wrongsig.py").write_text(WRONG_SIGNATURES)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import wrongsig
+
+    try:
+        with pytest.raises(
+            AssertionError, match=r"its reset\(\) cannot be called as reset\(seed\)"
+        ):
+            check_player(wrongsig.NoSeed)
+    finally:
+        sys.modules.pop("wrongsig", None)

@@ -56,10 +56,11 @@ def add_parsers(sub: Any) -> None:
         type=Path,
         help="replay this input_log.jsonl without a window: the identical session",
     )
-    for name in ("replay", "view"):
-        replay = sub.add_parser(
-            name, help="show a recorded run again, or write it as a video (records only)"
-        )
+    for name, text in (
+        ("replay", "show a recorded run again, or write it as a video (records only)"),
+        ("view", "the same as replay (another name for it)"),
+    ):
+        replay = sub.add_parser(name, help=text)
         replay.add_argument("run", help="a run directory or its trajectory.parquet")
         replay.add_argument("--speed", type=float, default=1.0, help="simulated s per wall s")
         replay.add_argument(

@@ -10,6 +10,7 @@ This module is pure (no pybullet): players import it without the physics.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
@@ -18,7 +19,7 @@ import numpy as np
 
 from cocreate_ma.world.events import Event
 
-__all__ = ["Decision", "Event", "Player", "Step"]
+__all__ = ["CONTRACT", "Decision", "Event", "Player", "Step", "contract_problems"]
 
 
 @dataclass(frozen=True)
@@ -73,3 +74,41 @@ class Player(Protocol):
     def observe(self, step: Step) -> None:
         """Take in the outcome of the last control step."""
         ...
+
+
+#: The methods a player must have, each called with one argument.
+CONTRACT: dict[str, str] = {
+    "reset": "reset(seed)",
+    "act": "act(observation) -> Decision",
+    "observe": "observe(step)",
+}
+
+
+def contract_problems(player: Any) -> list[str]:
+    """What keeps ``player`` (a class or an instance) from being a :class:`Player`.
+
+    One line per missing method, or per method that cannot be called with
+    its one argument; empty for a player.
+    """
+    missing = [m for m in CONTRACT if not callable(getattr(player, m, None))]
+    problems = []
+    if missing:
+        needs = ", ".join(list(CONTRACT.values())[:-1]) + " and " + list(CONTRACT.values())[-1]
+        problems.append(
+            f"it has no {', '.join(m + '()' for m in missing)} (a Player needs {needs})"
+        )
+    for method, expected in CONTRACT.items():
+        fn = getattr(player, method, None)
+        if not callable(fn):
+            continue
+        try:
+            sig = inspect.signature(fn)
+        except (TypeError, ValueError):  # a builtin without a signature: trust it
+            continue
+        # A method looked up on the class still takes self.
+        args = (None, None) if inspect.isclass(player) and inspect.isfunction(fn) else (None,)
+        try:
+            sig.bind(*args)
+        except TypeError:
+            problems.append(f"its {method}{sig} cannot be called as {expected}")
+    return problems

@@ -38,13 +38,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, TypeVar
 
-from cocreate_ma.players.contracts import Player
+from cocreate_ma.players.contracts import Player, contract_problems
 from cocreate_ma.suggest import did_you_mean
 
 ENTRY_POINT_GROUP = "cocreate_ma.players"
 PLUGIN_PATH_VAR = "COCREATE_PLUGIN_PATH"
 FACTORY_MARK = "__cocreate_factory__"
-CONTRACT = ("reset", "act", "observe")
 
 #: Bundled aliases: name -> "module:attr".
 ALIASES: dict[str, str] = {
@@ -175,11 +174,9 @@ def _checked(name: str, obj: Any, trusted: bool) -> Callable[..., Player]:
     if not callable(obj):
         raise PlayerError(f"{name!r} is not a class or factory")
     if inspect.isclass(obj):
-        missing = [m for m in CONTRACT if not callable(getattr(obj, m, None))]
-        if missing:
-            raise PlayerError(
-                f"{name!r} is not a Player class: it has no {', '.join(m + '()' for m in missing)}"
-            )
+        problems = contract_problems(obj)
+        if problems:
+            raise PlayerError(f"{name!r} is not a Player class: {'; '.join(problems)}")
     elif not (trusted or is_factory(obj)):
         raise PlayerError(
             f"{name!r} is neither a Player class (reset, act, observe) nor a factory marked "
@@ -278,7 +275,7 @@ def build(name: str, params: Mapping[str, Any] | None = None) -> Player:
         raise PlayerError(f"{name}: {exc}") from exc
     except Exception as exc:  # e.g. AttributeError on a parameter of the wrong kind
         raise PlayerError(f"{name}: {type(exc).__name__}: {exc}") from exc
-    missing = [m for m in CONTRACT if not callable(getattr(player, m, None))]
-    if missing:
-        raise PlayerError(f"{name!r} does not make a Player: it has no {', '.join(missing)}()")
+    problems = contract_problems(player)
+    if problems:
+        raise PlayerError(f"{name!r} does not make a Player: {'; '.join(problems)}")
     return player
