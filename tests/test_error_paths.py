@@ -183,3 +183,37 @@ def test_check_player_names_a_method_of_the_wrong_signature(tmp_path, monkeypatc
             check_player(wrongsig.NoSeed)
     finally:
         sys.modules.pop("wrongsig", None)
+
+
+RELAY = '''
+"""Relay: passing under another name."""
+import dataclasses
+
+from cocreate_ma.games import passing
+
+NAME = "relay"
+
+
+def detect(trajectory):
+    return [dataclasses.replace(d, game=NAME) for d in passing.detect(trajectory)]
+'''
+
+
+@pytest.mark.parametrize("command", ["diagnose", "plot"])
+def test_diagnose_and_plot_take_a_detector_plugin(recorded, tmp_path, monkeypatch, capsys, command):
+    (tmp_path / "relaygames.py").write_text(textwrap.dedent(RELAY))
+    monkeypatch.chdir(tmp_path)
+    try:
+        argv = [command, str(recorded), "--detector", "relaygames:detect"]
+        if command == "diagnose":
+            assert cli.main([*argv, "--json"]) == 0
+            funnel = json.loads(capsys.readouterr().out)
+            text = json.dumps(funnel)
+            assert '"relay"' in text
+        else:
+            assert cli.main([*argv, "--out", str(tmp_path / "figs")]) == 0
+        assert "relay" in games.DETECTORS
+        assert cli.main([command, str(recorded), "--detector", "relaygames:nope"]) == 2
+        assert "has no attribute 'nope'" in capsys.readouterr().err
+    finally:
+        sys.modules.pop("relaygames", None)

@@ -404,7 +404,7 @@ def diagnose(
             {**_phase1(idx), **_phases23(own, c, t, rows, idx), **_phase4(trajectory, s, rows, idx)}
         )
     recip = {
-        g: sum(d.reciprocated for d in catalogue.detections if d.game == g) for g in games.DETECTORS
+        g: sum(d.reciprocated for d in catalogue.detections if d.game == g) for g in games.names()
     }
     return {
         "ball": ball_play(trajectory, c),

@@ -64,3 +64,36 @@ def check_seeds(first_seed: int, count: int, workers: int | None) -> None:
         )
     if workers is not None and workers < 1:
         raise UserError(f"--workers must be >= 1, got {workers}")
+
+
+def add_detector_options(parser: Any) -> None:
+    """``--detector MODULE:ATTR`` and ``--plugin-path DIR``: for the commands that report games."""
+    parser.add_argument(
+        "--detector",
+        action="append",
+        default=[],
+        metavar="MODULE:ATTR",
+        help="also run this detector function (e.g. mygames:detect; the working directory"
+        " is searched, as for players); repeatable",
+    )
+    parser.add_argument(
+        "--plugin-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="also look for --detector modules in DIR (repeatable; see COCREATE_PLUGIN_PATH)",
+    )
+
+
+def register_detectors(args: Any) -> None:
+    """Load and register the ``--detector`` plugins of ``args`` (a bad one is a UserError)."""
+    from cocreate_ma import games
+    from cocreate_ma.players import registry
+
+    with registry.plugin_path(args.plugin_path):
+        for target in args.detector:
+            try:
+                name, detector = games.load(target)
+            except games.DetectorError as exc:
+                raise UserError(str(exc)) from exc
+            games.register(name, detector)

@@ -8,7 +8,14 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import games, scenario
-from cocreate_ma.cli.common import UserError, check_duration, check_seeds, parse_pairs
+from cocreate_ma.cli.common import (
+    UserError,
+    add_detector_options,
+    check_duration,
+    check_seeds,
+    parse_pairs,
+    register_detectors,
+)
 from cocreate_ma.players import registry as roster
 from cocreate_ma.reports import run_summary
 
@@ -51,23 +58,9 @@ def add_parsers(sub: Any) -> None:
         "trajectory", nargs="?", help="a run directory or its trajectory.parquet"
     )
     games_cmd.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    games_cmd.add_argument(
-        "--detector",
-        action="append",
-        default=[],
-        metavar="MODULE:ATTR",
-        help="also run this detector function (e.g. mygames:detect; the working directory"
-        " is searched, as for players); repeatable",
-    )
+    add_detector_options(games_cmd)
     games_cmd.add_argument(
         "--list", action="store_true", help="list the detectors (no trajectory needed)"
-    )
-    games_cmd.add_argument(
-        "--plugin-path",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="also look for --detector modules in DIR (repeatable; see COCREATE_PLUGIN_PATH)",
     )
     diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
     diag.add_argument(
@@ -90,6 +83,7 @@ def add_parsers(sub: Any) -> None:
             help=f"a keyword of --seat{seat}'s player (value as JSON); repeatable",
         )
     diag.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    add_detector_options(diag)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -100,13 +94,7 @@ def main(args: argparse.Namespace) -> int:
 def _games(args: argparse.Namespace) -> int:
     from cocreate_ma.record.trajectory import Trajectory
 
-    with roster.plugin_path(args.plugin_path):
-        for target in args.detector:
-            try:
-                name, detector = games.load(target)
-            except games.DetectorError as exc:
-                raise UserError(str(exc)) from exc
-            games.register(name, detector)
+    register_detectors(args)
     if args.list:
         for name, origin, doc in games.available():
             print(f"{name}  {origin}  {doc}")
@@ -131,6 +119,7 @@ def _diagnose(args: argparse.Namespace) -> int:
     from cocreate_ma.analysis.funnel_table import format_funnel
     from cocreate_ma.record.trajectory import Trajectory
 
+    register_detectors(args)
     seats: list[Any] = []
     for seat in (0, 1):
         alias, params = (

@@ -24,10 +24,12 @@ from typing import Any
 
 from cocreate_ma.cli.common import (
     UserError,
+    add_detector_options,
     agent_params,
     check_duration,
     check_seeds,
     parse_pairs,
+    register_detectors,
 )
 from cocreate_ma.record.trajectory import strict_value
 from cocreate_ma.studies.progress import Progress
@@ -82,6 +84,7 @@ def add_parsers(sub: Any) -> None:
     plot.add_argument("--at", type=float, nargs="+", default=[], metavar="T_S",
                       help="times (s) for the action-space figure, e.g. --at 21 31 40")  # fmt: skip
     plot.add_argument("--out", type=Path, help="where to write (default: RUN/figures)")
+    add_detector_options(plot)
 
     sweep = sub.add_parser(
         "sweep",
@@ -308,6 +311,7 @@ def _seat(seat: Any, override: Any, extra: Mapping[str, Any]) -> Any:
 def _plot(args: argparse.Namespace) -> int:
     from cocreate_ma.reports.plots import plot_run, plot_study
 
+    register_detectors(args)
     if not Path(args.run).exists():
         raise UserError(f"{args.run}: no run directory")
     if (Path(args.run) / "results.jsonl").exists():  # a study directory

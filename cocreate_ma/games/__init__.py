@@ -39,6 +39,7 @@ __all__ = [
     "available",
     "detect",
     "load",
+    "names",
     "register",
 ]
 
@@ -127,6 +128,11 @@ def _all_detectors() -> tuple[dict[str, Detector], list[str]]:
         except DetectorError as exc:
             failures.append(str(exc))
     return found, failures
+
+
+def names() -> list[str]:
+    """Every detector's name: the registered ones, then the loadable entry-point plugins."""
+    return list(_all_detectors()[0])
 
 
 def available() -> list[tuple[str, str, str]]:
