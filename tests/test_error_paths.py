@@ -217,3 +217,35 @@ def test_diagnose_and_plot_take_a_detector_plugin(recorded, tmp_path, monkeypatc
         assert "has no attribute 'nope'" in capsys.readouterr().err
     finally:
         sys.modules.pop("relaygames", None)
+
+
+BOOM = """
+class Boom:
+    def reset(self, seed=None):
+        pass
+
+    def act(self, observation):
+        raise RuntimeError("boom")
+
+    def observe(self, step):
+        pass
+"""
+
+
+def test_a_sweep_whose_sessions_all_fail_exits_non_zero(tmp_path, monkeypatch, capsys):
+    (tmp_path / "boomplayer.py").write_text(textwrap.dedent(BOOM))
+    monkeypatch.chdir(tmp_path)
+    argv = ["sweep", "ball_passing", "--seeds", "2", "--duration", "2", "--quiet", "--workers", "1"]
+    try:
+        assert cli.main([*argv, "--seat", "1=boomplayer:Boom"]) == 2
+    finally:
+        sys.modules.pop("boomplayer", None)
+    err = capsys.readouterr().err
+    assert "every session failed (2 of 2): nothing to report" in err
+
+
+def test_the_sweep_table_ends_with_the_diagnose_command(capsys):
+    argv = ["sweep", "ball_passing", "--seeds", "1", "--duration", "2", "--quiet", "--workers", "1"]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out.rstrip()
+    assert out.endswith("cocreate diagnose ball_passing --seeds 1 --first-seed 0 --duration 2")

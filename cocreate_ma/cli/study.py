@@ -253,6 +253,8 @@ def execute(
     for f in failures.values():
         print(f"cocreate: session {f['index']} ({_job_text(jobs[f['index']])}) failed: "
               f"{f['error']}", file=sys.stderr)  # fmt: skip
+    if jobs and not kept:
+        raise UserError(f"every session failed ({len(failures)} of {len(jobs)}): nothing to report")
     return [kept[i] for i in sorted(kept)], [failures[i] for i in sorted(failures)]
 
 
@@ -372,10 +374,26 @@ def _sweep(args: argparse.Namespace) -> int:
     options = {k: v for k, v in vars(args).items() if k not in ("out", "resume", "quiet")}
     results, _ = execute(jobs, args, "sweep", _plain(options))
     rows = cocreation.tabulate(results) if results else []
-    text = cocreation.markdown(rows) + "\n\n" + SWEEP_LEGEND
+    text = (
+        cocreation.markdown(rows) + "\n\n" + SWEEP_LEGEND + "\n\n" + _diagnose_hint(args, overrides)
+    )
     print(text)
     _write_table(args.out, "table", rows, text)
     return 0
+
+
+def _diagnose_hint(args: argparse.Namespace, overrides: Sequence[Any]) -> str:
+    """The ``cocreate diagnose`` commands that show where these sessions stop."""
+    flags = f" --seeds {args.seeds} --first-seed {args.first_seed}"
+    if args.duration is not None:
+        flags += f" --duration {args.duration:g}"
+    for seat, override in enumerate(overrides):
+        if override is not None:
+            player, params = override
+            flags += f" --seat{seat} {player}"
+            flags += "".join(f" --seat{seat}-param {k}={json.dumps(v)}" for k, v in params.items())
+    lines = [f"  cocreate diagnose {name}{flags}" for name in args.scenarios]
+    return "Where these sessions stop (the phase funnel):\n" + "\n".join(lines)
 
 
 def _emergence(args: argparse.Namespace) -> int:
