@@ -14,7 +14,7 @@ Observation timing (paper IV.A):
     memory (surprise, entropy), updates the habit at the context and action of
     the current decision, and only then adds the sample.
 
-Context and response (DESIGN open point 4):
+Context and response:
     Each :class:`RuleSpec` names observation fields (see
     :mod:`cocreate_ma.world.observation`) for ``c`` and ``r``; since observations are
     ego-centric, one spec serves either seat. Defaults: the partner rule sees
@@ -22,7 +22,7 @@ Context and response (DESIGN open point 4):
     posture, the ball's position and whether it holds the ball, and predicts
     the ball's position and whether it holds it.
 
-Exploration (DESIGN open point 3):
+Exploration:
     Comes from the memory's broad prior pseudo-observation: an untried (c, a)
     has a broad conditional, hence a large I (the paper's over-estimation),
     tempered by ``trust = (count / N)^β``.

@@ -19,7 +19,7 @@ Euclidean distance):
   ``p(c,a) = count / (N · (2π)^(d_c/2) Π h_c)``.
 * Conditional: ``p(r|c,a) = (Σ_j W_aj K_r(r - r_j) + w0 · u(r)) / (count + w0)``,
   where ``u`` is the uniform density over the response box and ``w0 > 0`` the
-  prior weight (``prior_weight``, in sample equivalents; DESIGN open point 3).
+  prior weight (``prior_weight``, in sample equivalents).
   An unexperienced (c, a) thus has a broad conditional and a large KL from a
   concentrated marginal: the paper's over-estimation, left to trust to temper.
 * Marginal: ``p(r) = (Σ_j K_r(r - r_j) + w0 · u(r)) / (N + w0)``. Giving the

@@ -3,7 +3,7 @@
 ``trust = q^β``, ``ruled = I · trust``, ``motiv = ruled · exp(-habit)``,
 ``Δhabit = h(H(R|c,a) - surprise)`` and ``act = argmax_a Σ_k motiv_k``.
 
-What is raised to β (DESIGN open point 2). The paper writes ``p(c, a)^β``, but
+What is raised to β. The paper writes ``p(c, a)^β``, but
 a density's magnitude carries the units of the context: scaling the context by
 ``s`` (or changing the bandwidths) multiplies ``p(c, a)`` by ``s^-d_c``, and
 ``β`` would then mean something different for every feature choice. We raise
@@ -15,7 +15,7 @@ bandwidths — the paper's shape — lies in [0, 1] with exact action matching,
 and is unchanged when the context and its bandwidths are rescaled together, so
 ``β`` has one meaning across scenarios.
 
-Habit over a continuous context (DESIGN open point 1): :class:`HabitTrace`
+Habit over a continuous context: :class:`HabitTrace`
 keeps every increment with the (c, a) where it happened and reads
 ``habit(c, a) = max(0, Σ_k K_a[a, a_k] exp(-|c - c_k|² / 2h²) Δ_k)``. The
 context kernel peaks at 1, so a context that recurs exactly gets the paper's

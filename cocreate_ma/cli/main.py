@@ -233,8 +233,8 @@ def _video_path(given: str | None, out: Path) -> Path | None:
     return out / path if path.parent == Path() else path
 
 
-#: Trajectory bytes on disk per simulated second, measured on a 60-minute
-#: session with the agent in one seat (docs/experiments.md): 20 MB an hour.
+#: Trajectory bytes on disk per simulated second of a session with the agent
+#: in one seat (20 MB an hour), for the disk-space check of long runs.
 DISK_BYTES_PER_SIM_S = 5_600
 
 

@@ -13,7 +13,7 @@ the middle at ``floor_slope_deg``, as two people sitting on the floor facing
 each other make a hollow between them. A ball let go anywhere rolls down and
 comes to rest in the middle, the one place both hands reach (their ranges
 overlap only there); on a flat floor a dropped ball lies where it fell,
-mostly within one hand's reach only (measurements: ``docs/experiments.md``).
+mostly within one hand's reach only.
 The rolling friction is low enough for a resting ball to roll down that
 slope. Heights are measured from the floor beneath the point: a hand at
 height 0 is where the centre of a ball resting there would be (one radius
