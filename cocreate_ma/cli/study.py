@@ -1,13 +1,8 @@
 """The ``cocreate`` subcommands for figures and studies: plot, sweep, study, emergence, cocreation.
 
-Every study runs on :func:`cocreate_ma.studies.sweep.run_jobs` through :func:`execute`:
-scenarios, seats and the detectors are loaded before any session (a broken
-plugin fails at once, in one line); with ``--out DIR`` the directory is
-checked writable first and each finished session is appended to
-``DIR/results.jsonl`` at once (:mod:`cocreate_ma.studies.results`); a progress line
-shows done/total, rate and ETA; a failing session is recorded with its
-error and the others go on; SIGINT or SIGTERM stop the workers and keep
-every finished session; ``--resume`` runs only what is missing.
+Every study runs on :func:`cocreate_ma.studies.runner.run_study` (through
+:func:`execute`); scenarios, seats and the detectors are loaded before any
+session, so a broken plugin fails at once, in one line.
 """
 
 from __future__ import annotations
@@ -16,7 +11,6 @@ import argparse
 import dataclasses
 import json
 import shlex
-import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -32,7 +26,6 @@ from cocreate_ma.cli.common import (
     register_detectors,
 )
 from cocreate_ma.record.trajectory import strict_value
-from cocreate_ma.studies.progress import Progress
 from cocreate_ma.studies.sweep import Job
 
 COMMANDS = ("plot", "sweep", "study", "emergence", "cocreation")
@@ -197,69 +190,22 @@ def main(args: argparse.Namespace) -> int:
 def execute(
     jobs: Sequence[Job], args: argparse.Namespace, kind: str, options: Mapping[str, Any]
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """Run a study's jobs robustly (see the module docstring); (results, failures).
-
-    Results come in job order; failures are ``{"index", "error", ...}`` records.
-    """
-    from cocreate_ma.session import sigterm_interrupts
-    from cocreate_ma.studies import results as results_file
-    from cocreate_ma.studies.sweep import check_jobs, job_durations, run_jobs
-
-    check_jobs(jobs)
-    store = None
-    if args.out is not None:
-        meta = {"kind": kind, "options": dict(options)}
-        try:
-            store = results_file.ResultsFile(args.out, jobs, meta, resume=args.resume)
-        except results_file.StudyDirError as exc:
-            raise UserError(str(exc)) from exc
-    elif args.resume:
-        raise UserError("--resume needs --out DIR (the study to continue)")
-    done = store.done() if store is not None else {}
-    todo = [i for i in range(len(jobs)) if i not in done]
-    kept: dict[int, dict[str, Any]] = dict(done)
-    failures: dict[int, dict[str, Any]] = {}
-    progress = Progress(job_durations(jobs), list(done), quiet=args.quiet)
-
-    def arrived(k: int, outcome: dict[str, Any]) -> None:
-        i = todo[k]
-        if store is not None:
-            store.append(i, outcome)
-        if "error" in outcome:
-            failures[i] = {"index": i, **outcome}
-        else:
-            kept[i] = outcome
-        progress.update(i, failed="error" in outcome)
+    """Run ``jobs`` with the command's options (:func:`~cocreate_ma.studies.runner.run_study`)."""
+    from cocreate_ma.studies.runner import StudyError, run_study
 
     try:
-        with sigterm_interrupts():
-            run_jobs(
-                [jobs[i] for i in todo],
-                workers=args.workers,
-                scheduler=args.scheduler,
-                on_result=arrived,
-                keep_going=True,
-            )
-    except KeyboardInterrupt:
-        progress.close()
-        where = f" in {store.path}; continue with --resume" if store is not None else ""
-        print(f"cocreate: stopped: {len(kept)} of {len(jobs)} sessions kept{where}",
-              file=sys.stderr)  # fmt: skip
-        raise
-    finally:
-        if store is not None:
-            store.close()
-    progress.close()
-    for f in failures.values():
-        print(f"cocreate: session {f['index']} ({_job_text(jobs[f['index']])}) failed: "
-              f"{f['error']}", file=sys.stderr)  # fmt: skip
-    if jobs and not kept:
-        raise UserError(f"every session failed ({len(failures)} of {len(jobs)}): nothing to report")
-    return [kept[i] for i in sorted(kept)], [failures[i] for i in sorted(failures)]
-
-
-def _job_text(job: Job) -> str:
-    return f"{job.label or job.scenario}, seed {job.seed}"
+        return run_study(
+            jobs,
+            kind,
+            options,
+            out=args.out,
+            resume=args.resume,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            quiet=args.quiet,
+        )
+    except StudyError as exc:
+        raise UserError(str(exc)) from exc
 
 
 def _check_common(args: argparse.Namespace) -> None:
