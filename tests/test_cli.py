@@ -96,10 +96,12 @@ def test_validate(scenario_file, tmp_path, capsys):
         (["run", "SCEN", "--duration", "0.01"], "--duration must be a finite number"),
         (["run", "SCEN", "--duration", "inf"], "--duration must be a finite number"),
         (["run", "SCEN", "--out", "/dev/null/sub"], "Not a directory"),
-        (["emergence", "--first-seed", "-1"], "--first-seed: seeds must lie in [0, "),
+        (["study", "emergence", "--first-seed", "-1"], "--first-seed: seeds must lie in [0, "),
         (["sweep", "ball_passing", "--first-seed", str(2**64), "--seeds", "1"], "must lie in [0, "),
-        (["emergence", "--workers", "0"], "--workers must be >= 1"),
-        (["emergence", "--out", "/dev/null/study"], "not writable"),
+        (["study", "emergence", "--workers", "0"], "--workers must be >= 1"),
+        (["study", "emergence", "--out", "/dev/null/study"], "not writable"),
+        (["study", "no_such_study"], "unknown study"),
+        (["study", "paper", "--cells", "2 fats"], "did you mean '2 fast'"),
         (["run", "SCEN", "--seed", "many"], "invalid int value"),
         (["run", "SCEN", "--colour"], "unrecognized arguments"),
         (["dance"], "invalid choice"),
@@ -157,41 +159,27 @@ def test_run_prints_the_games(scenario_file, tmp_path, capsys):
     assert "detections" in summary["games"]
 
 
-def test_emergence_command_prints_the_table(tmp_path, capsys):
+def test_the_emergence_study_prints_the_table(tmp_path, capsys):
     out = tmp_path / "study"
-    argv = [
-        "emergence",
-        "--seeds",
-        "2",
-        "--duration",
-        "4",
-        "--games",
-        "passing",
-        "--conditions",
-        "random",
-        "--workers",
-        "1",
-        "--out",
-        str(out),
-    ]
-    assert cli.main(argv) == 0
+    argv = ["study", "emergence", "--seeds", "2", "--duration", "4", "--cells", "passing/random"]
+    assert cli.main([*argv, "--workers", "1", "--quiet", "--out", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "| passing | random | 2 |" in table and "seeds 0-1" in table
-    assert "mean max cycles = the longest run" in table  # the legend
-    assert len(results.load(out)) == 2
+    assert "| passing/random | 2 | passing | 0/2 [0.00-0.66] |" in table
+    assert "mean max cycles: its longest run per session" in table  # the legend
+    assert [r.seed for r in results.load(out)] == [0, 1]
     assert json.loads((out / "table.json").read_text())[0]["n"] == 2
-    assert cli.main(["emergence", "--games", "tag"]) == 2
-    assert "unknown game" in capsys.readouterr().err
+    assert cli.main(["study", "emergence", "--cells", "tag/random"]) == 2
+    assert "no cell 'tag/random'" in capsys.readouterr().err
 
 
 def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
     out = tmp_path / "study"
-    argv = ["emergence", "--seeds", "1", "--duration", "3", "--games", "passing"]
-    argv += ["--conditions", "agent_fast", "no_habituation", "random", "--workers", "1"]
-    argv += ["--agent", "memory=pooled", "--agent", "beta=0.25"]
+    argv = ["study", "emergence", "--seeds", "1", "--duration", "3", "--cells"]
+    argv += ["passing/agent_fast", "passing/no_habituation", "passing/random", "--workers", "1"]
+    argv += ["--agent", "memory=pooled", "--agent", "beta=0.25", "--quiet"]
     assert cli.main([*argv, "--out", str(out)]) == 0
-    assert "agent keywords {'memory': 'pooled', 'beta': 0.25}" in capsys.readouterr().out
-    params = {s["label"]: s["seat_params"][0] for s in results.load(out)}
+    assert "--agent memory=pooled --agent beta=0.25" in (out / "report.md").read_text()
+    params = {s.label: s.seat_params[0] for s in results.load(out)}
     keywords = {"memory": "pooled", "beta": 0.25}
     assert params["passing/agent_fast"] == {"preset": "fast", **keywords}
     assert params["passing/no_habituation"] == keywords
@@ -203,5 +191,5 @@ def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
         ("pool_info=true", "applies to the pooled memory only"),
         ("preset=slow", "the conditions set the preset"),
     ):
-        assert cli.main(["exploration", "--seeds", "1", "--agent", bad]) == 2
+        assert cli.main(["study", "exploration", "--seeds", "1", "--agent", bad]) == 2
         assert message in capsys.readouterr().err

@@ -13,7 +13,7 @@ import pytest
 from cocreate_ma.analysis import diagnose
 from cocreate_ma.cli import main as cli
 from cocreate_ma.record.trajectory import Trajectory
-from cocreate_ma.studies.sweep import Job, run_job
+from cocreate_ma.studies import Job, run_job
 
 DT = 0.05
 
@@ -162,10 +162,10 @@ def test_aggregate_sums_and_medians_over_sessions():
 
 def test_sweep_summaries_carry_the_funnel_of_an_agent_session():
     result = run_job(Job("paper_condition_2", 1, duration_s=12.0))
-    funnel = result["diagnose"]
+    funnel = result.diagnose
     agent, partner = funnel["seats"]
-    assert agent["decisions"] == 12 == result["actions"][0]["decisions"]
-    assert agent["distinct_actions"] == result["actions"][0]["distinct"]
+    assert agent["decisions"] == 12 == result.actions[0]["decisions"]
+    assert agent["distinct_actions"] == result.actions[0]["distinct"]
     assert agent["habit_rises"] is not None and agent["agent_repeats_after_response"] is not None
     assert partner["decisions"] == 0 and partner["habit_rises"] is None
     assert 0.0 <= funnel["ball"]["out_of_play_fraction"] <= 1.0

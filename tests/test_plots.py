@@ -14,6 +14,7 @@ from cocreate_ma.games.base import Cycle, Detection
 from cocreate_ma.record import decisions
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports.plots import action_space, study, timeline
+from cocreate_ma.studies import GameOutcome, SessionResult
 
 pytestmark = pytest.mark.integration
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -85,16 +86,20 @@ def test_each_game_is_shaded_and_named_on_the_timeline(run):
 
 
 def _result(label, seed, passing, shifted, windows):
-    none = {"reciprocated": False, "max_cycles": 0, "second_vs_first": None}
-    games_ = {g: dict(none) for g in ("passing", "rolling", "drop_take", "feint", "complementary")}
-    games_["passing"] = {"reciprocated": passing, "max_cycles": 2 * passing}
-    return {
-        "label": label,
-        "seed": seed,
-        "games": games_,
-        "games_shifted": {g: (g == "passing" and shifted) for g in games_},
-        "actions": [{"entropy_bits_per_window": windows}, {}],
-    }
+    names = ("passing", "rolling", "drop_take", "feint", "complementary")
+    games_ = {g: GameOutcome(False) for g in names}
+    games_["passing"] = GameOutcome(passing, max_cycles=2 * passing)
+    return SessionResult(
+        label=label,
+        scenario="s",
+        seed=seed,
+        seats=("a", "b"),
+        seat_params=({}, {}),
+        sim_s=60.0,
+        games=games_,
+        games_shifted={g: (g == "passing" and shifted) for g in games_},
+        actions=({"entropy_bits_per_window": windows}, {}),
+    )
 
 
 def test_study_figures_show_rates_baselines_and_entropy():
@@ -112,20 +117,22 @@ def test_study_figures_show_rates_baselines_and_entropy():
 
 def test_study_paper_writes_its_report_from_its_directory(tmp_path, capsys):
     out = tmp_path / "paper"
-    argv = ["study", "paper", "--participants", "1", "--no-baseline", "--duration", "4"]
+    argv = ["study", "paper", "--seeds", "1", "--no-baseline", "--duration", "4"]
     assert cli.main([*argv, "--workers", "1", "--quiet", "--out", str(out)]) == 0
     report = (out / "report.md").read_text()
-    assert "| 2 fast: participants, fast (γ = 3), 3 min | 1 |" in report
-    assert "paper 2/5" in report  # drop_take in condition 2, beside the simulated count
+    # passing, rolling, drop_take ... beside the paper's (4 s sessions are too short to shift)
+    assert "| 2 fast | 1 | 0/1 · ref 0/5 | 0/1 · ref 1/5 | 0/1 · ref 2/5 |" in report
+    assert "- **2 fast**: participants, fast (γ = 3), 3 min (`paper_condition_2`)." in report
     assert "Every session ran 4 s" in report
     assert "chosen as" in report and "Fisher exact" in report
-    command = "cocreate study paper --participants 1 --first-seed 0 --single 1 --no-baseline"
-    assert f"`{command} --duration 4 --out {out}`" in report
+    command = "cocreate study paper --seeds 1 --duration 4 --workers 1 --no-baseline"
+    assert f"`{command} --out {out}`" in report
     for line in report.splitlines():
         if line.startswith("!["):
             assert _valid(out / line.split("(")[1].rstrip(")"))
     html = (out / "report.html").read_text()
     assert "data:image/png;base64," in html and "<table>" in html
     analysis = json.loads((out / "analysis.json").read_text())
-    assert [r["condition"] for r in analysis["table"]] == ["1 expert", "2 fast", "3 slow", "4 long"]
-    assert analysis["fisher"]["any"]["paper"] == [4, 5, 1, 5]
+    assert [r["cell"] for r in analysis["rows"]] == ["2 fast", "3 slow", "1 expert", "4 long"]
+    (contrast,) = [a for a in analysis["analyses"] if a["kind"] == "contrast"]
+    assert contrast["games"]["any"]["reference"] == [4, 5, 1, 5]

@@ -86,9 +86,9 @@ def test_each_session_is_a_line_and_the_table_is_written(full, capsys):
     lines = (full / results.RESULTS_FILE).read_text().splitlines()
     assert len(lines) == 4
     assert sorted(json.loads(line)["index"] for line in lines) == [0, 1, 2, 3]
-    assert [r["seed"] for r in results.load(full)] == [0, 1, 2, 3]
+    assert [r.seed for r in results.load(full)] == [0, 1, 2, 3]
     assert "| quick | 4 |" in (full / "table.md").read_text()
-    assert "columns: n = sessions" in (full / "table.md").read_text()
+    assert "Columns: n = sessions" in (full / "table.md").read_text()
     kept = sorted(p.name for p in (full / "sessions").iterdir())
     assert kept == [f"quick-seed{s}" for s in range(4)]
     assert Trajectory.load(full / "sessions" / "quick-seed2").meta["seed"] == 2
@@ -139,7 +139,7 @@ def test_a_study_grows_by_resuming_with_more_seeds(full, tmp_path):
     argv = ["sweep", str(full.parent / "quick.toml"), "--seeds", "5", "--workers", "1"]
     assert cli.main([*argv, "--out", str(grown), "--resume", "--quiet"]) == 0
     assert results.load(grown)[:4] == results.load(full)
-    assert [r["seed"] for r in results.load(grown)] == [0, 1, 2, 3, 4]
+    assert [r.seed for r in results.load(grown)] == [0, 1, 2, 3, 4]
     assert len(json.loads((grown / results.STUDY_FILE).read_text())["jobs"]) == 5
 
 
@@ -168,7 +168,7 @@ def test_a_failing_session_is_recorded_and_the_others_go_on(quick, tmp_path, mon
     errors = [r for r in records if "error" in r]
     assert len(records) == 3 and len(errors) == 1
     assert "odd seed" in errors[0]["traceback"] and errors[0]["index"] == 1
-    assert [r["seed"] for r in results.load(out)] == [0, 2]
+    assert [r.seed for r in results.load(out)] == [0, 2]
 
 
 CRASHY = '''
@@ -193,7 +193,7 @@ def test_a_worker_that_dies_fails_only_its_session(quick, tmp_path, monkeypatch,
     argv = ["sweep", str(quick), "--seeds", "4", "--seat", "0=crashy:Crashy", "--workers", "2"]
     assert cli.main([*argv, "--out", str(out), "--quiet"]) == 0
     assert "seed 1) failed: BrokenProcessPool" in capsys.readouterr().err
-    assert [r["seed"] for r in results.load(out)] == [0, 2, 3]
+    assert [r.seed for r in results.load(out)] == [0, 2, 3]
 
 
 def _children(pid: int) -> set[int]:

@@ -1,11 +1,12 @@
 """The ``cocreate`` command.
 
 ``cocreate run SCENARIO [--seed N] [--duration S] [--out DIR] [--video]``
-runs one session and writes its trajectory; ``cocreate scenarios`` and
-``cocreate players`` list what is available; ``cocreate validate FILE``
-checks a scenario file; ``cocreate diagnose`` prints where co-creation
-stops (:mod:`cocreate_ma.analysis.diagnose`) in recorded runs or in fresh sessions
-of a scenario. A user mistake prints one line and exits with 2.
+runs one session and writes its trajectory; ``cocreate scenarios``,
+``cocreate players`` and ``cocreate studies`` list what is available;
+``cocreate validate FILE`` checks a scenario or study file; ``cocreate
+diagnose`` prints where co-creation stops (:mod:`cocreate_ma.analysis.diagnose`)
+in recorded runs, in a study's sessions or in fresh sessions of a scenario. A
+user mistake prints one line and exits with 2.
 
 This module parses the arguments and prints; the commands' groups live in
 :mod:`~cocreate_ma.cli.study` (studies), :mod:`~cocreate_ma.cli.records`
@@ -28,7 +29,7 @@ from cocreate_ma import fpenv, scenario
 from cocreate_ma.cli import play as play_cli
 from cocreate_ma.cli import records as cli_records
 from cocreate_ma.cli import study as cli_study
-from cocreate_ma.cli.common import USER_ERROR, UserError, agent_params, check_duration
+from cocreate_ma.cli.common import USER_ERROR, UserError, check_duration
 from cocreate_ma.players import registry as roster
 from cocreate_ma.record.trajectory import TrajectoryError
 from cocreate_ma.reports import run_summary
@@ -77,8 +78,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     sub.add_parser("scenarios", help="list scenarios, one line each")
     sub.add_parser("players", help="list player aliases, one line each")
-    validate = sub.add_parser("validate", help="check a scenario file")
-    validate.add_argument("file")
+    sub.add_parser("studies", help="list the bundled studies, one line each")
+    validate = sub.add_parser("validate", help="check a scenario or study file")
+    validate.add_argument("file", help="a scenario file, or a study file ([study], [cells.*])")
     for cmd in (run, validate):
         cmd.add_argument(
             "--plugin-path",
@@ -88,18 +90,7 @@ def _parser() -> argparse.ArgumentParser:
             help="also look for 'module:attr' players in DIR (repeatable; "
             "see COCREATE_PLUGIN_PATH)",
         )
-    explore = sub.add_parser("exploration", help="the agent's exploration over time")
-    explore.add_argument("--seeds", type=int, default=4)
-    explore.add_argument("--duration", type=float, default=180.0)
-    explore.add_argument(
-        "--agent",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a keyword of the co-creation agent (value as JSON, e.g. memory=pooled),"
-        " for every agent condition; repeatable",
-    )
-    cli_study.add_parsers(sub)  # plot, sweep, study, emergence, cocreation
+    cli_study.add_parsers(sub)  # plot, sweep, study
     cli_records.add_parsers(sub)  # games, diagnose
     play_cli.add_parsers(sub)
     return parser
@@ -131,12 +122,12 @@ def _main(argv: Sequence[str] | None) -> int:
             return _scenarios()
         if args.command == "players":
             return _players()
+        if args.command == "studies":
+            return _studies()
         if args.command in cli_records.COMMANDS:
             return cli_records.main(args)
         if args.command in cli_study.COMMANDS:
             return cli_study.main(args)
-        if args.command == "exploration":
-            return _exploration(args)
         if args.command in play_cli.COMMANDS:
             return play_cli.main(args)
         return _validate(args)
@@ -289,31 +280,25 @@ def _role_text(match: re.Match[str]) -> str:
     return target.rsplit(".", 1)[-1] if short else target
 
 
-def _exploration(args: argparse.Namespace) -> int:
-    from cocreate_ma.studies import study
+def _studies() -> int:
+    from cocreate_ma import studies
 
-    if args.seeds <= 0:
-        raise UserError(f"--seeds must be positive, got {args.seeds}")
-    check_duration(args.duration)
-    rows = study.exploration(
-        range(args.seeds), args.duration, agent_params=agent_params(args.agent)
-    )
-    for row in rows:
-        distinct = ", ".join(
-            f"{k[9:]} {v[1]:.0f} ({v[0]}-{v[2]})"
-            for k, v in row.items()
-            if k.startswith("distinct")
-        )
-        entropy = " ".join(f"{e:.2f}" for e in row["entropy_bits_per_window"])
-        print(
-            f"{row['preset']:<5} vs {row['partner']:<18} n={row['n']}  distinct actions: "
-            f"{distinct}  entropy per 30 decisions (bits): {entropy}"
-        )
+    for name, path in studies.available().items():
+        try:
+            study = studies.load(path)
+            text = f"{study.description} ({len(study.cells)} cells)"
+        except studies.StudyFileError as exc:
+            text = f"(invalid: {exc.reason})"
+        print(f"{name}  {text}")
     return 0
 
 
 def _validate(args: argparse.Namespace) -> int:
     """Every problem of the file, one line each; players built only if they are classes."""
+    from cocreate_ma.studies.files import is_study_file
+
+    if is_study_file(args.file):
+        return cli_study.validate(args.file, args.plugin_path)
     with roster.plugin_path(args.plugin_path):
         try:
             spec = scenario.load(args.file)

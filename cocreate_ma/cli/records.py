@@ -64,7 +64,10 @@ def add_parsers(sub: Any) -> None:
     )
     diag = sub.add_parser("diagnose", help="where co-creation stops: the phase funnel")
     diag.add_argument(
-        "targets", nargs="+", help="run directories or trajectory files; with --seeds, a scenario"
+        "targets",
+        nargs="+",
+        help="run directories, trajectory files or study directories (one funnel per cell);"
+        " with --seeds, a scenario",
     )
     diag.add_argument("--seeds", type=int, help="run this many sessions of the scenario")
     diag.add_argument("--first-seed", type=int, default=0)
@@ -134,29 +137,58 @@ def _diagnose(args: argparse.Namespace) -> int:
     if args.seeds is None:
         if any(s is not None for s in seats) or args.duration is not None:
             raise UserError("--seat0, --seat1 and --duration need --seeds (to run sessions)")
-        funnels = []
+        groups: list[tuple[str, list[Any], list[Any]]] = []
+        runs: list[str] = []
         for target in args.targets:
-            if not Path(target).exists():
+            if (Path(target) / "results.jsonl").is_file():
+                groups += _study_groups(target)
+            elif Path(target).exists():
+                runs.append(target)
+            else:
                 raise UserError(
-                    f"{target}: no run directory or trajectory file "
+                    f"{target}: no run directory, trajectory file or study directory "
                     "(to run sessions of a scenario, give --seeds)"
                 )
-            funnels.append(diagnose.diagnose(Trajectory.load(target)))
-        title = f"{len(funnels)} trajectories" if len(funnels) > 1 else args.targets[0]
-        sources: list[Any] = list(args.targets)
+        if runs:
+            funnels = [diagnose.diagnose(Trajectory.load(t)) for t in runs]
+            title = f"{len(funnels)} trajectories" if len(funnels) > 1 else runs[0]
+            groups.insert(0, (title, funnels, list(runs)))
     else:
-        funnels, title, sources = _diagnose_sessions(args, tuple(seats))
-    agg = diagnose.aggregate(funnels)
+        groups = [_diagnose_sessions(args, tuple(seats))]
     if args.json:
-        print(json.dumps({"aggregate": agg, "sources": sources, "sessions": funnels}, indent=1))
-    else:
-        print(title)
-        print(format_funnel(agg))
+        out = [
+            {"title": t, "aggregate": diagnose.aggregate(f), "sources": s, "sessions": f}
+            for t, f, s in groups
+        ]
+        print(json.dumps(out[0] if len(out) == 1 else out, indent=1))
+        return 0
+    for i, (title, funnels, _) in enumerate(groups):
+        print(("\n" if i else "") + title)
+        print(format_funnel(diagnose.aggregate(funnels)))
     return 0
 
 
-def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any], str, list[str]]:
-    from cocreate_ma.studies.sweep import Job, run_jobs
+def _study_groups(directory: str) -> list[tuple[str, list[Any], list[Any]]]:
+    """A study directory's funnels, one group per cell: (title, funnels, sources)."""
+    from cocreate_ma.studies import results
+
+    by: dict[str, list[Any]] = {}
+    for r in results.load(directory):
+        by.setdefault(r.label, []).append(r)
+    if not by:
+        raise UserError(f"{directory}: the study holds no finished session yet")
+    return [
+        (
+            f"{directory}: {label} ({' vs '.join(group[0].seats)}, {len(group)} sessions)",
+            [dict(r.diagnose) for r in group],
+            [f"seed {r.seed}" for r in group],
+        )
+        for label, group in by.items()
+    ]
+
+
+def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[str, list[Any], list[Any]]:
+    from cocreate_ma.studies import Job, run_jobs
 
     if len(args.targets) != 1:
         raise UserError("--seeds runs one scenario: give exactly one")
@@ -168,7 +200,16 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
     spec = scenario.load(args.targets[0])
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = [
-        Job(args.targets[0], s, label=spec.id, duration_s=args.duration, seats=seats) for s in seeds
+        Job(
+            args.targets[0],
+            s,
+            label=spec.id,
+            duration_s=args.duration,
+            seats=seats,
+            detectors=tuple(args.detector),
+            plugin_path=tuple(args.plugin_path),
+        )
+        for s in seeds
     ]
 
     from cocreate_ma.studies.progress import Progress
@@ -181,8 +222,8 @@ def _diagnose_sessions(args: argparse.Namespace, seats: Any) -> tuple[list[Any],
         on_result=lambda i, _: progress.update(i),
     )
     progress.close()
-    names = " vs ".join(results[0]["seats"]) if results else ""
+    names = " vs ".join(results[0].seats) if results else ""
     title = f"{spec.id} ({names}), seeds {seeds.start}-{seeds.stop - 1}"
     if args.duration is not None:
         title += f", {args.duration:g} s sessions"
-    return [r["diagnose"] for r in results], title, [f"seed {r['seed']}" for r in results]
+    return title, [dict(r.diagnose) for r in results], [f"seed {r.seed}" for r in results]

@@ -155,8 +155,14 @@ def _events(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _seat(source: str, name: str, value: Any) -> SeatSpec:
-    prefix = f"seats.{name}"
+def seat(source: str, name: str, value: Any, within: str = "seats") -> SeatSpec:
+    """Check one seat's table (``player``, ``params``) found at ``<within>.<name>``.
+
+    Raises:
+        ScenarioError: An unknown key, a missing or unknown player, or
+            parameters the player does not take (naming the key).
+    """
+    prefix = f"{within}.{name}"
     table = _table(source, prefix, value)
     _unknown(source, prefix + ".", table, SEAT_KEYS)
     if "player" not in table:
@@ -298,7 +304,7 @@ def _seats(source: str, data: Mapping[str, Any]) -> tuple[SeatSpec, SeatSpec] | 
         try:
             if name not in seats_table:
                 raise ScenarioError(source, f"seats.{name}", "missing: both seats must be filled")
-            specs.append(_seat(source, name, seats_table[name]))
+            specs.append(seat(source, name, seats_table[name]))
         except ScenarioError as exc:
             errors.append(exc)
     return errors if errors else (specs[0], specs[1])

@@ -2,7 +2,7 @@
 
 A study directory holds::
 
-    study.json      what the study is: its kind, its options, every job's key
+    study.json      what the study is: its definition, its options, every job's key
     results.jsonl   one line per finished session, appended and flushed at once
 
 Each line is ``{"index": i, "key": K, "result": {...}}`` for a session that
@@ -23,7 +23,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from cocreate_ma.studies.sweep import Job
+from cocreate_ma.studies.job import Job
+from cocreate_ma.studies.result import SessionFailure, SessionResult
 
 RESULTS_FILE = "results.jsonl"
 STUDY_FILE = "study.json"
@@ -38,6 +39,9 @@ def job_key(job: Job) -> str:
     fields = dataclasses.asdict(job)
     fields.pop("out_dir", None)
     fields.pop("decisions", None)
+    for name in ("detectors", "plugin_path"):  # a job without plugins keeps its old key
+        if not fields[name]:
+            del fields[name]
     return json.dumps(fields, sort_keys=True, separators=(",", ":"))
 
 
@@ -107,9 +111,13 @@ class ResultsFile:
                     record["index"] = index[record["key"]]
                     yield record
 
-    def done(self) -> dict[int, dict[str, Any]]:
+    def done(self) -> dict[int, SessionResult]:
         """Job index -> result, for the jobs that finished without error."""
-        return {r["index"]: r["result"] for r in self.records() if "result" in r}
+        return {
+            r["index"]: SessionResult.from_dict(r["result"])
+            for r in self.records()
+            if "result" in r
+        }
 
     def failed(self) -> dict[int, dict[str, Any]]:
         """Job index -> error record, for jobs whose latest line is an error."""
@@ -118,18 +126,18 @@ class ResultsFile:
             latest[r["index"]] = r
         return {i: r for i, r in latest.items() if "error" in r}
 
-    def append(self, index: int, outcome: Mapping[str, Any]) -> None:
-        """Write one finished session (a result, or an ``error`` record) and flush it."""
+    def append(self, index: int, outcome: SessionResult | SessionFailure) -> None:
+        """Write one finished session (a result, or a failure) and flush it."""
         record: dict[str, Any] = {"index": index, "key": self.keys[index]}
-        if "error" in outcome:
-            record |= {"error": outcome["error"], "traceback": outcome.get("traceback", "")}
+        if isinstance(outcome, SessionFailure):
+            record |= {"error": outcome.error, "traceback": outcome.traceback}
         else:
-            record["result"] = dict(outcome)
+            record["result"] = outcome.as_dict()
         self._file.write(json.dumps(record, allow_nan=True) + "\n")
         self._file.flush()
         os.fsync(self._file.fileno())
 
-    def results(self) -> list[dict[str, Any]]:
+    def results(self) -> list[SessionResult]:
         """The finished results, in job order."""
         done = self.done()
         return [done[i] for i in sorted(done)]
@@ -161,7 +169,7 @@ def check_writable(directory: str | os.PathLike[str]) -> None:
         raise StudyDirError(f"--out {directory} is not writable: {exc.strerror or exc}") from exc
 
 
-def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
+def load(directory: str | os.PathLike[str]) -> list[SessionResult]:
     """The finished results in a study directory, in job order (failed jobs left out).
 
     Raises:
@@ -174,7 +182,7 @@ def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
     # Job order is study.json's (a grown study renumbers); a line's own index otherwise.
     keys = json.loads(spec_file.read_text()).get("jobs", []) if spec_file.exists() else []
     order = {k: i for i, k in enumerate(keys)}
-    done: dict[int, dict[str, Any]] = {}
+    done: dict[int, SessionResult] = {}
     with path.open(encoding="utf-8") as f:
         for line in f:
             try:
@@ -182,5 +190,15 @@ def load(directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
             except json.JSONDecodeError:
                 continue
             if "result" in record:
-                done[order.get(record.get("key"), record["index"])] = record["result"]
+                key = order.get(record.get("key"), record["index"])
+                done[key] = SessionResult.from_dict(record["result"])
     return [done[i] for i in sorted(done)]
+
+
+def definition(directory: str | os.PathLike[str]) -> dict[str, Any]:
+    """What ``study.json`` in a study directory says the study is ({} if it has none)."""
+    spec_file = Path(directory) / STUDY_FILE
+    if not spec_file.is_file():
+        return {}
+    data: dict[str, Any] = json.loads(spec_file.read_text())
+    return data

@@ -72,7 +72,9 @@ def title(trajectory: Any) -> str:
 def plot_study(
     directory: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None
 ) -> list[Path]:
-    """Draw a study directory's figures (one group per label) from its ``results.jsonl``.
+    """Draw a study directory's figures (one group per cell) from its ``results.jsonl``.
+
+    The references (the paper's counts) come from the study it records (``study.json``).
 
     Raises:
         FileNotFoundError: No ``results.jsonl`` in ``directory``.
@@ -81,8 +83,10 @@ def plot_study(
     from cocreate_ma.studies import results
 
     found = results.load(directory)
+    cells = results.definition(directory).get("study", {}).get("cells", {})
+    references = {name: c["reference"] for name, c in cells.items() if "reference" in c}
     out = Path(out_dir) if out_dir is not None else Path(directory) / "figures"
-    paths = save(study.emergence_figure(found), out / "emergence")
+    paths = save(study.emergence_figure(found, references or None), out / "emergence")
     return paths + save(study.entropy_figure(found), out / "entropy")
 
 

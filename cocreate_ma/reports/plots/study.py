@@ -3,8 +3,8 @@
 :func:`emergence_figure`: per game (and any game), the fraction of each
 condition's sessions in which it was reciprocated, with 95 % Wilson
 intervals; a black tick gives the time-shift chance baseline of the same
-sessions, and a hollow diamond the paper's fraction where the paper ran
-that condition.
+sessions, and a hollow diamond a reference's fraction (the paper's) where
+the study gives one for that cell.
 
 :func:`entropy_figure`: the entropy (bits) of the agent's chosen actions in
 consecutive windows of 30 decisions, mean and 95 % interval of the mean
@@ -15,31 +15,39 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from cocreate_ma.record.measures import ENTROPY_WINDOW
-from cocreate_ma.studies.cocreation import GAMES
-from cocreate_ma.studies.study import wilson
+from cocreate_ma.studies.result import SessionResult
+from cocreate_ma.studies.stats import wilson
+from cocreate_ma.studies.table import games_of
 
 
-def _groups(results: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
-    by: dict[str, list[Mapping[str, Any]]] = {}
+def _groups(results: Sequence[SessionResult]) -> dict[str, list[SessionResult]]:
+    by: dict[str, list[SessionResult]] = {}
     for r in results:
-        by.setdefault(r["label"], []).append(r)
+        by.setdefault(r.label, []).append(r)
     return by
 
 
 def emergence_figure(
-    results: Sequence[Mapping[str, Any]],
-    paper: Mapping[str, Mapping[str, int]] | None = None,
+    results: Sequence[SessionResult],
+    references: Mapping[str, Mapping[str, int]] | None = None,
     title: str = "",
 ) -> Figure:
-    """Reciprocation rate per game and condition, with intervals and baselines."""
+    """Reciprocation rate per game (every detector of the sessions) and cell.
+
+    Args:
+        results: The sessions.
+        references: Cell -> counts from elsewhere (``n`` and per game), drawn
+            as hollow diamonds.
+        title: The figure's title.
+    """
     by = _groups(results)
-    games = [*GAMES, "any"]
+    games = [*games_of(results), "any"]
+    paper = references
     width = 0.8 / max(1, len(by))
     fig = Figure(figsize=(11, 4.8), layout="constrained")
     ax = fig.subplots()
@@ -48,19 +56,13 @@ def emergence_figure(
         x = np.arange(len(games)) + (c - (len(by) - 1) / 2) * width
         ks, lows, highs, base = [], [], [], []
         for g in games:
-            k = sum(
-                any(v["reciprocated"] for v in r["games"].values())
-                if g == "any"
-                else r["games"][g]["reciprocated"]
-                for r in group
-            )
+            k = sum(r.reciprocated(g) for r in group)
             lo, hi = wilson(k, n)
             ks.append(k / n)
             lows.append(k / n - lo)
             highs.append(hi - k / n)
-            shifted = [r["games_shifted"] for r in group if r.get("games_shifted")]
-            hits = sum(any(s.values()) if g == "any" else s[g] for s in shifted)
-            base.append(hits / len(shifted) if shifted else math.nan)
+            shifted = [r.shifted(g) for r in group if r.games_shifted is not None]
+            base.append(sum(map(bool, shifted)) / len(shifted) if shifted else math.nan)
         ax.bar(x, ks, width * 0.9, color=f"C{c}", label=f"{label} (n = {n})")
         ax.errorbar(x, ks, yerr=[lows, highs], fmt="none", ecolor="k", lw=0.8, capsize=2)
         ax.plot(x, base, "_", color="k", ms=10, mew=2)
@@ -69,7 +71,7 @@ def emergence_figure(
             ax.plot(x, rates, "D", mfc="none", mec="k", ms=6)
     ax.plot([], [], "_", color="k", ms=10, mew=2, label="time-shift chance baseline")
     if paper:
-        ax.plot([], [], "D", mfc="none", mec="k", label="the paper (n = 1 or 5)")
+        ax.plot([], [], "D", mfc="none", mec="k", label="reference (e.g. the paper)")
     ax.set_xticks(range(len(games)), games)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("fraction of sessions reciprocated\n(2+ cycles in a row; bars: 95% CI)")
@@ -79,7 +81,7 @@ def emergence_figure(
 
 
 def entropy_figure(
-    results: Sequence[Mapping[str, Any]],
+    results: Sequence[SessionResult],
     labels: Sequence[str] | None = None,
     title: str = "",
 ) -> Figure:
@@ -90,7 +92,8 @@ def entropy_figure(
     for c, (label, group) in enumerate(by.items()):
         if labels is not None and label not in labels:
             continue
-        windows = [r["actions"][0].get("entropy_bits_per_window") or [] for r in group]
+        windows = [(r.actions[0].get("entropy_bits_per_window") or []) if r.actions else []
+                   for r in group]  # fmt: skip
         length = max((len(w) for w in windows), default=0)
         if not length:
             continue

@@ -1,0 +1,1 @@
+"""The bundled study files (``cocreate study NAME``; see :mod:`cocreate_ma.studies.definition`)."""

@@ -1,0 +1,220 @@
+"""Studies as data: study files, their checks, the one runner, the table, tests and report."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from cocreate_ma import games, studies
+from cocreate_ma.cli import main as cli
+from cocreate_ma.studies import GameOutcome, RunOptions, SessionResult, stats, table
+from cocreate_ma.studies.job import check_jobs
+from cocreate_ma.studies.plan import seeds
+
+QUICK = """
+description = "random player and a picker"
+duration_s = 6.0
+[env]
+ball_start = "seat_0"
+[seats.seat_0]
+player = "random"
+[seats.seat_1]
+player = "picker"
+"""
+
+STUDY = """
+[study]
+description = "random against a picker, and against a waiter"
+seeds = 2
+measures = ["any", "games", "actions"]
+detectors = ["cocreate_ma.games._template:detect"]
+
+[cells.picker]
+scenario = "quick.toml"
+
+[cells.waiter]
+scenario = "quick.toml"
+baseline = true
+[cells.waiter.seats.seat_1]
+player = "waiter"
+
+[[analyses]]
+kind = "contrast"
+higher = "picker"
+lower = "waiter"
+"""
+
+BROKEN_DETECTOR = """
+NAME = "broken"
+
+
+def detect(trajectory):
+    raise RuntimeError("cannot count")
+"""
+
+
+@pytest.fixture(autouse=True)
+def detectors_restored():
+    """A study's plugin detectors are registered in the process that runs it: undo that."""
+    saved = dict(games.DETECTORS)
+    yield
+    games.DETECTORS.clear()
+    games.DETECTORS.update(saved)
+
+
+@pytest.fixture
+def study_file(tmp_path):
+    (tmp_path / "quick.toml").write_text(QUICK)
+    path = tmp_path / "mine.toml"
+    path.write_text(STUDY)
+    return path
+
+
+def test_fisher_mcnemar_and_wilson_known_values():
+    # 8 of 10 against 1 of 10: the hypergeometric tail, computed by hand.
+    assert stats.fisher_greater(8, 10, 1, 10) == pytest.approx(0.002739, abs=1e-5)
+    assert stats.fisher_greater(1, 10, 8, 10) > 0.99
+    assert math.isnan(stats.fisher_greater(0, 0, 1, 2))
+    observed, baseline = [True] * 8 + [False] * 4, [False] * 12
+    assert stats.mcnemar_greater(observed, baseline) == pytest.approx(0.5**8)
+    assert stats.mcnemar_greater([True, False], [True, False]) == 1.0  # nothing discordant
+    low, high = stats.wilson(10, 20)
+    assert round(low, 3) == 0.299 and round(high, 3) == 0.701 and stats.wilson(0, 20)[0] == 0.0
+    assert stats.sign_test([1.0, 2.0, -1.0, 0.0], +1) == {"k": 2, "m": 3, "p": 0.5}
+
+
+def _result(label, passing, diffs=None):
+    return SessionResult(
+        label=label, scenario="s", seed=0, seats=("a", "b"), seat_params=({}, {}), sim_s=60.0,
+        games={"passing": GameOutcome(passing, 2 * passing, int(passing), diffs),
+               "feint": GameOutcome(False)},
+        games_shifted={"passing": False, "feint": False},
+        actions=({"distinct": 5.0, "entropy_bits": 2.0}, {}),
+        diagnose={"ball": {"out_of_play_fraction": 0.25}},
+    )  # fmt: skip
+
+
+def test_the_table_counts_reciprocated_sessions_and_the_second_cycle():
+    study = studies.load("emergence")
+    diffs = [
+        {"ruled_partner_diff": 0.2, "ruled_ball_diff": -0.1, "pred_error_partner_diff": -0.5},
+        {"ruled_partner_diff": -0.2, "ruled_ball_diff": None, "pred_error_partner_diff": 0.5},
+        None,  # reciprocated, but no agent values
+    ]
+    results = [_result("passing/agent_fast", True, d) for d in diffs]
+    results.append(_result("passing/agent_fast", False, {"ruled_partner_diff": 1.0}))
+    (row,) = table.tabulate(study, results)
+    assert row["own_game"]["k"] == 3 and row["own_game"]["fraction"] == 0.75
+    assert row["second_more_ruled"] == [1, 2] and row["second_less_error"] == [1, 2]
+    text = table.markdown(study, [row], table.games_of(results))
+    assert "| passing/agent_fast | 4 | passing | 3/4 [" in text and text.count("1/2") == 2
+    cocreation = studies.load("cocreation")
+    (row,) = table.tabulate(cocreation, [_result("fast", k < 2) for k in range(4)])
+    assert row["any"]["k"] == 2 and row["games"]["feint"]["k"] == 0
+    assert row["any"]["p_vs_shifted"] == pytest.approx(0.25)  # 2 discordant pairs, one-sided
+
+
+def test_every_bundled_study_loads_and_every_cell_builds_its_seats():
+    # A mistyped seat (an unknown agent key, a memory the key does not apply
+    # to) fails here, not 60 sessions into a study.
+    assert set(studies.available()) == {"cocreation", "emergence", "exploration", "paper"}
+    for name in studies.available():
+        study = studies.load(name)
+        check_jobs(studies.jobs(study, RunOptions(seeds=1, single=1)))
+
+
+def test_the_papers_seeds_meet_other_participants_per_condition():
+    study = studies.load("paper")
+    got = seeds(study, RunOptions(seeds=3, first_seed=10, single=2))
+    assert got == {"2 fast": [10, 11, 12], "3 slow": [13, 14, 15], "1 expert": [16, 17],
+                   "4 long": [18, 19], "random": [10, 11, 12]}  # fmt: skip
+    assert {j.label for j in studies.jobs(study, RunOptions(seeds=1, baselines=False))} == {
+        "2 fast", "3 slow", "1 expert", "4 long"}  # fmt: skip
+    shared = seeds(studies.load("cocreation"), RunOptions(seeds=2))
+    assert set(map(tuple, shared.values())) == {(0, 1)}  # the same participants everywhere
+
+
+@pytest.mark.parametrize(
+    ("change", "key", "words"),
+    [
+        (("seeds = 2", "seedz = 2"), "study.seedz", "did you mean 'seeds'"),
+        (("seeds = 2", "seeds = 0"), "study.seeds", "out of range"),
+        (('"any", "games"', '"any", "gamez"'), "study.measures", "unknown measure 'gamez'"),
+        (
+            (
+                'scenario = "quick.toml"\n\n[cells.waiter]',
+                'scenario = "nowhere.toml"\n\n[cells.waiter]',
+            ),
+            "cells.picker.scenario",
+            "no such scenario file",
+        ),
+        (
+            ('player = "waiter"', 'player = "waiter"\nparams = { hold = 1 }'),
+            "cells.waiter.seats.seat_1.params",
+            "hold",
+        ),
+        (('lower = "waiter"', 'lower = "watier"'), "analyses[0].lower", "did you mean 'waiter'"),
+        (
+            ("baseline = true", 'seeds_of = "picker"'),
+            "cells.waiter.seeds_of",
+            "shared_seeds = false",
+        ),
+    ],
+)
+def test_a_malformed_study_names_the_file_the_key_and_the_reason(study_file, change, key, words):
+    study_file.write_text(STUDY.replace(*change))
+    with pytest.raises(studies.StudyFileError) as caught:
+        studies.load(study_file)
+    assert caught.value.source == str(study_file) and caught.value.key == key
+    assert words in str(caught.value)
+
+
+def test_validate_lists_every_problem_of_a_study_file(study_file, capsys):
+    assert cli.main(["validate", str(study_file)]) == 0
+    assert "ok: mine: random against a picker, and against a waiter (2 cells)" in (
+        capsys.readouterr().out
+    )
+    study_file.write_text(STUDY.replace("seeds = 2", "seedz = 2").replace("kind =", "knid ="))
+    assert cli.main(["validate", str(study_file)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 3  # seedz, knid, and the analysis that then has no kind
+    assert all(line.startswith(f"cocreate: error: {study_file}: ") for line in err)
+
+
+def test_a_users_study_runs_with_its_plugin_detector_everywhere(study_file, tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["study", str(study_file), "--workers", "1", "--quiet", "--out", str(out)]
+    assert cli.main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "| cell | n | any game | passing |" in printed and "| mirroring |" in printed
+    assert "### picker > waiter" in printed
+    rows = json.loads((out / "table.json").read_text())
+    assert [r["cell"] for r in rows] == ["picker", "waiter"]
+    assert "mirroring" in rows[0]["games"]  # the plugin's game is a column of the table
+    found = studies.results.load(out)
+    assert [(r.label, r.seed) for r in found] == [("picker", 0), ("picker", 1), ("waiter", 0),
+                                                  ("waiter", 1)]  # fmt: skip
+    assert all("mirroring" in r.games for r in found)
+    assert "![emergence](figures/emergence.png)" in (out / "report.md").read_text()
+    assert cli.main(["plot", str(out)]) == 0  # the study's figures, from its directory alone
+    assert cli.main(["diagnose", str(out)]) == 0  # one funnel per cell
+    printed = capsys.readouterr().out
+    assert f"{out}: picker (random vs picker, 2 sessions)" in printed
+    assert f"{out}: waiter (random vs waiter, 2 sessions)" in printed
+
+
+def test_a_failing_plugin_detector_is_contained_and_named(study_file, tmp_path, capsys):
+    (tmp_path / "broken_games.py").write_text(BROKEN_DETECTOR)
+    out = tmp_path / "out"
+    argv = ["sweep", str(tmp_path / "quick.toml"), "--seeds", "1", "--workers", "1", "--quiet"]
+    argv += ["--detector", "broken_games:detect", "--plugin-path", str(tmp_path)]
+    assert cli.main([*argv, "--out", str(out)]) == 0
+    (result,) = studies.results.load(out)
+    assert "broken" not in result.games and "passing" in result.games
+    assert "detector 'broken'" in result.skipped[0] and "cannot count" in result.skipped[0]
+    report = (out / "report.md").read_text()
+    assert "Detector plugins that failed" in report and "cannot count" in report
+    printed = capsys.readouterr().out
+    assert f"cocreate diagnose {out}" in printed
