@@ -218,3 +218,19 @@ def test_a_failing_plugin_detector_is_contained_and_named(study_file, tmp_path, 
     assert "Detector plugins that failed" in report and "cannot count" in report
     printed = capsys.readouterr().out
     assert f"cocreate diagnose {out}" in printed
+
+
+def test_an_entry_point_detector_reaches_a_study_on_a_process_pool(tmp_path, monkeypatch, capsys):
+    dist = tmp_path / "site" / "lab_games-0.1.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: lab-games\nVersion: 0.1\n")
+    entry = "[cocreate_ma.games]\nmirror = cocreate_ma.games._template:detect\n"
+    (dist / "entry_points.txt").write_text(entry)
+    monkeypatch.syspath_prepend(str(tmp_path / "site"))  # spawned workers inherit sys.path
+    (tmp_path / "quick.toml").write_text(QUICK)
+    out = tmp_path / "out"
+    argv = ["sweep", str(tmp_path / "quick.toml"), "--seeds", "2", "--workers", "2", "--quiet"]
+    assert cli.main([*argv, "--out", str(out)]) == 0
+    assert "| mirror |" in capsys.readouterr().out
+    assert all("mirror" in r.games for r in studies.results.load(out))
+    assert "mirror" in json.loads((out / "table.json").read_text())[0]["games"]
