@@ -21,7 +21,7 @@ from typing import Any
 
 from cocreate_ma import fpenv, scenario
 from cocreate_ma.agent import CoCreationAgent
-from cocreate_ma.session import run_session
+from cocreate_ma.session import SessionOptions, run_session
 
 
 def _status_mib(field: str) -> float:
@@ -69,7 +69,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "run"
         start = time.perf_counter()
-        run_session(env, players, args.seed, out_dir=out, on_step=sample)
+        run_session(env, players, args.seed, SessionOptions(out_dir=out, on_step=sample))
         env.close()
         size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
         print(

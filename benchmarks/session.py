@@ -53,7 +53,7 @@ import pandas  # noqa: E402, F401
 from cocreate_ma import fpenv, scenario  # noqa: E402
 from cocreate_ma.record.decisions import DecisionRecorder  # noqa: E402
 from cocreate_ma.record.writer import TrajectoryWriter  # noqa: E402
-from cocreate_ma.session import run_session  # noqa: E402
+from cocreate_ma.session import SessionOptions, run_session  # noqa: E402
 
 #: (scenario, simulated seconds) of the issue's targets: a 3-minute agent +
 #: partner session and a 14-minute session of two agents.
@@ -142,7 +142,7 @@ def measure(name: str, duration_s: float, seed: int = 0) -> dict[str, Any]:
         recorder = DecisionRecorder(players, out)
         on_step = clock.wrap("decisions", recorder)
         t0 = time.perf_counter()
-        run_session(env, players, seed, out_dir=out, on_step=on_step)
+        run_session(env, players, seed, SessionOptions(out_dir=out, on_step=on_step))
         clock.wrap("decisions", recorder.close)()
         wall = time.perf_counter() - t0
     env.close()

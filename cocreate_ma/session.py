@@ -1,7 +1,7 @@
 """The one loop: an env and two players -> a trajectory.
 
 A session killed part-way (a signal, a crash, a power cut) can be resumed
-into the same directory (``resume=True``; ``cocreate run --resume``). The
+into the same directory (``SessionOptions(resume=True)``; ``cocreate run --resume``). The
 session is re-run from its seed: the env and every simulated player are
 deterministic, so the replayed steps are compared with the recorded rows and
 nothing is written until the record's end is reached; from there the
@@ -20,6 +20,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -41,33 +42,17 @@ def spawn_seeds(seed: int) -> tuple[int, np.random.SeedSequence, np.random.SeedS
     return int(env_ss.generate_state(1)[0]), seat0, seat1
 
 
-def run_session(
-    env: CoCreationEnv,
-    players: Sequence[Player],
-    seed: int,
-    *,
-    out_dir: str | os.PathLike[str] | None = None,
-    meta: Mapping[str, Any] | None = None,
-    progress: bool = False,
-    on_step: Callable[[CoCreationEnv], None] | None = None,
-    overwrite: bool = False,
-    resume: bool = False,
-) -> Trajectory:
-    """Run one session until the env truncates it; return its trajectory.
+@dataclass(frozen=True)
+class SessionOptions:
+    """How a session is recorded and watched; what is run is the env (or scenario) and players.
 
-    Everything random is spawned from ``seed``: the env's reset and each
-    player's generator. The loop never asks who sits in a seat. If a player
-    or the env raises, the rows recorded so far are kept on disk (the sidecar
-    says ``"aborted"``) and the error propagates.
-
-    Args:
-        env: The environment (it is reset here).
-        players: The players of ``seat_0`` and ``seat_1``.
-        seed: The session's seed.
+    Attributes:
         out_dir: Directory to write the trajectory to, or None for memory only.
         meta: Extra sidecar content (e.g. the scenario). The sidecar always
             records the seed, package versions, every env parameter and each
             player's class and parameters.
+        decisions: With ``out_dir``, also write each decision's snapshot
+            (:class:`~cocreate_ma.record.decisions.DecisionRecorder`).
         progress: Show a progress bar on stderr.
         on_step: Called with the env after the reset and after every step
             (e.g. to render video frames).
@@ -77,6 +62,58 @@ def run_session(
             module docstring); a replayed step that differs from the record
             raises :class:`~cocreate_ma.record.trajectory.TrajectoryError`.
     """
+
+    out_dir: str | os.PathLike[str] | None = None
+    meta: Mapping[str, Any] = field(default_factory=dict)
+    decisions: bool = False
+    progress: bool = False
+    on_step: Callable[[CoCreationEnv], None] | None = None
+    overwrite: bool = False
+    resume: bool = False
+
+
+def run_session(
+    env: CoCreationEnv,
+    players: Sequence[Player],
+    seed: int,
+    options: SessionOptions | None = None,
+) -> Trajectory:
+    """Run one session until the env truncates it; return its trajectory.
+
+    Everything random is spawned from ``seed``: the env's reset and each
+    player's generator. The loop never asks who sits in a seat. If a player
+    or the env raises, the rows recorded so far are kept on disk (the sidecar
+    says ``"aborted"``) and the error propagates; the decision record, when
+    asked for, is finished whatever happens.
+
+    Args:
+        env: The environment (it is reset here).
+        players: The players of ``seat_0`` and ``seat_1``.
+        seed: The session's seed.
+        options: Where and how the session is recorded (default: in memory only).
+    """
+    options = options or SessionOptions()
+    on_step = options.on_step
+    recorder = None
+    if options.decisions and options.out_dir is not None:
+        from cocreate_ma.record.decisions import DecisionRecorder
+
+        recorder = DecisionRecorder(players, options.out_dir, then=on_step)
+        on_step = recorder
+    try:
+        return _run(env, players, seed, options, on_step)
+    finally:
+        if recorder is not None:
+            recorder.close()  # what was decided is kept even if the session failed
+
+
+def _run(
+    env: CoCreationEnv,
+    players: Sequence[Player],
+    seed: int,
+    options: SessionOptions,
+    on_step: Callable[[CoCreationEnv], None] | None,
+) -> Trajectory:
     env_seed, *seat_seeds = spawn_seeds(seed)
     step = 0
     fields = [tuple(getattr(p, "info_fields", ())) for p in players]
@@ -87,17 +124,22 @@ def run_session(
     for player, seat_seed in zip(players, seat_seeds, strict=True):
         player.reset(seat_seed)
     recorded = {
-        **(meta or {}),
+        **options.meta,
         "seed": seed,
         "versions": versions(),
         "env": env_parameters(env),
         "players": [player_parameters(p) for p in players],
     }
     writer = TrajectoryWriter(
-        recorded, fields, out_dir, flush_every=hz, overwrite=overwrite, resume=resume
+        recorded,
+        fields,
+        options.out_dir,
+        flush_every=hz,
+        overwrite=options.overwrite,
+        resume=options.resume,
     )
     live = [bool(getattr(p, "live", False)) for p in players]
-    bar = _progress_bar(env.max_cycles) if progress else None
+    bar = _progress_bar(env.max_cycles) if options.progress else None
     start = time.perf_counter()
     # One BLAS thread: the agent's products are small, and a multithreaded
     # BLAS made them 10-20x slower on a loaded machine; sessions run in
@@ -147,62 +189,35 @@ def run_scenario(
     spec: Scenario,
     seed: int,
     players: Sequence[Player] | None = None,
+    options: SessionOptions | None = None,
     *,
     duration_s: float | None = None,
-    out_dir: str | os.PathLike[str] | None = None,
-    meta: Mapping[str, Any] | None = None,
-    decisions: bool = False,
-    progress: bool = False,
-    overwrite: bool = False,
-    resume: bool = False,
 ) -> Trajectory:
     """Run one session of a scenario (:func:`run_session` in the scenario's env).
 
-    The sidecar holds the scenario, then ``meta``, then ``duration_s`` (as
-    run). The env is closed, and the decision record finished, whatever
-    happens.
+    The sidecar holds the scenario, then ``options.meta``, then ``duration_s``
+    (as run). The env is closed whatever happens.
 
     Args:
         spec: The scenario.
         seed: The session's seed.
         players: The two seats' players (default: the scenario's).
-        duration_s: Simulated seconds (default: the scenario's).
-        out_dir: Directory to write the trajectory to, or None for memory only.
-        meta: Further sidecar content.
-        decisions: With ``out_dir``, also write each decision's snapshot
-            (:class:`~cocreate_ma.record.decisions.DecisionRecorder`).
-        progress: Show a progress bar on stderr.
-        overwrite: Replace a trajectory already in ``out_dir``.
-        resume: Continue the interrupted trajectory in ``out_dir``.
+        options: Where and how the session is recorded (default: in memory only).
+        duration_s: Simulated seconds (default: the scenario's); it makes the
+            env, so it is the scenario's, not a recording option.
     """
+    options = options or SessionOptions()
     players = spec.make_players() if players is None else list(players)
     env = spec.make_env(duration_s=duration_s)
-    recorder = None
-    if decisions and out_dir is not None:
-        from cocreate_ma.record.decisions import DecisionRecorder
-
-        recorder = DecisionRecorder(players, out_dir)
     recorded = {
         "scenario": spec.as_dict(),
-        **(meta or {}),
+        **options.meta,
         "duration_s": env.max_cycles / env.world.config.control_hz,
     }
     try:
-        return run_session(
-            env,
-            players,
-            seed,
-            out_dir=out_dir,
-            meta=recorded,
-            progress=progress,
-            on_step=recorder,
-            overwrite=overwrite,
-            resume=resume,
-        )
+        return run_session(env, players, seed, replace(options, meta=recorded))
     finally:
         env.close()
-        if recorder is not None:
-            recorder.close()  # what was decided is kept even if the session failed
 
 
 class Interrupted(KeyboardInterrupt):

@@ -80,3 +80,17 @@ def test_two_agents_both_recorded_and_a_run_without_file_says_so(tmp_path):
     assert set(table.column("seat").to_pylist()) == {0, 1}
     with pytest.raises(FileNotFoundError, match="without snapshots"):
         decisions.load(tmp_path)
+
+
+def test_run_session_writes_decisions_and_still_calls_on_step(tmp_path, runs):
+    from cocreate_ma import scenario
+    from cocreate_ma.session import SessionOptions, run_session
+
+    spec = scenario.load("paper_condition_2")
+    env = spec.make_env(duration_s=8)
+    seen = []
+    options = SessionOptions(out_dir=tmp_path, decisions=True, on_step=lambda e: seen.append(1))
+    trajectory = run_session(env, spec.make_players(), 5, options)
+    env.close()
+    assert len(seen) == len(trajectory)  # after the reset and after every step
+    assert decisions.load(tmp_path) == decisions.load(runs[0])  # as cocreate run writes it

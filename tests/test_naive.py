@@ -13,7 +13,7 @@ import cocreate_ma
 from cocreate_ma import games
 from cocreate_ma.environment.parallel import CoCreationEnv
 from cocreate_ma.players import registry as roster
-from cocreate_ma.session import run_session
+from cocreate_ma.session import SessionOptions, run_session
 from cocreate_ma.testing import check_player
 from partners.baselines import RandomPlayer, Still
 from partners.naive import POPULATION, NaiveParticipant
@@ -164,7 +164,9 @@ def test_the_sidecar_records_the_drawn_participant(tmp_path: Path) -> None:
     env = CoCreationEnv(max_cycles=4)
     participant = NaiveParticipant()
     medians = dict(participant.participant)
-    trajectory = run_session(env, [RandomPlayer(), participant], seed=3, out_dir=tmp_path)
+    trajectory = run_session(
+        env, [RandomPlayer(), participant], seed=3, options=SessionOptions(out_dir=tmp_path)
+    )
     env.close()
     recorded = trajectory.meta["players"][1]["params"]
     assert {k: recorded[k] for k in medians} == participant.participant

@@ -336,7 +336,7 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
 def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_path):
     """The recorded steps are replayed; the person plays on from where the hand is."""
     from cocreate_ma.environment.parallel import CoCreationEnv
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
     from partners.passer import ResponsivePasser
 
     def person(key):
@@ -355,10 +355,17 @@ def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_pa
     first, _ = person("left")
     assert first.live and not Person(seat=1).live  # a log or no input replays
     with pytest.raises(KeyboardInterrupt):
-        run_session(env, [ResponsivePasser(), first], 5, out_dir=tmp_path / "r", on_step=interrupt)
+        run_session(
+            env,
+            [ResponsivePasser(), first],
+            5,
+            SessionOptions(out_dir=tmp_path / "r", on_step=interrupt),
+        )
     recorded = Trajectory.load(tmp_path / "r")
     again, live = person("right")
-    resumed = run_session(env, [ResponsivePasser(), again], 5, out_dir=tmp_path / "r", resume=True)
+    resumed = run_session(
+        env, [ResponsivePasser(), again], 5, SessionOptions(out_dir=tmp_path / "r", resume=True)
+    )
     env.close()
     n = len(recorded)
     assert tables_equal(resumed.table.slice(0, n), recorded.table)

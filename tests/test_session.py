@@ -10,7 +10,7 @@ import pytest
 import cocreate_ma
 from cocreate_ma.players.contracts import Decision
 from cocreate_ma.record.trajectory import FORMAT_VERSION, Trajectory, TrajectoryError, tables_equal
-from cocreate_ma.session import run_session, spawn_seeds
+from cocreate_ma.session import SessionOptions, run_session, spawn_seeds
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 from partners.replay import ReplayPlayer
@@ -54,7 +54,7 @@ def test_replaying_a_seat_reproduces_the_session(tmp_path):
 
 def test_progress_bar_does_not_change_the_session():
     env = cocreate_ma.parallel_env(duration_s=2)
-    a = run_session(env, [RandomPlayer(), RandomPlayer()], 0, progress=True)
+    a = run_session(env, [RandomPlayer(), RandomPlayer()], 0, SessionOptions(progress=True))
     b = play([RandomPlayer(), RandomPlayer()], 0, seconds=2)
     assert a == b
 
@@ -90,10 +90,15 @@ def interrupt_at(step: int):
     return on_step
 
 
+def resuming(out):
+    """The options of a session that continues the record in ``out``."""
+    return SessionOptions(out_dir=out, resume=True)
+
+
 def interrupted(env, players, out, at=50):
     """Run a seed-3 session into ``out``, interrupted after ``at`` steps; the record it left."""
     with pytest.raises(KeyboardInterrupt):
-        run_session(env, players, 3, out_dir=out, on_step=interrupt_at(at))
+        run_session(env, players, 3, SessionOptions(out_dir=out, on_step=interrupt_at(at)))
     return Trajectory.load(out)
 
 
@@ -101,8 +106,7 @@ def test_resume_in_process_equals_the_uninterrupted_session(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
     recorded = interrupted(env, [RandomPlayer(), ResponsivePasser()], tmp_path / "r")
     assert recorded.meta["status"] == "interrupted"
-    resumed = run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                          resume=True)  # fmt: skip
+    resumed = run_session(env, [RandomPlayer(), ResponsivePasser()], 3, resuming(tmp_path / "r"))
     assert resumed == play([RandomPlayer(), ResponsivePasser()], 3, seconds=4)
     assert resumed.meta["resumed"] == [{"after_rows": 51}]  # the interrupt flushed every row
 
@@ -111,13 +115,11 @@ def test_a_replay_that_differs_from_the_record_is_refused(tmp_path, monkeypatch)
     env = cocreate_ma.parallel_env(duration_s=4)
     interrupted(env, [RandomPlayer(), ResponsivePasser()], tmp_path / "r")
     with pytest.raises(TrajectoryError, match="recorded with other players"):
-        run_session(env, [RandomPlayer(2.0), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    resume=True)  # fmt: skip
+        run_session(env, [RandomPlayer(2.0), ResponsivePasser()], 3, resuming(tmp_path / "r"))
     # Same parameters, but the player's code changed since: caught at its first step.
     monkeypatch.setattr(RandomPlayer, "act", lambda self, obs: Decision(np.full(3, 0.5)))
     with pytest.raises(TrajectoryError, match=r"replayed step 1 differs .* seat0_action"):
-        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    resume=True)  # fmt: skip
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, resuming(tmp_path / "r"))
     assert len(Trajectory.load(tmp_path / "r")) == 51  # the record is untouched
 
 
@@ -143,8 +145,7 @@ def test_a_record_of_the_older_writer_resumes(tmp_path, monkeypatch):
         m.setattr("cocreate_ma.record.writer.split_info", _old_split)
         recorded = interrupted(env, [Scored(), ResponsivePasser()], tmp_path / "r")
     assert '"score"' in recorded.table.column("seat0_info")[5].as_py()  # the old text
-    resumed = run_session(env, [Scored(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                          resume=True)  # fmt: skip
+    resumed = run_session(env, [Scored(), ResponsivePasser()], 3, resuming(tmp_path / "r"))
     whole = play([Scored(), ResponsivePasser()], 3, seconds=4)
     assert resumed.infos(0) == whole.infos(0) and resumed.infos(1) == whole.infos(1)
     same = [n for n in whole.table.column_names if not n.endswith("_info")]
@@ -164,8 +165,7 @@ class NumpyPerson(Person):
 def test_a_live_seat_with_numpy_info_resumes(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
     recorded = interrupted(env, [NumpyPerson(), ResponsivePasser()], tmp_path / "r")
-    resumed = run_session(env, [NumpyPerson(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                          resume=True)  # fmt: skip
+    resumed = run_session(env, [NumpyPerson(), ResponsivePasser()], 3, resuming(tmp_path / "r"))
     assert len(resumed) == 81
     assert resumed.infos(0)[: len(recorded)] == recorded.infos(0)
 
@@ -174,8 +174,7 @@ def test_a_live_seat_replays_its_recorded_actions_then_goes_on_live(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=4)
     recorded = interrupted(env, [Person(), ResponsivePasser()], tmp_path / "r")
     person = Person()
-    resumed = run_session(env, [person, ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                          resume=True)  # fmt: skip
+    resumed = run_session(env, [person, ResponsivePasser()], 3, resuming(tmp_path / "r"))
     assert person.acted == 80 - (len(recorded) - 1)  # asked only after the recorded steps
     assert tables_equal(resumed.table.slice(0, len(recorded)), recorded.table)
     assert len(resumed) == 81
@@ -191,13 +190,14 @@ def test_a_record_of_another_package_version_is_not_resumed(tmp_path):
     with pytest.raises(
         TrajectoryError, match=r"recorded by cocreate_ma 0\.1\.0, this is .* --force"
     ):
-        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r",
-                    resume=True)  # fmt: skip
+        run_session(env, [RandomPlayer(), ResponsivePasser()], 3, resuming(tmp_path / "r"))
 
 
 def test_a_record_of_a_newer_format_is_refused_in_one_line(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=2)
-    run_session(env, [RandomPlayer(), ResponsivePasser()], 3, out_dir=tmp_path / "r")
+    run_session(
+        env, [RandomPlayer(), ResponsivePasser()], 3, SessionOptions(out_dir=tmp_path / "r")
+    )
     sidecar = tmp_path / "r" / "trajectory.json"
     meta = json.loads(sidecar.read_text())
     assert meta["format"] == FORMAT_VERSION

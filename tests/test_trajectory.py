@@ -19,7 +19,7 @@ import cocreate_ma
 from cocreate_ma.players.contracts import Decision
 from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, to_json
 from cocreate_ma.record.writer import TrajectoryWriter
-from cocreate_ma.session import run_session
+from cocreate_ma.session import SessionOptions, run_session
 from cocreate_ma.world.events import detect_events
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
@@ -28,7 +28,10 @@ from partners.passer import ResponsivePasser
 def session(tmp_path=None, seed=0, seconds=6.0):
     env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="seat_0")
     return run_session(
-        env, [RandomPlayer(), ResponsivePasser()], seed, out_dir=tmp_path, meta={"note": "t"}
+        env,
+        [RandomPlayer(), ResponsivePasser()],
+        seed,
+        SessionOptions(out_dir=tmp_path, meta={"note": "t"}),
     )
 
 
@@ -86,7 +89,9 @@ class Crash:
 def test_a_crash_keeps_what_was_recorded(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=10)
     with pytest.raises(RuntimeError, match="player crashed"):
-        run_session(env, [Crash(after=70), RandomPlayer()], 0, out_dir=tmp_path / "run")
+        run_session(
+            env, [Crash(after=70), RandomPlayer()], 0, SessionOptions(out_dir=tmp_path / "run")
+        )
     assert not (tmp_path / "run" / DATA_FILE).exists()
     partial = Trajectory.load(tmp_path / "run")
     assert len(partial) == 71  # the reset row and every completed step
@@ -99,7 +104,7 @@ def test_a_killed_process_leaves_a_readable_file(tmp_path):
     script = textwrap.dedent(
         f"""
         import os, signal, cocreate_ma
-        from cocreate_ma.session import run_session
+        from cocreate_ma.session import SessionOptions, run_session
         from partners.baselines import RandomPlayer
 
         class Killer(RandomPlayer):
@@ -109,7 +114,8 @@ def test_a_killed_process_leaves_a_readable_file(tmp_path):
                     os.kill(os.getpid(), signal.SIGKILL)
 
         env = cocreate_ma.parallel_env(duration_s=60)
-        run_session(env, [Killer(), RandomPlayer()], 0, out_dir={str(tmp_path / "run")!r})
+        options = SessionOptions(out_dir={str(tmp_path / "run")!r})
+        run_session(env, [Killer(), RandomPlayer()], 0, options)
         """
     )
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, timeout=120)
@@ -156,7 +162,9 @@ class BadInfo(Crash):
 def test_a_bad_row_keeps_the_rows_before_it_and_says_why(tmp_path):
     env = cocreate_ma.parallel_env(duration_s=10)
     with pytest.raises(TypeError):
-        run_session(env, [BadInfo(after=30), RandomPlayer()], 0, out_dir=tmp_path / "run")
+        run_session(
+            env, [BadInfo(after=30), RandomPlayer()], 0, SessionOptions(out_dir=tmp_path / "run")
+        )
     partial = Trajectory.load(tmp_path / "run")
     assert partial.meta["status"] == "aborted" and len(partial) == 31
 
@@ -313,7 +321,7 @@ def test_declared_finite_floats_live_in_their_columns_and_infos_come_back_exactl
 ):
     env = cocreate_ma.parallel_env(duration_s=1)
     out = tmp_path / "run" if on_disk else None
-    traj = run_session(env, [Declaring(), RandomPlayer()], 0, out_dir=out)
+    traj = run_session(env, [Declaring(), RandomPlayer()], 0, SessionOptions(out_dir=out))
     if on_disk:
         traj = Trajectory.load(out)
     said = [INFOS[i % len(INFOS)] for i in range(len(traj) - 1)]
@@ -334,10 +342,11 @@ def test_a_session_never_imports_pandas(tmp_path):
         f"""
         import sys
         from cocreate_ma import scenario
-        from cocreate_ma.session import run_scenario
+        from cocreate_ma.session import SessionOptions, run_scenario
         from cocreate_ma.record.trajectory import Trajectory
         spec = scenario.load("paper_condition_2")
-        run_scenario(spec, 0, duration_s=3.0, out_dir={str(tmp_path / "run")!r}, decisions=True)
+        options = SessionOptions(out_dir={str(tmp_path / "run")!r}, decisions=True)
+        run_scenario(spec, 0, options=options, duration_s=3.0)
         Trajectory.load({str(tmp_path / "run")!r}).infos(0)
         assert "pandas" not in sys.modules, "pandas was imported"
         """

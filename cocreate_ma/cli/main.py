@@ -174,7 +174,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_session(args: argparse.Namespace) -> int:
     from cocreate_ma.record.trajectory import has_trajectory
-    from cocreate_ma.session import run_scenario
+    from cocreate_ma.session import SessionOptions, run_scenario
 
     spec = scenario.load(args.scenario)
     seed = spec.seed if args.seed is None else args.seed
@@ -195,16 +195,14 @@ def _run_session(args: argparse.Namespace) -> int:
         raise UserError(f"--resume: no trajectory in {out} to continue")
     _warn_size(args.duration if args.duration is not None else spec.duration_s)
     video = _video_path(args.video, out)
-    trajectory = run_scenario(
-        spec,
-        seed,
-        duration_s=args.duration,
+    options = SessionOptions(
         out_dir=out,
         decisions=not args.no_decisions,
         progress=not args.quiet,
         overwrite=args.force,
         resume=args.resume,
     )
+    trajectory = run_scenario(spec, seed, options=options, duration_s=args.duration)
     summary, catalogue = run_summary.write_summary(trajectory, out)
     if video is not None:
         from cocreate_ma.live.viewer import write_run_video

@@ -173,12 +173,11 @@ def replay_input_log(
     meta = _meta(spec, env, seat, hdr["input"], mapping, hdr["speed"], replaced, names)
     meta["replay_of"] = str(path)
     run_dir = Path(out) if out is not None else Path(path).parent / "replay"
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
 
+    options = SessionOptions(out_dir=run_dir, meta=meta, overwrite=overwrite)
     try:
-        trajectory = run_session(
-            env, players, int(hdr["seed"]), out_dir=run_dir, meta=meta, overwrite=overwrite
-        )
+        trajectory = run_session(env, players, int(hdr["seed"]), options)
     finally:
         env.close()
     result = _finish(trajectory, run_dir, "complete")
@@ -274,7 +273,7 @@ def _session_main(
     can delay a frame. Sends each step's row, the panel's values and its lag
     to ``outbox``, then ``("done", info)``.
     """
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
 
     spec = scenario.load(job["scenario_source"])
     env = spec.make_env(duration_s=job["duration_s"])
@@ -315,15 +314,10 @@ def _session_main(
     info: dict[str, Any] = {"error": None, "stopped": ""}
     _warm_up()
     try:
-        run_session(
-            env,
-            players,
-            job["seed"],
-            out_dir=job["run_dir"],
-            meta=job["meta"],
-            on_step=on_step,
-            overwrite=job["overwrite"],
+        options = SessionOptions(
+            out_dir=job["run_dir"], meta=job["meta"], on_step=on_step, overwrite=job["overwrite"]
         )
+        run_session(env, players, job["seed"], options)
         live_input.close(steps[0], "complete")
     except SessionStopped as exc:
         info["stopped"] = str(exc)

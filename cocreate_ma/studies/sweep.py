@@ -86,7 +86,7 @@ def run_job(job: Job) -> dict[str, Any]:
     from cocreate_ma import games, scenario
     from cocreate_ma.analysis.diagnose import diagnose
     from cocreate_ma.players import registry as roster
-    from cocreate_ma.session import run_scenario
+    from cocreate_ma.session import SessionOptions, run_scenario
 
     spec = scenario.load(job.scenario)
     players = [
@@ -94,16 +94,11 @@ def run_job(job: Job) -> dict[str, Any]:
         for seat, override in zip(spec.seats, job.seats, strict=True)
     ]
     # overwrite: a job runs from its seed, so what an interrupted attempt left is replaced.
-    trajectory = run_scenario(
-        spec,
-        job.seed,
-        players,
-        duration_s=job.duration_s,
-        out_dir=job.out_dir,
-        meta={"label": job.label, "seats": _seat_names(spec, job)},
-        decisions=job.decisions,
-        overwrite=True,
+    meta = {"label": job.label, "seats": _seat_names(spec, job)}
+    options = SessionOptions(
+        out_dir=job.out_dir, meta=meta, decisions=job.decisions, overwrite=True
     )
+    trajectory = run_scenario(spec, job.seed, players, options, duration_s=job.duration_s)
     catalogue = games.detect(trajectory)
     per_game: dict[str, dict[str, Any]] = {}
     for name in games.DETECTORS:
