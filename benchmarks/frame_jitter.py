@@ -62,12 +62,14 @@ def run(
     with tempfile.TemporaryDirectory() as tmp:
         result = play.play(
             scenario,
-            seat=1,
-            duration_s=seconds,
-            out=tmp,
-            fps=fps,
-            before_frame=_script(),
-            echo=lambda _: None,
+            play.PlayOptions(
+                seat=1,
+                duration_s=seconds,
+                out=tmp,
+                fps=fps,
+                before_frame=_script(),
+                echo=lambda _: None,
+            ),
         )
         rows = list(viewer.iter_rows(result.trajectory))
     frames = play.jitter_ms(result.frame_times_s)

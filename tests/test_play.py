@@ -55,12 +55,9 @@ def test_keyboard_session_is_recorded_and_its_input_log_replays_it_identically(t
     out = tmp_path / "live"
     result = play.play(
         "ball_passing",
-        seat=1,
-        duration_s=3,
-        out=out,
-        speed=SPEED,
-        before_frame=script,
-        echo=lambda _: None,
+        play.PlayOptions(
+            seat=1, duration_s=3, out=out, speed=SPEED, before_frame=script, echo=lambda _: None
+        ),
     )
     assert script.posted == 4 and result.status == "complete"
     meta = json.loads((out / "trajectory.json").read_text())
@@ -175,7 +172,10 @@ def test_a_mapping_file_overrides_pad_and_keys(tmp_path):
 
 def test_no_pad_found_is_said_before_anything_starts(tmp_path, capsys):
     with pytest.raises(play.PlayError, match="no game pad found"):
-        play.play("ball_passing", input="gamepad", out=tmp_path / "x", echo=lambda _: None)
+        play.play(
+            "ball_passing",
+            play.PlayOptions(input="gamepad", out=tmp_path / "x", echo=lambda _: None),
+        )
     assert not (tmp_path / "x").exists()
     code = cli.main(["play", "ball_passing", "--input", "gamepad", "--out", str(tmp_path / "y")])
     assert code == 2
@@ -192,12 +192,9 @@ def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     messages = []
     result = play.play(
         "rolling",
-        seat=1,
-        duration_s=10,
-        out=out,
-        speed=SPEED,
-        before_frame=script,
-        echo=messages.append,
+        play.PlayOptions(
+            seat=1, duration_s=10, out=out, speed=SPEED, before_frame=script, echo=messages.append
+        ),
     )
     assert result.status == "window closed"
     meta = json.loads((out / "trajectory.json").read_text())
@@ -232,14 +229,16 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     messages = []
     result = play.play(
         "ball_passing",
-        seat=1,
-        input="gamepad",
-        duration_s=2,
-        out=out,
-        speed=SPEED,
-        pad_required=False,
-        before_frame=before_frame,
-        echo=messages.append,
+        play.PlayOptions(
+            seat=1,
+            input="gamepad",
+            duration_s=2,
+            out=out,
+            speed=SPEED,
+            pad_required=False,
+            before_frame=before_frame,
+            echo=messages.append,
+        ),
     )
     assert result.status == "complete" and len(result.trajectory) == 41
     held = paused_frames[2:15]  # once the pause took hold, time stood still
@@ -262,7 +261,9 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
 
 def test_replay_of_an_input_log_needs_its_own_scenario(tmp_path):
     out = tmp_path / "live"
-    play.play("ball_passing", duration_s=0.5, out=out, speed=SPEED, echo=lambda _: None)
+    play.play(
+        "ball_passing", play.PlayOptions(duration_s=0.5, out=out, speed=SPEED, echo=lambda _: None)
+    )
     log = LoggedInput(out / play.INPUT_LOG)
     assert log.header["scenario"] == "ball_passing" and log.end["steps"] == 10
     with pytest.raises(play.PlayError, match="recorded with scenario 'ball_passing'"):

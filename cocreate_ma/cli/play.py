@@ -107,16 +107,18 @@ def _play(args: argparse.Namespace) -> int:
         mapping = load_mapping(args.mapping) if args.mapping else InputMapping()
         result = play.play(
             args.scenario,
-            seat=args.seat,
-            input=args.input,
-            duration_s=args.duration,
-            out=args.out,
-            seed=args.seed,
-            mapping=mapping,
-            panel=args.panel,
-            speed=args.speed,
-            fps=args.fps,
-            overwrite=args.force,
+            play.PlayOptions(
+                seat=args.seat,
+                input=args.input,
+                duration_s=args.duration,
+                out=args.out,
+                seed=args.seed,
+                mapping=mapping,
+                panel=args.panel,
+                speed=args.speed,
+                fps=args.fps,
+                overwrite=args.force,
+            ),
         )
     print(run_summary.catalogue_table(result.catalogue))
     if result.frame_times_s:

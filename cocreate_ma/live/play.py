@@ -20,7 +20,7 @@ Two processes keep the time:
 
 The person's events enter the action of the control step at which the
 session thread takes them, and the input log records that step; so
-``play(..., input_log=FILE)`` replays the log without a window, as fast as
+``replay_input_log(FILE)`` replays the log without a window, as fast as
 the machine goes, and gives the identical trajectory (the same seed and the
 same other player are taken from the log).
 
@@ -35,7 +35,7 @@ The session process and the replay are in :mod:`cocreate_ma.live.play_session`,
 the window's loop in :mod:`cocreate_ma.live.play_window`; :func:`play` puts them
 together.
 
-``speed`` runs the session that many times faster than real time. It is
+``PlayOptions.speed`` runs the session that many times faster than real time. It is
 for tests and demonstrations: a person cannot play at any pace but 1.
 """
 
@@ -46,6 +46,7 @@ import multiprocessing
 import os
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -83,6 +84,7 @@ __all__ = [
     "NO_PAD",
     "UNPLUGGED",
     "PlayError",
+    "PlayOptions",
     "PlayResult",
     "SessionStopped",
     "jitter_ms",
@@ -92,34 +94,17 @@ __all__ = [
 ]
 
 
-def play(
-    scenario_name: str | os.PathLike[str],
-    *,
-    seat: int = 1,
-    input: str = "keyboard",
-    duration_s: float | None = None,
-    out: str | os.PathLike[str] | None = None,
-    seed: int | None = None,
-    mapping: InputMapping | None = None,
-    panel: bool = False,
-    speed: float = 1.0,
-    fps: float = 30.0,
-    size: tuple[int, int] = (640, 360),
-    pad_required: bool = True,
-    overwrite: bool = False,
-    before_frame: Callable[[float], None] | None = None,
-    echo: Callable[[str], None] | None = None,
-) -> PlayResult:
-    """Play a scenario live in a window (see the module docstring).
+@dataclass(frozen=True)
+class PlayOptions:
+    """The settings of one live play session (:func:`play`).
 
-    Args:
-        scenario_name: A scenario name or file.
+    Attributes:
         seat: The person's seat (0 left, 1 right).
         input: ``"gamepad"``, ``"keyboard"`` or ``"mouse"``.
         duration_s: Simulated seconds (default: the scenario's).
         out: Run directory (default ``runs/ID-play-seatN-TIMESTAMP``).
         seed: Session seed (default: the scenario's).
-        mapping: Controls (default :class:`~cocreate_ma.live.input_map.InputMapping`).
+        mapping: Controls.
         panel: Show the other player's motiv, ruled and habit and the games
             detected so far beside the scene (the paper's participants did not
             see this: off by default).
@@ -133,73 +118,99 @@ def play(
             simulated time of the latest recorded step (-1 before the first);
             tests post synthetic events here.
         echo: Where messages for the person go (default: stderr).
+    """
+
+    seat: int = 1
+    input: str = "keyboard"
+    duration_s: float | None = None
+    out: str | os.PathLike[str] | None = None
+    seed: int | None = None
+    mapping: InputMapping = field(default_factory=InputMapping)
+    panel: bool = False
+    speed: float = 1.0
+    fps: float = 30.0
+    size: tuple[int, int] = (640, 360)
+    pad_required: bool = True
+    overwrite: bool = False
+    before_frame: Callable[[float], None] | None = None
+    echo: Callable[[str], None] | None = None
+
+
+def play(scenario_name: str | os.PathLike[str], options: PlayOptions | None = None) -> PlayResult:
+    """Play a scenario live in a window (see the module docstring).
+
+    Args:
+        scenario_name: A scenario name or file.
+        options: The session's settings (default: :class:`PlayOptions`'s).
 
     Raises:
         PlayError: No game pad found, or a bad argument (one line).
     """
-    say = echo or (lambda text: print(f"cocreate play: {text}", file=sys.stderr, flush=True))
-    if input not in INPUTS:
-        raise PlayError(f"--input must be one of {', '.join(INPUTS)}, got {input!r}")
-    if seat not in (0, 1):
-        raise PlayError(f"--seat must be 0 or 1, got {seat}")
-    if not (math.isfinite(speed) and speed > 0) or not (math.isfinite(fps) and fps > 0):
-        raise PlayError(f"speed and fps must be positive, got {speed}, {fps}")
+    o = options or PlayOptions()
+    say = o.echo or (lambda text: print(f"cocreate play: {text}", file=sys.stderr, flush=True))
+    if o.input not in INPUTS:
+        raise PlayError(f"--input must be one of {', '.join(INPUTS)}, got {o.input!r}")
+    if o.seat not in (0, 1):
+        raise PlayError(f"--seat must be 0 or 1, got {o.seat}")
+    if not (math.isfinite(o.speed) and o.speed > 0) or not (math.isfinite(o.fps) and o.fps > 0):
+        raise PlayError(f"speed and fps must be positive, got {o.speed}, {o.fps}")
     spec = scenario.load(scenario_name)
-    seed = spec.seed if seed is None else int(seed)
-    mapping = mapping or InputMapping()
-    run_dir = Path(out) if out is not None else _default_out(spec.id, seat)
-    if has_trajectory(run_dir) and not overwrite:
+    seed = spec.seed if o.seed is None else int(o.seed)
+    run_dir = Path(o.out) if o.out is not None else _default_out(spec.id, o.seat)
+    if has_trajectory(run_dir) and not o.overwrite:
         raise PlayError(f"{run_dir} already holds a trajectory: replace it with --force")
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
     import pygame  # only now: `cocreate play --help` and replays need no SDL
 
     pygame.init()
     try:
-        pad = _open_pad(pygame) if input == "gamepad" else None
-        if input == "gamepad" and pad is None and pad_required:
+        pad = _open_pad(pygame) if o.input == "gamepad" else None
+        if o.input == "gamepad" and pad is None and o.pad_required:
             raise PlayError(NO_PAD)
-        env = spec.make_env(duration_s=duration_s)  # for its numbers: never reset here
+        env = spec.make_env(duration_s=o.duration_s)  # for its numbers: never reset here
         hz = env.world.config.control_hz
         run_dir.mkdir(parents=True, exist_ok=True)
         context = multiprocessing.get_context("spawn")  # a fresh interpreter: no SDL, no threads
         shared = _Live(context)
-        clock = _WindowClock(speed, shared.paused)
-        header = _header(spec, seat, input, mapping, seed, env.max_cycles / hz, hz, speed)
+        clock = _WindowClock(o.speed, shared.paused)
+        header = _header(spec, o.seat, o.input, o.mapping, seed, env.max_cycles / hz, hz, o.speed)
         header["pad"] = pad.get_name() if pad is not None else None
         names = list(seat_names({"scenario": spec.as_dict()}))
-        names[seat] = f"person ({input})"
-        meta = _meta(spec, env, seat, input, mapping, speed, spec.seats[seat].player, names)
-        renderer = Renderer(env.world.config, size, names, duration_s=env.max_cycles / hz)
+        names[o.seat] = f"person ({o.input})"
+        meta = _meta(
+            spec, env, o.seat, o.input, o.mapping, o.speed, spec.seats[o.seat].player, names
+        )
+        renderer = Renderer(env.world.config, o.size, names, duration_s=env.max_cycles / hz)
         job = {
             "scenario_source": spec.source,
             "duration_s": env.max_cycles / hz,
-            "seat": seat,
-            "input": input,
-            "mapping": mapping.as_dict(),
+            "seat": o.seat,
+            "input": o.input,
+            "mapping": o.mapping.as_dict(),
             "seed": seed,
-            "speed": speed,
+            "speed": o.speed,
             "run_dir": run_dir,
             "meta": meta,
             "header": header,
-            "overwrite": overwrite,
+            "overwrite": o.overwrite,
         }
         session = _SessionProcess(context, job, shared, clock)
-        watcher = _GamesWatcher(run_dir, shared) if panel else None
+        watcher = _GamesWatcher(run_dir, shared) if o.panel else None
         say(
-            f"{spec.id}: you are seat {seat} ({'right' if seat else 'left'}), "
-            f"{input}; {env.max_cycles / hz:g} s at {hz} Hz; close the window to stop"
+            f"{spec.id}: you are seat {o.seat} ({'right' if o.seat else 'left'}), "
+            f"{o.input}; {env.max_cycles / hz:g} s at {hz} Hz; close the window to stop"
         )
-        window = _Window(pygame, renderer, panel, size)
+        window = _Window(pygame, renderer, o.panel, o.size)
         frames = window.run(
             session,
             _Inbox(session.inbox, clock),
             clock,
             shared,
             pad,
-            input,
-            pad_required,
-            fps,
-            before_frame,
+            o.input,
+            o.pad_required,
+            o.fps,
+            o.before_frame,
             say,
             names,
             watcher,
