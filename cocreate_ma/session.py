@@ -7,7 +7,7 @@ deterministic, so the replayed steps are compared with the recorded rows and
 nothing is written until the record's end is reached; from there the
 session goes on and the record grows. The result is the trajectory an
 uninterrupted session would have written. A seat whose player is ``live``
-(a person, ``live = True`` on the player) cannot be re-run: during the
+(a person: :class:`~cocreate_ma.players.contracts.LiveSeat`) cannot be re-run: during the
 replay that seat's recorded actions are applied instead of asking the
 player, and the player takes over live from the last recorded step.
 """
@@ -27,7 +27,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from cocreate_ma.environment.parallel import AGENTS, CoCreationEnv
-from cocreate_ma.players.contracts import Decision, Player, Step
+from cocreate_ma.players.contracts import Decision, LiveSeat, Player, Step, info_fields
 from cocreate_ma.record.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.record.trajectory import Trajectory, row_info
 from cocreate_ma.record.writer import TrajectoryWriter
@@ -116,7 +116,7 @@ def _run(
 ) -> Trajectory:
     env_seed, *seat_seeds = spawn_seeds(seed)
     step = 0
-    fields = [tuple(getattr(p, "info_fields", ())) for p in players]
+    fields = [info_fields(p) for p in players]
     hz = env.world.config.control_hz
     # Players are reset before their parameters are recorded: a player that
     # draws its parameters from its seed (the naive participant) then
@@ -138,7 +138,7 @@ def _run(
         overwrite=options.overwrite,
         resume=options.resume,
     )
-    live = [bool(getattr(p, "live", False)) for p in players]
+    live = [isinstance(p, LiveSeat) and bool(p.live) for p in players]
     bar = _progress_bar(env.max_cycles) if options.progress else None
     start = time.perf_counter()
     # One BLAS thread: the agent's products are small, and a multithreaded

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.players.baselines import RandomPlayer, Still
-from cocreate_ma.players.contracts import Decision, Player, Step, contract_problems
+from cocreate_ma.players.contracts import Decision, Player, Step, contract_problems, info_fields
 from cocreate_ma.record.trajectory import Trajectory, to_json
 
 #: Grasp targets of a script: a closed hand (holds a ball it touches), an open one.
@@ -126,7 +126,7 @@ class _Watched:
 
     def __init__(self, player: Player, name: str) -> None:
         self.player = player
-        self.info_fields = tuple(getattr(player, "info_fields", ()))
+        self.info_fields = info_fields(player)
         self._name = name
         self._decisions: list[Decision] = []
 

@@ -13,6 +13,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from cocreate_ma import ENV_ID
+from cocreate_ma.environment.rewards import ResettableReward
 from cocreate_ma.world import observation as obs_layout
 from cocreate_ma.world.config import MAX_SUBSTEPS
 from cocreate_ma.world.events import Event, EventConfig, EventDetector
@@ -224,8 +225,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self.agents = list(AGENTS)
         self._state = self._world.state()
         self._detector.reset(self._state)
-        if callable(getattr(self.reward_fn, "reset", None)):
-            self.reward_fn.reset()  # type: ignore[union-attr]
+        if isinstance(self.reward_fn, ResettableReward):
+            self.reward_fn.reset()
         if self.render_mode == "human":
             self.render()
         return self._observations(self._state), self._infos(self._state, ())

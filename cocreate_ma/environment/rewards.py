@@ -4,8 +4,9 @@ The env has no task, so its rewards are 0 unless it is given a
 ``reward_fn(state, events) -> {agent: reward}`` (``CoCreationEnv(reward_fn=...)``):
 it is called after every step with the :class:`~cocreate_ma.world.state.WorldState`
 and the step's :class:`~cocreate_ma.world.events.Event` tuple; an agent it leaves
-out gets 0. If it has a ``reset()`` method, the env calls it on every
-``reset``, so a reward with memory starts each episode afresh. A reward that
+out gets 0. If it has a ``reset()`` method (:class:`ResettableReward`), the
+env calls it on every ``reset``, so a reward with memory starts each episode
+afresh. A reward that
 will be pickled (a vectorised env in subprocesses) must be a module-level
 class or function, not a lambda.
 
@@ -16,11 +17,21 @@ a pass is passed back.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol, runtime_checkable
 
 from cocreate_ma.world.events import Event
 from cocreate_ma.world.state import WorldState
 
 AGENTS = ("seat_0", "seat_1")
+
+
+@runtime_checkable
+class ResettableReward(Protocol):
+    """A reward function with memory: the env resets it with every episode."""
+
+    def reset(self) -> None:
+        """Forget the episode."""
+        ...
 
 
 class ReciprocatedPass:

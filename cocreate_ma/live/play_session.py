@@ -23,6 +23,7 @@ from cocreate_ma import scenario
 from cocreate_ma.live.input_map import InputMapping
 from cocreate_ma.live.person import LiveInput, LoggedInput, Person, seat_label
 from cocreate_ma.live.viewer import seat_names
+from cocreate_ma.players.contracts import TakesSnapshots
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports import run_summary
 from cocreate_ma.world.render import state_row
@@ -99,20 +100,17 @@ class _Clock:
 def _panel_values(player: Any) -> dict[str, float]:
     """The motiv, ruled and habit of a player's chosen action, if it has any.
 
-    Reads the agent's ``snapshot()`` (every action's values at its latest
-    decision, and the chosen ``action``) where the player offers one, else its
-    last decision's info; a player with neither gives nothing (the panel says
-    so). Read defensively: a panel must never stop a session.
+    Reads the player's snapshot (:class:`~cocreate_ma.players.contracts.TakesSnapshots`:
+    every action's values at its latest decision, and the chosen ``action``);
+    a player without one, or before its first decision, gives nothing (the
+    panel says so). Read defensively: a panel must never stop a session.
     """
     info: Any = None
-    snapshot = getattr(player, "snapshot", None)
-    if callable(snapshot):
+    if isinstance(player, TakesSnapshots):
         try:
-            info = snapshot()
+            info = player.snapshot()
         except Exception:
             info = None
-    if not isinstance(info, Mapping):
-        info = getattr(player, "_decision_info", None)
     if not isinstance(info, Mapping):
         return {}
     chosen = info.get("action")

@@ -5,13 +5,22 @@ human-modelled partner, a replay of a recorded seat, or a person at a game
 pad. The session loop only ever calls the three methods of :class:`Player`,
 so it never needs to know who sits where.
 
+A player may also offer optional capabilities, each a protocol of its own
+that the package checks with ``isinstance``: :class:`DeclaresInfoFields`
+(numeric info kept as trajectory columns), :class:`LiveSeat` (a person, who
+cannot be re-run when a session resumes), :class:`TakesSnapshots` and
+:class:`CountsDecisions` (every action's values at each decision, for
+``decisions.parquet`` and the play panel) and :class:`HasConfig` (a dataclass
+of parameters recorded in the sidecar). A player without one simply goes
+without what it gives.
+
 This module is pure (no pybullet): players import it without the physics.
 """
 
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -19,7 +28,20 @@ import numpy as np
 
 from cocreate_ma.world.events import Event
 
-__all__ = ["CONTRACT", "Decision", "Event", "Player", "Step", "contract_problems"]
+__all__ = [
+    "CONTRACT",
+    "CountsDecisions",
+    "Decision",
+    "DeclaresInfoFields",
+    "Event",
+    "HasConfig",
+    "LiveSeat",
+    "Player",
+    "Step",
+    "TakesSnapshots",
+    "contract_problems",
+    "info_fields",
+]
 
 
 @dataclass(frozen=True)
@@ -74,6 +96,84 @@ class Player(Protocol):
     def observe(self, step: Step) -> None:
         """Take in the outcome of the last control step."""
         ...
+
+
+@runtime_checkable
+class DeclaresInfoFields(Protocol):
+    """A player whose numeric ``Decision.info`` keys become trajectory columns.
+
+    Each key named in ``info_fields`` is stored as the float column
+    ``seat{N}_{key}`` (NaN where the info leaves it out or it is no number);
+    every other info key goes into the seat's text column.
+    """
+
+    @property
+    def info_fields(self) -> Sequence[str]:
+        """The numeric info keys to keep as columns, in column order."""
+        ...
+
+
+@runtime_checkable
+class LiveSeat(Protocol):
+    """A seat that may be played live, by a person, and so cannot be re-run.
+
+    While a session resumes, a seat whose ``live`` is true is not asked to
+    act: its recorded actions are replayed, and it takes over from the
+    record's last step.
+    """
+
+    @property
+    def live(self) -> bool:
+        """Whether the seat is played live now."""
+        ...
+
+
+@runtime_checkable
+class TakesSnapshots(Protocol):
+    """A player that can show every action's values at its latest decision."""
+
+    def snapshot(self) -> Mapping[str, Any] | None:
+        """The latest decision's values, or None before the first decision.
+
+        Returns:
+            ``decision`` (how many decisions so far), ``t_s`` (when it was
+            taken), ``action`` (the chosen index), and per value and rule
+            type an array over every action (e.g. ``motiv_partner``); reading
+            it changes nothing in the player.
+        """
+        ...
+
+
+@runtime_checkable
+class CountsDecisions(Protocol):
+    """A player that says cheaply how many decisions it has taken.
+
+    With :class:`TakesSnapshots`, a snapshot is then asked for only after a
+    step at which this count changed, instead of after every step.
+    """
+
+    @property
+    def decision_count(self) -> int:
+        """Decisions taken so far: the ``decision`` of the next snapshot."""
+        ...
+
+
+@runtime_checkable
+class HasConfig(Protocol):
+    """A player whose parameters are a dataclass, recorded whole in the sidecar.
+
+    A ``config`` that is no dataclass instance is not recorded.
+    """
+
+    @property
+    def config(self) -> Any:
+        """The player's parameters (a dataclass instance)."""
+        ...
+
+
+def info_fields(player: Any) -> tuple[str, ...]:
+    """The info keys ``player`` keeps as columns (:class:`DeclaresInfoFields`), or none."""
+    return tuple(player.info_fields) if isinstance(player, DeclaresInfoFields) else ()
 
 
 #: The methods a player must have, each called with one argument.

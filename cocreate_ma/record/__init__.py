@@ -4,6 +4,7 @@ Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`), its
 crash-safe writer (:mod:`.writer`), the per-decision snapshots
 (:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`), the
 provenance every sidecar carries (:mod:`.provenance`) and the measures of a
-record's actions (:mod:`.measures`). May import :mod:`cocreate_ma.world` and
-:mod:`cocreate_ma.fpenv`.
+record's actions (:mod:`.measures`). May import :mod:`cocreate_ma.world`,
+:mod:`cocreate_ma.fpenv` and the player contracts
+(:mod:`cocreate_ma.players.contracts`: what a player may offer a record).
 """

@@ -1,9 +1,10 @@
 """Per-decision snapshots: every action's values at every decision, beside the trajectory.
 
-A player that has a ``snapshot()`` method (the co-creation agent:
-:meth:`cocreate_ma.agent.CoCreationAgent.snapshot`) is asked for it after
-every control step, or, if it also has an integer ``decision_count``, after
-each step that count changed; each new decision becomes 125 rows of
+A player that takes snapshots (:class:`~cocreate_ma.players.contracts.TakesSnapshots`;
+the co-creation agent: :meth:`cocreate_ma.agent.CoCreationAgent.snapshot`) is
+asked for one after every control step, or, if it also counts its decisions
+(:class:`~cocreate_ma.players.contracts.CountsDecisions`), after each step
+that count changed; each new decision becomes 125 rows of
 ``decisions.parquet`` in the run directory, one per action. Players without
 the method are skipped, so a session of two partners writes no file.
 
@@ -22,7 +23,7 @@ same, row for row, as one without.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from cocreate_ma.players.contracts import CountsDecisions, TakesSnapshots
 from cocreate_ma.record.arrow_columns import from_numpy
 
 DECISIONS_FILE = "decisions.parquet"
@@ -58,26 +60,34 @@ class DecisionRecorder:
         self._step = -1  # the first call comes after the reset: row 0
         self._last = [0] * len(self.players)
         self._columns: dict[str, list[np.ndarray]] = {}
+        self._offers: list[tuple[bool, bool]] | None = None  # per seat: counts, snapshots
 
     def __call__(self, env: Any) -> None:
         """Record the decisions taken since the previous step."""
         if self.then is not None:
             self.then(env)
         self._step += 1
-        for seat, player in enumerate(self.players):
+        if self._offers is None:
+            # Asked once, after the players' reset, not every step: a
+            # protocol check costs about 13 us.
+            self._offers = [
+                (isinstance(p, CountsDecisions), isinstance(p, TakesSnapshots))
+                for p in self.players
+            ]
+        for seat, (player, (counts, snapshots)) in enumerate(
+            zip(self.players, self._offers, strict=True)
+        ):
             # A player that counts its decisions is asked for a snapshot only
             # after a new one: building one every step cost more than the rest.
-            count = getattr(player, "decision_count", None)
-            if isinstance(count, int) and count == self._last[seat]:
+            if counts and player.decision_count == self._last[seat]:
                 continue
-            take = getattr(player, "snapshot", None)
-            snap = take() if callable(take) else None
+            snap = player.snapshot() if snapshots else None
             if snap is None or int(snap["decision"]) == self._last[seat]:
                 continue
             self._last[seat] = int(snap["decision"])
             self._add(seat, snap)
 
-    def _add(self, seat: int, snap: dict[str, np.ndarray]) -> None:
+    def _add(self, seat: int, snap: Mapping[str, Any]) -> None:
         n = next(v.size for v in snap.values() if np.ndim(v) == 1)
         chosen = int(snap["action"])
         fixed = {

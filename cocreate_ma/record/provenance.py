@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma import fpenv
+from cocreate_ma.players.contracts import HasConfig
 
 #: The source checkout this package runs from (for an editable install).
 _ROOT = Path(__file__).resolve().parents[2]
@@ -84,14 +85,14 @@ def env_parameters(env: Any) -> dict[str, Any]:
 
 
 def player_parameters(player: Any) -> dict[str, Any]:
-    """A player's class and its public, plain-valued attributes."""
+    """A player's class, its public, plain-valued attributes and its dataclass ``config``."""
     cls = type(player)
     params: dict[str, Any] = {
         k: v
         for k, v in vars(player).items()
         if not k.startswith("_") and isinstance(v, int | float | str | bool | tuple | list)
     }
-    config = getattr(player, "config", None)
+    config = player.config if isinstance(player, HasConfig) else None
     if config is not None and hasattr(config, "__dataclass_fields__"):
         params["config"] = dataclasses.asdict(config)
     return {"class": f"{cls.__module__}:{cls.__qualname__}", "params": params}
