@@ -382,20 +382,12 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         return None
 
     def _show(self, frame: np.ndarray) -> None:
-        try:
-            import pygame
-        except ImportError as exc:  # pragma: no cover - depends on the install
-            raise RuntimeError(
-                "render_mode='human' needs pygame-ce: pip install 'cocreate_ma[human]'"
-            ) from exc
         if self._window is None:
-            pygame.init()
-            pygame.display.set_caption("cocreate_ma")
-            self._window = pygame.display.set_mode(self.render_size)
-        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
-        self._window.blit(surface, (0, 0))
-        pygame.event.pump()
-        pygame.display.flip()
+            from cocreate_ma.world.window import Window
+
+            self._window = Window(self.render_size, "cocreate_ma")
+        self._window.show(frame)
+        self._window.pump()  # the events stay on the queue for the caller
         self._pace()
 
     def _pace(self) -> None:
@@ -420,9 +412,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self.agents = []
         self._state = None
         if self._window is not None:
-            import pygame
-
-            pygame.display.quit()
+            self._window.close()
             self._window = None
         self._pace_origin = None
 

@@ -78,6 +78,7 @@ from cocreate_ma.live.play_window import (
 from cocreate_ma.live.viewer import seat_names
 from cocreate_ma.record.trajectory import Trajectory, has_trajectory
 from cocreate_ma.world.render import Renderer
+from cocreate_ma.world.window import load_pygame
 
 __all__ = [
     "INPUT_LOG",
@@ -159,10 +160,9 @@ def play(scenario_name: str | os.PathLike[str], options: PlayOptions | None = No
     run_dir = Path(o.out) if o.out is not None else _default_out(spec.id, o.seat)
     if has_trajectory(run_dir) and not o.overwrite:
         raise PlayError(f"{run_dir} already holds a trajectory: replace it with --force")
-    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
-    import pygame  # only now: `cocreate play --help` and replays need no SDL
-
-    pygame.init()
+    pygame = load_pygame()  # only now: `cocreate play --help` and replays need no SDL
+    pygame.init()  # before the window: the pad is looked for first
+    window = None
     try:
         pad = _open_pad(pygame) if o.input == "gamepad" else None
         if o.input == "gamepad" and pad is None and o.pad_required:
@@ -200,7 +200,7 @@ def play(scenario_name: str | os.PathLike[str], options: PlayOptions | None = No
             f"{spec.id}: you are seat {o.seat} ({'right' if o.seat else 'left'}), "
             f"{o.input}; {env.max_cycles / hz:g} s at {hz} Hz; close the window to stop"
         )
-        window = _Window(pygame, renderer, o.panel, o.size)
+        window = _Window(renderer, o.panel, o.size)
         frames = window.run(
             session,
             _Inbox(session.inbox, clock),
@@ -216,6 +216,8 @@ def play(scenario_name: str | os.PathLike[str], options: PlayOptions | None = No
             watcher,
         )
     finally:
+        if window is not None:
+            window.close()
         pygame.quit()
     if shared.error is not None:
         raise PlayError(f"the session failed: {shared.error} (what was recorded is in {run_dir})")

@@ -20,6 +20,7 @@ from cocreate_ma import games
 from cocreate_ma.live.play_session import PlayError, _Clock, _session_main
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.world.render import GameSpan, Renderer
+from cocreate_ma.world.window import Window, load_pygame
 
 NO_PAD = (
     "no game pad found: plug one in (any pad SDL knows; a DualShock 3 needs its USB cable "
@@ -170,21 +171,25 @@ class _GamesWatcher:
 
 
 class _Window:
-    """The window's loop: input events in, frames out, at a fixed rate."""
+    """The play window's loop: input events in, frames out, at a fixed rate.
 
-    def __init__(self, pygame: Any, renderer: Renderer, panel: bool, size: tuple[int, int]):
-        self.pg = pygame
+    Raises:
+        PlayError: No window can be opened (no display).
+    """
+
+    def __init__(self, renderer: Renderer, panel: bool, size: tuple[int, int]):
         self.renderer = renderer
         self.panel = panel
         width = size[0] + (renderer.panel_width if panel else 0)
+        pygame = load_pygame()
         try:
-            self.screen = pygame.display.set_mode((width, size[1]))
+            self.window = Window((width, size[1]), "cocreate play")
         except pygame.error as exc:
             raise PlayError(
                 f"cannot open a window ({exc}); play needs a display "
                 "(or SDL_VIDEODRIVER=dummy to run without one)"
             ) from exc
-        pygame.display.set_caption("cocreate play")
+        self.pg: Any = self.window.pygame
         self.status = ""
 
     def run(
@@ -202,7 +207,6 @@ class _Window:
         names: Sequence[str],
         watcher: _GamesWatcher | None,
     ) -> list[float]:
-        pg = self.pg
         frame_s = 1.0 / fps
         times: list[float] = []
         pad_id = pad.get_instance_id() if pad is not None else None
@@ -216,7 +220,7 @@ class _Window:
                     with shared.lock:
                         shown_s = float(shared.row["t_s"]) if shared.row is not None else -1.0
                     before_frame(shown_s)
-                for event in pg.event.get():
+                for event in self.window.events():
                     pad, pad_id = self._handle(
                         event, live_input, clock, shared, pad, pad_id, input_name, pad_required, say
                     )
@@ -239,6 +243,10 @@ class _Window:
             if watcher is not None:
                 watcher.done.set()
         return times
+
+    def close(self) -> None:
+        """Close the window."""
+        self.window.close()
 
     def _handle(
         self,
@@ -286,7 +294,6 @@ class _Window:
 
     def _draw(self, shared: _Live, names: Sequence[str]) -> bool:
         """Draw the latest recorded state; False while there is none yet."""
-        pg = self.pg
         with shared.lock:
             row, values = shared.row, dict(shared.values)
         if row is None:
@@ -294,11 +301,7 @@ class _Window:
         if self.panel:
             self.renderer.games = list(shared.spans)
         lines = _panel_lines(values, shared.spans, names, row) if self.panel else None
-        frame = self.renderer.draw(row, status=self.status or None, panel=lines)
-        h, w = frame.shape[:2]
-        surface = pg.image.frombuffer(frame.tobytes(), (w, h), "RGB")
-        self.screen.blit(surface, (0, 0))
-        pg.display.flip()
+        self.window.show(self.renderer.draw(row, status=self.status or None, panel=lines))
         return True
 
 

@@ -23,6 +23,7 @@ from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports import run_summary
 from cocreate_ma.world import render
 from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.window import Window
 
 #: Seconds a left / right arrow key jumps.
 JUMP_S = 5.0
@@ -153,23 +154,13 @@ def view(
         return []
     end_s = float(rows[-1]["t_s"])
     hz = renderer.config.control_hz
-    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
-    import pygame
-
-    pygame.init()
-    try:
-        screen = pygame.display.set_mode(size)
-        pygame.display.set_caption(
-            f"cocreate replay: {trajectory.meta.get('scenario', {}).get('id', '')}"
-        )
-        return _loop(pygame, screen, renderer, rows, end_s, hz, speed, fps, before_frame)
-    finally:
-        pygame.quit()
+    caption = f"cocreate replay: {trajectory.meta.get('scenario', {}).get('id', '')}"
+    with Window(size, caption) as window:
+        return _loop(window, renderer, rows, end_s, hz, speed, fps, before_frame)
 
 
 def _loop(
-    pygame: Any,
-    screen: Any,
+    window: Window,
     renderer: render.Renderer,
     rows: list[dict[str, Any]],
     end_s: float,
@@ -178,6 +169,7 @@ def _loop(
     fps: float,
     before_frame: Callable[[float], None] | None,
 ) -> list[float]:
+    pygame = window.pygame
     start = time.perf_counter()
     t_s, paused = 0.0, False
     last = start
@@ -189,7 +181,7 @@ def _loop(
         last = now
         if before_frame is not None:
             before_frame(now - start)
-        for event in pygame.event.get():
+        for event in window.events():
             if event.type == pygame.QUIT or (
                 event.type == pygame.KEYDOWN and event.key in (pygame.K_q, pygame.K_ESCAPE)
             ):
@@ -200,10 +192,7 @@ def _loop(
                 jump = JUMP_S if event.key == pygame.K_RIGHT else -JUMP_S
                 t_s = min(max(t_s + jump, 0.0), end_s)
         row = rows[min(len(rows) - 1, round(t_s * hz))]
-        frame = renderer.draw(row, status="paused (space goes on)" if paused else None)
-        h, w = frame.shape[:2]
-        screen.blit(pygame.image.frombuffer(frame.tobytes(), (w, h), "RGB"), (0, 0))
-        pygame.display.flip()
+        window.show(renderer.draw(row, status="paused (space goes on)" if paused else None))
         times.append(time.perf_counter())
         if t_s >= end_s:
             break
