@@ -26,13 +26,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from cocreate_ma.environment.parallel import AGENTS, CoCreationEnv
 from cocreate_ma.players.contracts import Decision, LiveSeat, Player, Step, info_fields
 from cocreate_ma.record.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.record.trajectory import Trajectory, row_info
 from cocreate_ma.record.writer import TrajectoryWriter
 
 if TYPE_CHECKING:
+    from cocreate_ma.environment.parallel import CoCreationEnv
     from cocreate_ma.scenario.spec import Scenario
 
 
@@ -115,6 +115,7 @@ def _run(
     on_step: Callable[[CoCreationEnv], None] | None,
 ) -> Trajectory:
     env_seed, *seat_seeds = spawn_seeds(seed)
+    agents = tuple(env.possible_agents)
     step = 0
     fields = [info_fields(p) for p in players]
     hz = env.world.config.control_hz
@@ -158,14 +159,14 @@ def _run(
                     _recorded(recorded_row, seat)
                     if live[seat] and recorded_row is not None
                     else p.act(observations[a])
-                    for seat, (p, a) in enumerate(zip(players, AGENTS, strict=True))
+                    for seat, (p, a) in enumerate(zip(players, agents, strict=True))
                 ]
                 actions = np.array([d.action for d in decisions], dtype=float)
-                observations, _, _, _, infos = env.step(dict(zip(AGENTS, actions, strict=True)))
+                observations, _, _, _, infos = env.step(dict(zip(agents, actions, strict=True)))
                 step += 1
-                events = infos[AGENTS[0]]["events"]
-                t_s = infos[AGENTS[0]]["t_s"]
-                for seat, (player, agent) in enumerate(zip(players, AGENTS, strict=True)):
+                events = infos[agents[0]]["events"]
+                t_s = infos[agents[0]]["t_s"]
+                for seat, (player, agent) in enumerate(zip(players, agents, strict=True)):
                     player.observe(Step(t_s, seat, observations[agent], events))
                 writer.append(step, env.state_now, actions, [d.info for d in decisions], events)
                 if on_step is not None:

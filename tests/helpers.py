@@ -6,12 +6,15 @@ import importlib.util
 from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cocreate_ma.environment.parallel import CoCreationEnv
 from cocreate_ma.players.contracts import Decision
 from cocreate_ma.world.events import Event
+
+if TYPE_CHECKING:  # the env loads pybullet: pure tests import these helpers too
+    from cocreate_ma.environment.parallel import CoCreationEnv
 
 #: One segment of a script: (seconds, seat_0 target, seat_1 target).
 Segment = tuple[float, Sequence[float], Sequence[float]]

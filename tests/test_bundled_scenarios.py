@@ -11,6 +11,7 @@ from cocreate_ma.session import run_session
 BUNDLED = sorted(scenario.bundled())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_bundled_scenario_is_complete_and_runs(name):
     spec = scenario.load(name)

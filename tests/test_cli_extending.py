@@ -75,6 +75,7 @@ def test_games_without_a_trajectory_says_what_to_give(capsys):
     assert "give a trajectory" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_detector_from_the_working_directory(own_folder, run_dir, capsys):
     assert cli.main(["games", str(run_dir), "--detector", "mygames:detect", "--list"]) == 0
     assert "relay  mygames:detect  Relay: passing, under another name" in capsys.readouterr().out
@@ -83,6 +84,7 @@ def test_a_detector_from_the_working_directory(own_folder, run_dir, capsys):
     assert sorted((d["game"], d["cycles"]) for d in found) == [("passing", 2), ("relay", 2)]
 
 
+@pytest.mark.slow
 def test_a_detector_from_a_plugin_path(tmp_path, run_dir, capsys, monkeypatch):
     elsewhere = tmp_path / "lab"
     elsewhere.mkdir()
@@ -100,6 +102,7 @@ def test_a_detector_from_a_plugin_path(tmp_path, run_dir, capsys, monkeypatch):
         games.DETECTORS.pop("relay", None)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("target", "message"),
     [
@@ -124,6 +127,7 @@ def test_a_bad_detector_is_one_line(own_folder, run_dir, capsys, target, message
     assert re.search(message, err), err
 
 
+@pytest.mark.slow
 def test_a_broken_entry_point_is_one_line_and_the_rest_still_runs(
     broken_entry_point, run_dir, capsys
 ):
@@ -142,6 +146,7 @@ def test_a_broken_entry_point_is_one_line_and_the_rest_still_runs(
     )
 
 
+@pytest.mark.slow
 def test_run_writes_its_records_with_a_broken_detector_plugin(broken_entry_point, tmp_path, capsys):
     out = tmp_path / "r"
     argv = ["run", "ball_passing", "--duration", "2", "--out", str(out), "--quiet"]
@@ -154,6 +159,7 @@ def test_run_writes_its_records_with_a_broken_detector_plugin(broken_entry_point
     assert (out / "trajectory.parquet").exists()
 
 
+@pytest.mark.slow
 def test_the_games_table_explains_itself(run_dir, capsys):
     assert cli.main(["games", str(run_dir)]) == 0
     out = capsys.readouterr().out

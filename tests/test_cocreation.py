@@ -31,6 +31,7 @@ def test_every_cell_builds_its_seats():
     check_jobs(cocreation.jobs([0], cells=list(cocreation.CELLS)))
 
 
+@pytest.mark.slow
 def test_cli_runs_cells_and_writes_baselines(tmp_path, capsys):
     out = tmp_path / "cc"
     code = main(

@@ -12,7 +12,7 @@ from cocreate_ma.cli import main as cli
 from cocreate_ma.record import decisions
 from cocreate_ma.record.trajectory import Trajectory
 
-pytestmark = pytest.mark.integration
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")

@@ -102,6 +102,7 @@ def test_phase_1_and_4_from_the_agents_decisions():
     )
 
 
+@pytest.mark.slow
 def test_a_drop_left_lying_is_out_of_play_after_5_s():
     """Seat 0 hands the ball over; seat 1 lets it fall and nobody touches it for 12 s."""
     rest = [(12.0, (0.2, 0.5, ch.O), (0.2, 0.5, ch.O))]
@@ -123,6 +124,7 @@ def test_a_drop_left_lying_is_out_of_play_after_5_s():
     assert funnel["reciprocated"]["any"] == 0
 
 
+@pytest.mark.slow
 def test_passing_back_and_forth_is_offered_taken_repeated_reciprocated_then_changed():
     """Two passing cycles (seat 0 offers first), then seat 0 rolls the ball instead."""
     funnel = diagnose.diagnose(ch.perform(ch.passing(2) + ch.roll(), "seat_0"))
@@ -140,6 +142,7 @@ def test_passing_back_and_forth_is_offered_taken_repeated_reciprocated_then_chan
         assert 0.0 < funnel["ball"]["possession"][seat]["held_within_other_reach"] < 1.0
 
 
+@pytest.mark.slow
 def test_a_feint_is_an_offer_the_other_reaches_for_and_does_not_get():
     funnel = diagnose.diagnose(ch.perform(ch.feint(2), "seat_0"))
     s0, s1 = funnel["seats"]
@@ -160,6 +163,7 @@ def test_aggregate_sums_and_medians_over_sessions():
     assert agg["pooled"]["dead_x_m"]["q90"] == pytest.approx(0.95)
 
 
+@pytest.mark.slow
 def test_sweep_summaries_carry_the_funnel_of_an_agent_session():
     result = run_job(Job("paper_condition_2", 1, duration_s=12.0))
     funnel = result["diagnose"]
@@ -172,6 +176,7 @@ def test_sweep_summaries_carry_the_funnel_of_an_agent_session():
     json.dumps(funnel, allow_nan=False)
 
 
+@pytest.mark.slow
 def test_diagnose_command_on_a_run_and_on_fresh_sessions(tmp_path, capsys):
     run = tmp_path / "run"
     assert cli.main(["run", "rolling", "--duration", "8", "--out", str(run), "--quiet"]) == 0

@@ -14,6 +14,8 @@ from cocreate_ma.players.contracts import Step
 from cocreate_ma.testing import CLOSED, OPEN, Scripted, swap_seats
 from cocreate_ma.world.observation import STATE_FIELDS, STATE_INDEX
 
+pytestmark = pytest.mark.slow
+
 
 def test_pettingzoo_state_test():
     state_test(cocreate_ma.env(duration_s=20), cocreate_ma.parallel_env(duration_s=20), 200)

@@ -14,6 +14,8 @@ from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, ren
 import cocreate_ma
 from cocreate_ma.world import observation as layout
 
+pytestmark = pytest.mark.slow
+
 
 def test_parallel_api():
     parallel_api_test(cocreate_ma.parallel_env(duration_s=60), num_cycles=1000)

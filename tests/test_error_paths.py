@@ -12,6 +12,8 @@ from cocreate_ma import games
 from cocreate_ma.cli import main as cli
 from cocreate_ma.record.trajectory import Trajectory
 
+pytestmark = pytest.mark.slow
+
 RAISING = '''
 """A detector with a bug of its own."""
 NAME = "buggy"

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import pandas as pd
 import pyarrow as pa
+import pytest
 
 from cocreate_ma.testing import CLOSED, OPEN, perform
+
+pytestmark = pytest.mark.slow
 
 
 def test_one_row_per_event_in_order_with_integer_seats():

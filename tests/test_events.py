@@ -9,6 +9,8 @@ from test_world import CLOSED, OPEN, handover_script, low_roll_script
 
 from cocreate_ma.world.events import KINDS, EventDetector, detect_events
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.mark.parametrize("giver", [0, 1])
 def test_hand_over_is_a_release_and_a_grasp_in_the_same_step(make_env, giver):

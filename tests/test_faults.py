@@ -19,7 +19,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pybullet
 import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
@@ -100,7 +99,7 @@ def steps_to_kill(n: int, seed: int) -> list[int]:
     return sorted(int(s) for s in rng.choice(np.arange(2, STEPS - 1), n, replace=False))
 
 
-@pytest.mark.integration
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("signals", "seed"),
     [(("SIGKILL",), 1), (("SIGTERM",), 2), (("SIGKILL", "SIGTERM"), 3)],
@@ -135,7 +134,7 @@ def _refuse(name: str) -> None:
     raise AssertionError(f"non-standard JSON constant {name} in a sidecar")
 
 
-@pytest.mark.integration
+@pytest.mark.slow
 def test_resume_refuses_another_session_and_a_complete_one(lab, monkeypatch, capsys):
     root, _ = lab
     out = root / "other"
@@ -210,6 +209,7 @@ def test_malformed_scenarios_exit_2_in_one_line(
     assert not (tmp_path / "PWNED").exists() and not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_malformed_run_arguments_and_records_exit_2_in_one_line(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "ok.toml").write_text(HEAD + SEATS)
@@ -346,7 +346,10 @@ def test_fuzzed_scenario_files_are_valid_or_one_line_errors(tmp_path_factory, ed
 
 
 # ---------------------------------------------------------------- the env
+@pytest.mark.slow
 def test_unclosed_envs_release_their_physics_clients():
+    import pybullet
+
     ids = []
     for seed in range(50):
         env = cocreate_ma.parallel_env(duration_s=1)
@@ -358,6 +361,7 @@ def test_unclosed_envs_release_their_physics_clients():
     assert connected == []
 
 
+@pytest.mark.slow
 def test_a_bad_action_changes_no_seat_and_the_aec_form_rejects_it_at_once():
     env = cocreate_ma.parallel_env(duration_s=1)
     env.reset(seed=0)
@@ -380,6 +384,7 @@ def test_a_bad_action_changes_no_seat_and_the_aec_form_rejects_it_at_once():
     aec.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [

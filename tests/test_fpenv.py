@@ -58,7 +58,7 @@ def test_a_process_started_without_the_tunable_reports_native() -> None:
 
 
 @pytest.mark.skipif(not X86_LINUX, reason="the tunable is for glibc on x86-64")
-@pytest.mark.integration
+@pytest.mark.slow
 def test_the_command_restarts_with_baseline_maths_and_gives_the_golden_bytes(
     tmp_path: Path,
 ) -> None:
@@ -84,6 +84,7 @@ def test_the_command_restarts_with_baseline_maths_and_gives_the_golden_bytes(
     assert column_hashes(Trajectory.load(out).table) == golden
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not X86_LINUX, reason="the tunable is for glibc on x86-64")
 def test_the_opt_out_runs_once_in_native_maths(tmp_path: Path) -> None:
     out = tmp_path / "run"

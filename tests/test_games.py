@@ -11,6 +11,8 @@ from cocreate_ma import games
 from cocreate_ma.games import _template
 from cocreate_ma.testing import check_detector, mirror_trajectory
 
+pytestmark = pytest.mark.slow
+
 GAMES = {
     "passing": (ch.passing, "seat_0"),
     "rolling": (ch.rolling, "seat_0"),

@@ -12,6 +12,8 @@ from cocreate_ma import games
 from cocreate_ma.games import chance, drop_take, feint
 from cocreate_ma.games.base import Series
 
+pytestmark = pytest.mark.slow
+
 
 def found(trajectory, game=None):
     catalogue = games.detect(trajectory, discover_motifs=False)

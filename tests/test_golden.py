@@ -31,6 +31,8 @@ import pytest
 
 from cocreate_ma import fpenv
 
+pytestmark = pytest.mark.slow
+
 HASHES = Path(__file__).parent / "golden" / "hashes.json"
 #: (scenario, seed, simulated seconds): a scripted partner, the naive
 #: participant, and two agents.

@@ -29,6 +29,7 @@ def test_windowed_entropy_drops_the_partial_last_window():
     assert measures.windowed_entropy(actions[:3], 4) == []
 
 
+@pytest.mark.slow
 def test_decisions_of_the_agent_and_of_a_player_without_a_decided_column():
     spec = scenario.load("robot_robot")
     env = spec.make_env(duration_s=6.0)
@@ -43,6 +44,7 @@ def test_decisions_of_the_agent_and_of_a_player_without_a_decided_column():
     assert 4 <= len(rows) <= 8  # one decision a second, about
 
 
+@pytest.mark.slow
 def test_a_player_without_a_decided_column_decides_at_each_change_of_index():
     from partners.baselines import RandomPlayer
 

@@ -11,7 +11,6 @@ from helpers import Script
 
 import cocreate_ma
 from cocreate_ma import games
-from cocreate_ma.environment.parallel import CoCreationEnv
 from cocreate_ma.players import registry as roster
 from cocreate_ma.session import SessionOptions, run_session
 from cocreate_ma.testing import check_player
@@ -19,6 +18,8 @@ from partners.baselines import RandomPlayer, Still
 from partners.naive import POPULATION, NaiveParticipant
 from partners.passer import ResponsivePasser
 from partners.roller import Roller
+
+pytestmark = pytest.mark.slow
 
 #: Timing fixed where a test needs a prompt, attentive person.
 ATTENTIVE = {"reaction_median_s": 0.3, "lapse_rate_per_s": 0.0, "hold_s": 0.6}
@@ -161,7 +162,7 @@ def test_parameters_are_validated():
 
 def test_the_sidecar_records_the_drawn_participant(tmp_path: Path) -> None:
     """The record holds the values the seed drew, not the population's medians."""
-    env = CoCreationEnv(max_cycles=4)
+    env = cocreate_ma.parallel_env(max_cycles=4)
     participant = NaiveParticipant()
     medians = dict(participant.participant)
     trajectory = run_session(

@@ -9,6 +9,8 @@ import cocreate_ma
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.observation import DEFAULT_GEOMETRY, Geometry, View
 
+pytestmark = pytest.mark.slow
+
 REST = [0.3, 0.5, 0.2]
 
 

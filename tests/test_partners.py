@@ -18,6 +18,8 @@ from partners.reacher import Reacher
 from partners.roller import Roller
 from partners.waiter import Waiter
 
+pytestmark = pytest.mark.slow
+
 PARTNERS = [ResponsivePasser, Roller, Picker, Reacher, Counterpoint, Waiter, Mimic]
 
 

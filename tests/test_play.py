@@ -45,6 +45,7 @@ def log_lines(path):
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
+@pytest.mark.slow
 def test_keyboard_session_is_recorded_and_its_input_log_replays_it_identically(tmp_path):
     script = Events(
         (0.2, key(pygame.KEYDOWN, pygame.K_LEFT)),
@@ -183,6 +184,7 @@ def test_no_pad_found_is_said_before_anything_starts(tmp_path, capsys):
     assert "no game pad found" in err and "--input keyboard" in err
 
 
+@pytest.mark.slow
 def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     script = Events(
         (0.1, key(pygame.KEYDOWN, pygame.K_UP)),
@@ -210,6 +212,7 @@ def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     assert tables_equal(traj.table, replay.trajectory.table)
 
 
+@pytest.mark.slow
 def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     axis = pygame.event.Event(pygame.JOYAXISMOTION, instance_id=0, axis=1, value=-1.0)
     script = Events(
@@ -259,6 +262,7 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     assert height[-1] == height.max()
 
 
+@pytest.mark.slow
 def test_replay_of_an_input_log_needs_its_own_scenario(tmp_path):
     out = tmp_path / "live"
     play.play(
@@ -270,6 +274,7 @@ def test_replay_of_an_input_log_needs_its_own_scenario(tmp_path):
         play.replay_input_log(out / play.INPUT_LOG, scenario_name="rolling")
 
 
+@pytest.mark.slow
 def test_the_cli_plays_and_replays_from_an_input_log(tmp_path, capsys):
     out = tmp_path / "cli"
     argv = ["play", "ball_passing", "--duration", "0.5", "--speed", "5", "--out", str(out)]
@@ -334,6 +339,7 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
     assert "games so far (1)" in lines and any("passing 3-9 s x2" in line for line in lines)
 
 
+@pytest.mark.slow
 def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_path):
     """The recorded steps are replayed; the person plays on from where the hand is."""
     from cocreate_ma.environment.parallel import CoCreationEnv

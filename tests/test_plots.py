@@ -15,7 +15,7 @@ from cocreate_ma.record import decisions
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports.plots import action_space, study, timeline
 
-pytestmark = pytest.mark.integration
+pytestmark = pytest.mark.slow
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 

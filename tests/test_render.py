@@ -128,6 +128,7 @@ def recorded(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_replay_writes_a_video_from_the_records_alone(recorded, tmp_path, capsys):
     gif = tmp_path / "replay.gif"
     assert cli.main(["replay", str(recorded), "--video", str(gif), "--quiet"]) == 0
@@ -143,6 +144,7 @@ def test_replay_writes_a_video_from_the_records_alone(recorded, tmp_path, capsys
     assert cli.main(["view", str(recorded), "--video", str(tmp_path / "x.avi")]) == 2
 
 
+@pytest.mark.slow
 def test_run_video_is_drawn_from_the_record(tmp_path):
     out = tmp_path / "v"
     code = cli.main(
@@ -155,6 +157,7 @@ def test_run_video_is_drawn_from_the_record(tmp_path):
     assert seat_names == ("cocreation_agent (fast)", "roller")
 
 
+@pytest.mark.slow
 def test_view_shows_a_run_in_a_window_at_its_pace(recorded):
     start = time.perf_counter()
     times = viewer.view(recorded, speed=4.0)  # 2 s of record at 4x
@@ -166,6 +169,7 @@ def test_view_shows_a_run_in_a_window_at_its_pace(recorded):
     assert closed == []
 
 
+@pytest.mark.slow
 def test_human_render_mode_keeps_real_time():
     env = cocreate_ma.parallel_env(render_mode="human", duration_s=0.6)
     env.reset(seed=0)
@@ -189,6 +193,7 @@ def test_rgb_array_is_the_same_renderer(make_env):
     assert Path(cocreate_ma.__file__).exists()
 
 
+@pytest.mark.slow
 def test_a_clip_is_the_span_asked_for(recorded, tmp_path):
     path = tmp_path / "clip.gif"
     count = viewer.write_run_video(recorded, path, fps=10, start_s=0.5, end_s=1.5)

@@ -54,6 +54,7 @@ def test_aliases_resolve():
     assert set(roster.ALIASES) <= set(roster.available())
 
 
+@pytest.mark.slow
 def test_a_partner_outside_the_package_plugs_in_by_module_attr(outside_module):
     player = roster.build(f"{outside_module}:Echo", {"shortfall": 0.2})
     assert player.shortfall == 0.2
@@ -216,6 +217,7 @@ class Unpicklable(GlobalRng):
         return Decision(self.rng.uniform(0, 1, 3))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("cls", "match"),
     [
@@ -229,6 +231,7 @@ def test_check_player_catches_defects(cls, match):
         check_player(cls, steps=60)
 
 
+@pytest.mark.slow
 def test_outside_partner_runs_in_a_scenario(outside_module, tmp_path):
     from cocreate_ma import scenario
 

@@ -174,6 +174,7 @@ def test_at_least_thirty_files_each_with_its_own_error(tmp_path):
     assert len(messages) == len(MALFORMED)
 
 
+@pytest.mark.slow
 def test_valid_scenario_is_frozen_data(tmp_path):
     path = tmp_path / "good.toml"
     path.write_text(VALID)

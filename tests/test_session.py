@@ -16,6 +16,8 @@ from partners.passer import ResponsivePasser
 from partners.replay import ReplayPlayer
 from partners.roller import Roller
 
+pytestmark = pytest.mark.slow
+
 
 def play(players, seed, seconds=8.0, **env_kwargs):
     env = cocreate_ma.parallel_env(duration_s=seconds, **env_kwargs)

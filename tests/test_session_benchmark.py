@@ -8,6 +8,8 @@ import math
 import pytest
 from helpers import load_benchmark
 
+pytestmark = pytest.mark.slow
+
 
 def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
     capsys: pytest.CaptureFixture[str],

@@ -22,7 +22,7 @@ from cocreate_ma.cli import main as cli
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.studies import results
 
-pytestmark = pytest.mark.integration
+pytestmark = pytest.mark.slow
 
 SCENARIO = """
 description = "random player and a picker"

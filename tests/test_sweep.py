@@ -29,6 +29,7 @@ def jobs(tmp_path):
     ]
 
 
+@pytest.mark.slow
 def test_a_job_summarises_its_session(jobs):
     result = run_job(jobs[0])
     assert result["seed"] == 0 and result["scenario"] == "quick" and result["sim_s"] == 6.0
@@ -40,6 +41,7 @@ def test_a_job_summarises_its_session(jobs):
     assert run_job(jobs[4])["seats"] == ["waiter", "picker"]
 
 
+@pytest.mark.slow
 def test_pool_and_serial_give_identical_results(jobs):
     serial = run_jobs(jobs, workers=1)
     pooled = run_jobs(jobs, workers=2)
@@ -47,6 +49,7 @@ def test_pool_and_serial_give_identical_results(jobs):
     assert serial[0] == serial[3]  # equal jobs ran twice, and agree
 
 
+@pytest.mark.slow
 def test_dask_gives_identical_results(jobs):
     distributed = pytest.importorskip("distributed")
     with distributed.Client(processes=False, n_workers=1, threads_per_worker=1) as client:

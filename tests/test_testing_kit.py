@@ -9,6 +9,8 @@ from cocreate_ma.games import passing
 from cocreate_ma.players.contracts import Decision
 from cocreate_ma.testing import CLOSED, OPEN, check_detector, check_player, perform, swap_seats
 
+pytestmark = pytest.mark.slow
+
 
 def hand_over():
     """Seat 0 hands the ball to seat 1 (written with the package's names only)."""

@@ -24,6 +24,8 @@ from cocreate_ma.world.events import detect_events
 from partners.baselines import RandomPlayer
 from partners.passer import ResponsivePasser
 
+pytestmark = pytest.mark.slow
+
 
 def session(tmp_path=None, seed=0, seconds=6.0):
     env = cocreate_ma.parallel_env(duration_s=seconds, ball_start="seat_0")

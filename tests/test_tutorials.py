@@ -47,7 +47,7 @@ def test_there_are_three_tutorials():
     ]
 
 
-@pytest.mark.integration
+@pytest.mark.slow
 @pytest.mark.parametrize("tutorial", TUTORIALS, ids=lambda p: p.stem)
 def test_tutorial_runs(tutorial, tmp_path):
     ran = 0

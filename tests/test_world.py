@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from helpers import kinds, run_script
 
-from cocreate_ma.world.physics import World, WorldConfig
+from cocreate_ma.world.config import WorldConfig
 
 OPEN, CLOSED = 0.0, 0.8
 
@@ -157,7 +157,10 @@ def test_config_is_validated(kwargs, match):
         WorldConfig(**kwargs)
 
 
+@pytest.mark.slow
 def test_bodies_are_looked_up_by_name():
+    from cocreate_ma.world.physics import World
+
     world = World()
     world.reset(np.full((2, 3), 0.5), -1, np.array([0.0, 0.05]))
     assert set(world.bodies) == {"floor", "wall_0", "wall_1", "hand_0", "hand_1", "ball"}

@@ -123,6 +123,7 @@ def test_agent_never_imports_pybullet() -> None:
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+@pytest.mark.slow
 def test_player_conformance_in_the_real_world() -> None:
     pytest.importorskip("pybullet")
     from cocreate_ma.testing import check_player

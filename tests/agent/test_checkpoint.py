@@ -21,6 +21,7 @@ def _same_decision(d1: Any, d2: Any) -> None:
     assert d1.info == d2.info
 
 
+@pytest.mark.slow
 def test_resumed_agent_continues_exactly_in_the_real_world(tmp_path: Path) -> None:
     pytest.importorskip("pybullet")
     import cocreate_ma

@@ -161,6 +161,7 @@ def _write(tmp_path: Path, params: str) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_rule_types_declared_in_a_scenario_file_run_a_real_session(
     tmp_path: Path,
 ) -> None:

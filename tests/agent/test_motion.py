@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
@@ -10,10 +10,12 @@ from helpers import kinds, run_script
 
 from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.agent.agent import motion_path
-from cocreate_ma.environment.parallel import CoCreationEnv
 from cocreate_ma.players.contracts import Step
 from cocreate_ma.world.events import Event
 from cocreate_ma.world.observation import FIELDS
+
+if TYPE_CHECKING:
+    from cocreate_ma.environment.parallel import CoCreationEnv
 
 
 def commands(motion: str) -> tuple[np.ndarray, list[np.ndarray]]:
