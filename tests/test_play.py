@@ -45,6 +45,7 @@ def log_lines(path):
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
+@pytest.mark.slow
 def test_keyboard_session_is_recorded_and_its_input_log_replays_it_identically(tmp_path):
     script = Events(
         (0.2, key(pygame.KEYDOWN, pygame.K_LEFT)),
@@ -55,12 +56,9 @@ def test_keyboard_session_is_recorded_and_its_input_log_replays_it_identically(t
     out = tmp_path / "live"
     result = play.play(
         "ball_passing",
-        seat=1,
-        duration_s=3,
-        out=out,
-        speed=SPEED,
-        before_frame=script,
-        echo=lambda _: None,
+        play.PlayOptions(
+            seat=1, duration_s=3, out=out, speed=SPEED, before_frame=script, echo=lambda _: None
+        ),
     )
     assert script.posted == 4 and result.status == "complete"
     meta = json.loads((out / "trajectory.json").read_text())
@@ -175,7 +173,10 @@ def test_a_mapping_file_overrides_pad_and_keys(tmp_path):
 
 def test_no_pad_found_is_said_before_anything_starts(tmp_path, capsys):
     with pytest.raises(play.PlayError, match="no game pad found"):
-        play.play("ball_passing", input="gamepad", out=tmp_path / "x", echo=lambda _: None)
+        play.play(
+            "ball_passing",
+            play.PlayOptions(input="gamepad", out=tmp_path / "x", echo=lambda _: None),
+        )
     assert not (tmp_path / "x").exists()
     code = cli.main(["play", "ball_passing", "--input", "gamepad", "--out", str(tmp_path / "y")])
     assert code == 2
@@ -183,6 +184,7 @@ def test_no_pad_found_is_said_before_anything_starts(tmp_path, capsys):
     assert "no game pad found" in err and "--input keyboard" in err
 
 
+@pytest.mark.slow
 def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     script = Events(
         (0.1, key(pygame.KEYDOWN, pygame.K_UP)),
@@ -192,12 +194,9 @@ def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     messages = []
     result = play.play(
         "rolling",
-        seat=1,
-        duration_s=10,
-        out=out,
-        speed=SPEED,
-        before_frame=script,
-        echo=messages.append,
+        play.PlayOptions(
+            seat=1, duration_s=10, out=out, speed=SPEED, before_frame=script, echo=messages.append
+        ),
     )
     assert result.status == "window closed"
     meta = json.loads((out / "trajectory.json").read_text())
@@ -213,6 +212,7 @@ def test_closing_the_window_keeps_the_record_and_the_sidecar_says_so(tmp_path):
     assert tables_equal(traj.table, replay.trajectory.table)
 
 
+@pytest.mark.slow
 def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     axis = pygame.event.Event(pygame.JOYAXISMOTION, instance_id=0, axis=1, value=-1.0)
     script = Events(
@@ -232,14 +232,16 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     messages = []
     result = play.play(
         "ball_passing",
-        seat=1,
-        input="gamepad",
-        duration_s=2,
-        out=out,
-        speed=SPEED,
-        pad_required=False,
-        before_frame=before_frame,
-        echo=messages.append,
+        play.PlayOptions(
+            seat=1,
+            input="gamepad",
+            duration_s=2,
+            out=out,
+            speed=SPEED,
+            pad_required=False,
+            before_frame=before_frame,
+            echo=messages.append,
+        ),
     )
     assert result.status == "complete" and len(result.trajectory) == 41
     held = paused_frames[2:15]  # once the pause took hold, time stood still
@@ -260,15 +262,19 @@ def test_an_unplugged_pad_pauses_the_session_and_a_new_one_goes_on(tmp_path):
     assert height[-1] == height.max()
 
 
+@pytest.mark.slow
 def test_replay_of_an_input_log_needs_its_own_scenario(tmp_path):
     out = tmp_path / "live"
-    play.play("ball_passing", duration_s=0.5, out=out, speed=SPEED, echo=lambda _: None)
+    play.play(
+        "ball_passing", play.PlayOptions(duration_s=0.5, out=out, speed=SPEED, echo=lambda _: None)
+    )
     log = LoggedInput(out / play.INPUT_LOG)
     assert log.header["scenario"] == "ball_passing" and log.end["steps"] == 10
     with pytest.raises(play.PlayError, match="recorded with scenario 'ball_passing'"):
         play.replay_input_log(out / play.INPUT_LOG, scenario_name="rolling")
 
 
+@pytest.mark.slow
 def test_the_cli_plays_and_replays_from_an_input_log(tmp_path, capsys):
     out = tmp_path / "cli"
     argv = ["play", "ball_passing", "--duration", "0.5", "--speed", "5", "--out", str(out)]
@@ -333,10 +339,11 @@ def test_the_panel_reads_the_agents_values_of_its_chosen_action():
     assert "games so far (1)" in lines and any("passing 3-9 s x2" in line for line in lines)
 
 
+@pytest.mark.slow
 def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_path):
     """The recorded steps are replayed; the person plays on from where the hand is."""
     from cocreate_ma.environment.parallel import CoCreationEnv
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
     from partners.passer import ResponsivePasser
 
     def person(key):
@@ -355,10 +362,17 @@ def test_a_killed_session_with_a_person_resumes_and_the_person_takes_over(tmp_pa
     first, _ = person("left")
     assert first.live and not Person(seat=1).live  # a log or no input replays
     with pytest.raises(KeyboardInterrupt):
-        run_session(env, [ResponsivePasser(), first], 5, out_dir=tmp_path / "r", on_step=interrupt)
+        run_session(
+            env,
+            [ResponsivePasser(), first],
+            5,
+            SessionOptions(out_dir=tmp_path / "r", on_step=interrupt),
+        )
     recorded = Trajectory.load(tmp_path / "r")
     again, live = person("right")
-    resumed = run_session(env, [ResponsivePasser(), again], 5, out_dir=tmp_path / "r", resume=True)
+    resumed = run_session(
+        env, [ResponsivePasser(), again], 5, SessionOptions(out_dir=tmp_path / "r", resume=True)
+    )
     env.close()
     n = len(recorded)
     assert tables_equal(resumed.table.slice(0, n), recorded.table)

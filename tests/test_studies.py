@@ -183,6 +183,7 @@ def test_validate_lists_every_problem_of_a_study_file(study_file, capsys):
     assert all(line.startswith(f"cocreate: error: {study_file}: ") for line in err)
 
 
+@pytest.mark.slow
 def test_a_users_study_runs_with_its_plugin_detector_everywhere(study_file, tmp_path, capsys):
     out = tmp_path / "out"
     argv = ["study", str(study_file), "--workers", "1", "--quiet", "--out", str(out)]
@@ -205,6 +206,7 @@ def test_a_users_study_runs_with_its_plugin_detector_everywhere(study_file, tmp_
     assert f"{out}: waiter (random vs waiter, 2 sessions)" in printed
 
 
+@pytest.mark.slow
 def test_a_failing_plugin_detector_is_contained_and_named(study_file, tmp_path, capsys):
     (tmp_path / "broken_games.py").write_text(BROKEN_DETECTOR)
     out = tmp_path / "out"
@@ -220,6 +222,7 @@ def test_a_failing_plugin_detector_is_contained_and_named(study_file, tmp_path, 
     assert f"cocreate diagnose {out}" in printed
 
 
+@pytest.mark.slow
 def test_an_entry_point_detector_reaches_a_study_on_a_process_pool(tmp_path, monkeypatch, capsys):
     dist = tmp_path / "site" / "lab_games-0.1.dist-info"
     dist.mkdir(parents=True)

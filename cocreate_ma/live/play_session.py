@@ -23,6 +23,7 @@ from cocreate_ma import scenario
 from cocreate_ma.live.input_map import InputMapping
 from cocreate_ma.live.person import LiveInput, LoggedInput, Person, seat_label
 from cocreate_ma.live.viewer import seat_names
+from cocreate_ma.players.contracts import TakesSnapshots
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.reports import run_summary
 from cocreate_ma.world.render import state_row
@@ -99,20 +100,17 @@ class _Clock:
 def _panel_values(player: Any) -> dict[str, float]:
     """The motiv, ruled and habit of a player's chosen action, if it has any.
 
-    Reads the agent's ``snapshot()`` (every action's values at its latest
-    decision, and the chosen ``action``) where the player offers one, else its
-    last decision's info; a player with neither gives nothing (the panel says
-    so). Read defensively: a panel must never stop a session.
+    Reads the player's snapshot (:class:`~cocreate_ma.players.contracts.TakesSnapshots`:
+    every action's values at its latest decision, and the chosen ``action``);
+    a player without one, or before its first decision, gives nothing (the
+    panel says so). Read defensively: a panel must never stop a session.
     """
     info: Any = None
-    snapshot = getattr(player, "snapshot", None)
-    if callable(snapshot):
+    if isinstance(player, TakesSnapshots):
         try:
-            info = snapshot()
+            info = player.snapshot()
         except Exception:
             info = None
-    if not isinstance(info, Mapping):
-        info = getattr(player, "_decision_info", None)
     if not isinstance(info, Mapping):
         return {}
     chosen = info.get("action")
@@ -173,12 +171,11 @@ def replay_input_log(
     meta = _meta(spec, env, seat, hdr["input"], mapping, hdr["speed"], replaced, names)
     meta["replay_of"] = str(path)
     run_dir = Path(out) if out is not None else Path(path).parent / "replay"
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
 
+    options = SessionOptions(out_dir=run_dir, meta=meta, overwrite=overwrite)
     try:
-        trajectory = run_session(
-            env, players, int(hdr["seed"]), out_dir=run_dir, meta=meta, overwrite=overwrite
-        )
+        trajectory = run_session(env, players, int(hdr["seed"]), options)
     finally:
         env.close()
     result = _finish(trajectory, run_dir, "complete")
@@ -274,7 +271,7 @@ def _session_main(
     can delay a frame. Sends each step's row, the panel's values and its lag
     to ``outbox``, then ``("done", info)``.
     """
-    from cocreate_ma.session import run_session
+    from cocreate_ma.session import SessionOptions, run_session
 
     spec = scenario.load(job["scenario_source"])
     env = spec.make_env(duration_s=job["duration_s"])
@@ -315,15 +312,10 @@ def _session_main(
     info: dict[str, Any] = {"error": None, "stopped": ""}
     _warm_up()
     try:
-        run_session(
-            env,
-            players,
-            job["seed"],
-            out_dir=job["run_dir"],
-            meta=job["meta"],
-            on_step=on_step,
-            overwrite=job["overwrite"],
+        options = SessionOptions(
+            out_dir=job["run_dir"], meta=job["meta"], on_step=on_step, overwrite=job["overwrite"]
         )
+        run_session(env, players, job["seed"], options)
         live_input.close(steps[0], "complete")
     except SessionStopped as exc:
         info["stopped"] = str(exc)
