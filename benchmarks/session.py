@@ -17,19 +17,29 @@ splits the wall time into disjoint parts, each timed around its calls:
   its snapshot after every step);
 - ``other``: the rest (the loop itself, reset, provenance, timers).
 
-Each JSON line names its ``scenario`` and gives ``sim_s_per_wall_s``, the
-``*_share`` of each part (they sum to 1), ``env_overhead_ratio`` (env step
-time over the physics inside it: the cost of the env relative to the bare
-steps it wraps), and ``physics_us_per_substep``.
+The first JSON line times the trivial scene in the same process: one sphere
+of the ball's radius and mass resting on a static box, stepped at the
+world's physics rate with pybullet's default settings (``resting_sphere_us``
+per step, the median of blocks of steps). Each further line names its
+``scenario`` and gives ``sim_s_per_wall_s``, the ``*_share`` of each part
+(they sum to 1; ``record_includes`` says what ``record`` is),
+``env_overhead_ratio`` (env step time over the physics inside it: the cost
+of the env relative to the bare steps it wraps), ``physics_us_per_substep``
+and ``substep_ratio``: that substep cost over the resting sphere's.
+
+By default the two sessions of :data:`SESSIONS` run at their durations and
+then every other bundled scenario at its own; ``--quick`` runs the two for
+a few seconds (a test).
 
 Usage::
 
-    python benchmarks/session.py [--quick] [--repeats 1] [--seed 0]
+    python benchmarks/session.py [--quick] [--repeats 1] [--seed 0] [--scenario NAME ...]
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import statistics
@@ -60,6 +70,45 @@ from cocreate_ma.session import SessionOptions, run_session  # noqa: E402
 SESSIONS = (("paper_condition_2", 180.0), ("robot_robot", 840.0))
 QUICK_S = 4.0
 PARTS = ("physics", "env", "agent", "partner", "record", "decisions", "other")
+RECORD_INCLUDES = "the trajectory writer: building rows, part files, the final file, the sidecar"
+
+
+def resting_sphere_us(steps: int = 2000, blocks: int = 5) -> float:
+    """Median µs per step of one ball-sized sphere resting on a static box (pybullet defaults)."""
+    import pybullet
+
+    from cocreate_ma.world.config import WorldConfig
+
+    config = WorldConfig()
+    cid = pybullet.connect(pybullet.DIRECT)
+    try:
+        pybullet.setGravity(0, 0, -9.81, physicsClientId=cid)
+        pybullet.setTimeStep(1.0 / config.physics_hz, physicsClientId=cid)
+        box = pybullet.createCollisionShape(
+            pybullet.GEOM_BOX, halfExtents=[1.0, 1.0, 0.05], physicsClientId=cid
+        )
+        pybullet.createMultiBody(0, box, basePosition=[0, 0, -0.05], physicsClientId=cid)
+        sphere = pybullet.createCollisionShape(
+            pybullet.GEOM_SPHERE, radius=config.ball_radius_m, physicsClientId=cid
+        )
+        pybullet.createMultiBody(
+            config.ball_mass_kg,
+            sphere,
+            basePosition=[0, 0, config.ball_radius_m],
+            physicsClientId=cid,
+        )
+        step = functools.partial(pybullet.stepSimulation, physicsClientId=cid)
+        for _ in range(config.physics_hz):  # settle: it rests, in contact, from here on
+            step()
+        per_block = []
+        for _ in range(blocks):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                step()
+            per_block.append((time.perf_counter() - t0) / steps * 1e6)
+        return statistics.median(per_block)
+    finally:
+        pybullet.disconnect(physicsClientId=cid)
 
 
 class _Clock:
@@ -100,8 +149,13 @@ def _timed_writer(clock: _Clock) -> Iterator[None]:
             setattr(TrajectoryWriter, n, f)
 
 
-def measure(name: str, duration_s: float, seed: int = 0) -> dict[str, Any]:
-    """Run one session of scenario ``name``; its throughput and time shares."""
+def measure(
+    name: str, duration_s: float, seed: int = 0, sphere_us: float | None = None
+) -> dict[str, Any]:
+    """Run one session of scenario ``name``; its throughput and time shares.
+
+    ``sphere_us``: the resting sphere's µs per step, for ``substep_ratio``.
+    """
     spec = scenario.load(name)
     env = spec.make_env(duration_s=duration_s)
     players = spec.make_players()
@@ -158,8 +212,11 @@ def measure(name: str, duration_s: float, seed: int = 0) -> dict[str, Any]:
         "sim_s_per_wall_s": duration_s / wall,
     }
     row |= {f"{k}_share": v / wall for k, v in clock.total.items()}
+    row["record_includes"] = RECORD_INCLUDES
     row["env_overhead_ratio"] = env_time[0] / physics[0]
     row["physics_us_per_substep"] = physics[0] / substeps[0] * 1e6
+    if sphere_us is not None:
+        row["substep_ratio"] = row["physics_us_per_substep"] / sphere_us
     return row
 
 
@@ -171,12 +228,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenario", action="append", help="only these scenarios")
     args = parser.parse_args(argv)
-    for name, duration in SESSIONS:
+    sphere_us = resting_sphere_us(steps=200 if args.quick else 2000)
+    print(json.dumps({"scene": "resting_sphere", "resting_sphere_us": sphere_us}), flush=True)
+    sessions = list(SESSIONS)
+    if not args.quick:
+        named = {n for n, _ in SESSIONS}
+        sessions += [(n, scenario.load(n).duration_s) for n in scenario.bundled() if n not in named]
+    for name, duration in sessions:
         if args.scenario and name not in args.scenario:
             continue
         rows = []
         for i in range(args.repeats):
-            row = measure(name, QUICK_S if args.quick else duration, args.seed + i)
+            row = measure(name, QUICK_S if args.quick else duration, args.seed + i, sphere_us)
             rows.append(row)
             print(json.dumps(row), flush=True)
         if args.repeats > 1:

@@ -16,7 +16,8 @@ def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
 ) -> None:
     bench = load_benchmark("session")
     bench.main(["--quick"])
-    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    sphere, *rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert sphere["scene"] == "resting_sphere" and sphere["resting_sphere_us"] > 0
     assert [r["scenario"] for r in rows] == ["paper_condition_2", "robot_robot"]
     assert rows[0]["seats"] == ["agent", "partner"] and rows[1]["seats"] == ["agent", "agent"]
     for row in rows:
@@ -28,4 +29,6 @@ def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
         assert row["physics_share"] > 0 and row["agent_share"] > 0 and row["record_share"] > 0
         assert row["sim_s"] == bench.QUICK_S and row["sim_s_per_wall_s"] > 0
         assert row["env_overhead_ratio"] > 1 and row["physics_us_per_substep"] > 0
+        ratio = row["physics_us_per_substep"] / sphere["resting_sphere_us"]
+        assert math.isclose(row["substep_ratio"], ratio) and "writer" in row["record_includes"]
     assert rows[0]["partner_share"] > 0 and rows[1]["partner_share"] == 0
