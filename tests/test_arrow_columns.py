@@ -9,7 +9,7 @@ import pyarrow as pa
 import pytest
 
 from cocreate_ma.record.arrow_columns import column, from_numpy
-from cocreate_ma.record.trajectory import EVENT_TYPE
+from cocreate_ma.record.schema import EVENT_TYPE
 
 EVENT = {"t_s": 1.0, "kind": "grasp", "subject": "ball", "seat": None, "x_m": 0.1}
 EVENT |= {"z_m": 0.2, "vx_m_s": -0.0, "vz_m_s": math.nan}

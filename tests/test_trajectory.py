@@ -17,7 +17,8 @@ import pytest
 
 import cocreate_ma
 from cocreate_ma.players.contracts import Decision
-from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory, to_json
+from cocreate_ma.record.schema import to_json
+from cocreate_ma.record.trajectory import DATA_FILE, META_FILE, PARTS_DIR, Trajectory
 from cocreate_ma.record.writer import TrajectoryWriter
 from cocreate_ma.session import run_session
 from cocreate_ma.world.events import detect_events

@@ -1,7 +1,8 @@
 """The records of a session on disk and how to read them.
 
-Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`), its
-crash-safe writer (:mod:`.writer`), the per-decision snapshots
+Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`; its
+columns' schema and encoding, :mod:`.schema`), its crash-safe writer
+(:mod:`.writer`), the per-decision snapshots
 (:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`), the
 provenance every sidecar carries (:mod:`.provenance`) and the measures of a
 record's actions (:mod:`.measures`). May import :mod:`cocreate_ma.world` and

@@ -23,9 +23,9 @@ import pyarrow.parquet as pq
 
 from cocreate_ma import __version__
 from cocreate_ma.record.arrow_columns import column
+from cocreate_ma.record.schema import EVENT_TYPE, schema, split_info, to_json
 from cocreate_ma.record.trajectory import (
     DATA_FILE,
-    EVENT_TYPE,
     FORMAT_VERSION,
     META_FILE,
     PARTS_DIR,
@@ -38,10 +38,7 @@ from cocreate_ma.record.trajectory import (
     read_metadata,
     read_table,
     row_info,
-    schema,
     sidecar_json,
-    split_info,
-    to_json,
     writer_alive,
 )
 from cocreate_ma.world.events import Event

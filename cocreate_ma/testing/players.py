@@ -25,7 +25,7 @@ import numpy as np
 
 from cocreate_ma.players.baselines import RandomPlayer
 from cocreate_ma.players.contracts import Decision, Player, Step, contract_problems
-from cocreate_ma.record.trajectory import to_json
+from cocreate_ma.record.schema import to_json
 
 
 class _Watched:
