@@ -2,9 +2,10 @@
 
 Owns the trajectory (Parquet + JSON sidecar, :mod:`.trajectory`; its
 columns' schema and encoding, :mod:`.schema`), its crash-safe writer
-(:mod:`.writer`), the per-decision snapshots
-(:mod:`.decisions`), the Arrow column helpers (:mod:`.arrow_columns`), the
-provenance every sidecar carries (:mod:`.provenance`) and the measures of a
-record's actions (:mod:`.measures`). May import :mod:`cocreate_ma.world` and
+(:mod:`.writer`) and the resuming of an interrupted one (:mod:`.resume`),
+the per-decision snapshots (:mod:`.decisions`), the Arrow column helpers
+(:mod:`.arrow_columns`), the provenance every sidecar carries
+(:mod:`.provenance`) and the measures of a record's actions
+(:mod:`.measures`). May import :mod:`cocreate_ma.world` and
 :mod:`cocreate_ma.fpenv`.
 """

@@ -21,25 +21,20 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cocreate_ma import __version__
 from cocreate_ma.record.arrow_columns import column
+from cocreate_ma.record.resume import recorded_parts, replayed
 from cocreate_ma.record.schema import EVENT_TYPE, schema, split_info, to_json
 from cocreate_ma.record.trajectory import (
     DATA_FILE,
     FORMAT_VERSION,
     META_FILE,
     PARTS_DIR,
-    RUN_KEYS,
     Trajectory,
     TrajectoryError,
-    check_format,
     has_trajectory,
-    read_meta,
     read_metadata,
     read_table,
-    row_info,
     sidecar_json,
-    writer_alive,
 )
 from cocreate_ma.world.events import Event
 from cocreate_ma.world.state import WorldState
@@ -52,7 +47,6 @@ _PARQUET: dict[str, Any] = {"use_dictionary": False}
 #: Values whose JSON text depends only on their type and value.
 _SCALARS = (float, int, str, bool, type(None))
 _EVENT_KEYS = tuple(EVENT_TYPE.names)
-_INFO_TEXT = {"seat0_info": 0, "seat1_info": 1}
 
 
 def _same_json(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
@@ -70,17 +64,6 @@ def _same_json(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
         if x != y or (kind is float and math.copysign(1.0, x) != math.copysign(1.0, y)):
             return False
     return True
-
-
-def _same(a: Any, b: Any) -> bool:
-    """Equality of row values with NaN equal to NaN."""
-    if isinstance(a, float) and isinstance(b, float):
-        return a == b or (math.isnan(a) and math.isnan(b))
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    return bool(a == b)
 
 
 class TrajectoryWriter:
@@ -182,32 +165,7 @@ class TrajectoryWriter:
 
     def _start_resume(self) -> None:
         assert self.directory is not None
-        d = self.directory
-        if (d / DATA_FILE).exists():
-            raise TrajectoryError(f"{d}: the session is complete; there is nothing to resume")
-        if not (d / META_FILE).exists() or not (d / PARTS_DIR).is_dir():
-            raise TrajectoryError(f"{d}: no interrupted trajectory to resume")
-        old = read_meta(d / META_FILE)
-        if old.get("status") == "running" and writer_alive(old):
-            raise TrajectoryError(f"{d}: still being written by {old['run']}")
-        check_format(old, d / META_FILE)
-        made_by = (old.get("versions") or {}).get("cocreate_ma")
-        if made_by is not None and made_by != __version__:
-            raise TrajectoryError(
-                f"{d}: recorded by cocreate_ma {made_by}, this is {__version__}, whose "
-                "sessions differ: start it again with --force"
-            )
-        mine = json.loads(sidecar_json(self.meta))
-        differ = sorted(k for k in {*old, *mine} if k not in RUN_KEYS and old.get(k) != mine.get(k))
-        if differ:
-            raise TrajectoryError(
-                f"{d}: recorded with other {', '.join(differ)}; resume with the same "
-                "scenario, seed and duration"
-            )
-        self._pending = sorted((d / PARTS_DIR).glob("part-*.parquet"))
-        for stray in (d / PARTS_DIR).iterdir():
-            if stray not in self._pending:  # left by an older version mid-write
-                stray.unlink()
+        old, self._pending = recorded_parts(self.directory, self.meta)
         recorded = sum(read_metadata(p).num_rows for p in self._pending)
         self._on_disk = recorded
         self._parts = int(self._pending[-1].stem.split("-")[1]) + 1 if self._pending else 0
@@ -249,7 +207,7 @@ class TrajectoryWriter:
         expected = self.recorded_row()
         if expected is not None:
             named = dict(zip(self.schema.names, row, strict=True))
-            bad = [n for n in self.schema.names if not self._replayed(n, named, expected)]
+            bad = [n for n in self.schema.names if not replayed(n, named, expected)]
             if bad:
                 raise TrajectoryError(
                     f"{self.directory}: cannot resume: the replayed step {step} differs from "
@@ -267,16 +225,6 @@ class TrajectoryWriter:
             )
             if due or waiting >= self.max_part_rows:
                 self.flush()
-
-    @staticmethod
-    def _replayed(name: str, row: dict[str, Any], recorded: dict[str, Any]) -> bool:
-        """Whether a replayed row's column ``name`` says what the recorded one does."""
-        if name in _INFO_TEXT:
-            # The info, not its text: an older writer kept every key in the
-            # text, and a live seat's replayed info is read back from the record.
-            seat = _INFO_TEXT[name]
-            return _same(row_info(row, seat), row_info(recorded, seat))
-        return _same(row[name], recorded.get(name))
 
     def _info_json(self, seat: int, info: dict[str, Any]) -> str:
         # Players repeat their info between decisions: encode it once.
