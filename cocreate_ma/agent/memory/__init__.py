@@ -1,8 +1,9 @@
 """Back-ends of the kernel memory (definitions in :mod:`cocreate_ma.agent.density`).
 
 ``store`` holds the samples and what the back-ends share; ``pooled`` (the
-exact-match conditional, its per-action ``blocks``) and ``joint`` (the dense
-joint action kernel) compute the estimates with ``estimator``'s arithmetic.
+exact-match conditional, its per-action ``blocks`` in the ``block_forms`` of
+their Gram matrices) and ``joint`` (the dense joint action kernel) compute
+the estimates with ``estimator``'s arithmetic.
 """
 
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig

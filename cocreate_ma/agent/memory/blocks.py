@@ -3,16 +3,11 @@
 With exact action matching, the conditional of action ``a`` only involves the
 samples taken with ``a``, so each action's samples form a *block* whose
 response Gram matrix ``G_ij = exp(-|zr_i - zr_j|² / 2)`` does not depend on the
-context and is cached (one row/column per added sample, O(n_a)). Blocks of
-similar size are stacked, zero-padded, in *buckets* of one width so that one
-batched matrix product serves them all; widths grow by about 1.25 so padding
-stays small even when a few actions hold most samples.
-
-A block of at least :data:`PACK_MIN` samples is *packed* instead: its Gram
-matrix is kept as its lower triangle row by row and multiplied with BLAS's
-symmetric packed product (``dspmv``), which reads half the entries. Large
-blocks are bound by memory traffic, small ones by per-call overhead, hence the
-two forms; which one a block has depends only on its size.
+context and is cached (one row/column per added sample, O(n_a)). A block sits
+in a *bucket* of blocks of similar size, stacked for one batched product,
+until it holds :data:`PACK_MIN` samples; then it is *packed* (the two forms:
+:mod:`cocreate_ma.agent.memory.block_forms`). Which form a block has depends
+only on its size.
 
 For the element-wise work the rows of all blocks (padded, for buckets) are
 laid end to end in one flat *layout*; per-action sums are segment reductions
@@ -21,17 +16,16 @@ over it. Padding entries point at a dummy slot whose log weight is ``-inf``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS
+from cocreate_ma.agent.memory.block_forms import Bucket, Packed, next_width, tri
 
 __all__ = ["PACK_MIN", "BlockStore", "Layout", "gram_rows"]
 
-_MIN_WIDTH = 8
 #: Blocks of at least this many samples are packed (a width of the bucket sequence).
 PACK_MIN = 96
 
@@ -44,106 +38,6 @@ def gram_rows(z: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """
     out: np.ndarray = fx.exp(-0.5 * ((rows[:, None, :] - z[None, :, :]) ** 2).sum(axis=2))
     return out
-
-
-def _next_width(width: int) -> int:
-    """Padded block width after ``width``: about 1.25 times, a multiple of 8."""
-    return max(_MIN_WIDTH, -(-math.ceil(1.25 * width) // 8) * 8)
-
-
-class _Bucket:
-    """Blocks of one padded width, stacked for one batched product each."""
-
-    def __init__(self, width: int, n_prior: int, pad: int) -> None:
-        self.width = width
-        self.pad = pad
-        self.k = 0
-        self.actions = np.zeros(4, dtype=np.intp)
-        self.idx = np.full((4, width), pad, dtype=np.intp)
-        self.gram = np.zeros((4, width, width))
-        self.pgram = np.zeros((4, n_prior, width))
-
-    def add_row(self, action: int) -> int:
-        if self.k == len(self.actions):
-            grow = len(self.actions)
-            self.actions = np.concatenate([self.actions, np.zeros(grow, np.intp)])
-            self.idx = np.concatenate([self.idx, np.full((grow, self.width), self.pad, np.intp)])
-            self.gram = np.concatenate([self.gram, np.zeros((grow, *self.gram.shape[1:]))])
-            self.pgram = np.concatenate([self.pgram, np.zeros((grow, *self.pgram.shape[1:]))])
-        row = self.k
-        self.actions[row] = action
-        self.idx[row] = self.pad
-        self.gram[row] = 0.0
-        self.pgram[row] = 0.0
-        self.k += 1
-        return row
-
-    def remove_row(self, row: int) -> int:
-        """Remove ``row`` by moving the last row into it; return the moved action or -1."""
-        last = self.k - 1
-        moved = -1
-        if row != last:
-            for arr in (self.actions, self.idx, self.gram, self.pgram):
-                arr[row] = arr[last]
-            moved = int(self.actions[row])
-        self.k -= 1
-        return moved
-
-
-def _tri(n: int) -> int:
-    return n * (n + 1) // 2
-
-
-class _Packed:
-    """One action's block with its Gram matrix packed: row ``i`` holds ``G[i, :i+1]``."""
-
-    def __init__(self, n_prior: int, size: int) -> None:
-        self.idx = np.zeros(size, dtype=np.intp)
-        self.gp = np.zeros(_tri(size))
-        self.pgram = np.zeros((n_prior, size))
-
-    def reserve(self, n: int) -> None:
-        size = len(self.idx)
-        if n <= size:
-            return
-        new = max(n, 2 * size)
-        idx, gp, pgram = (
-            np.zeros(new, np.intp),
-            np.zeros(_tri(new)),
-            np.zeros((len(self.pgram), new)),
-        )
-        idx[:size], gp[: _tri(size)], pgram[:, :size] = self.idx, self.gp, self.pgram
-        self.idx, self.gp, self.pgram = idx, gp, pgram
-
-    def set_full(self, n: int, gram: np.ndarray) -> None:
-        """Store the (n, n) symmetric ``gram``."""
-        rows, cols = np.tril_indices(n)
-        self.gp[: _tri(n)] = gram[rows, cols]
-
-    def full(self, n: int) -> np.ndarray:
-        """The (n, n) Gram matrix."""
-        out = np.zeros((n, n))
-        rows, cols = np.tril_indices(n)
-        out[rows, cols] = self.gp[: _tri(n)]
-        out[cols, rows] = self.gp[: _tri(n)]
-        return out
-
-    def remove(self, p: int, last: int) -> None:
-        """Move entry ``last`` into position ``p`` (``last`` then drops off the end)."""
-        if p == last:
-            return
-        row_last = self.gp[_tri(last) : _tri(last) + last + 1].copy()
-        self.gp[_tri(p) : _tri(p) + p] = row_last[:p]
-        self.gp[_tri(p) + p] = 1.0
-        below = np.arange(p + 1, last)
-        self.gp[below * (below + 1) // 2 + p] = row_last[below]
-        self.idx[p] = self.idx[last]
-        self.pgram[:, p] = self.pgram[:, last]
-
-    def products(self, n: int, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(G @ π, prior Gram @ π)`` for the block's ``n`` entries."""
-        q = fx.packed_symv(n, self.gp[: _tri(n)], pi)
-        return q, fx.matvec(self.pgram[:, :n], pi)
 
 
 @dataclass(frozen=True)
@@ -163,8 +57,8 @@ class Layout:
     starts: np.ndarray
     row_of: np.ndarray
     actions: np.ndarray
-    segments: tuple[tuple[_Bucket, int, int], ...]
-    packed: tuple[tuple[_Packed, int, int], ...]
+    segments: tuple[tuple[Bucket, int, int], ...]
+    packed: tuple[tuple[Packed, int, int], ...]
 
 
 class BlockStore:
@@ -182,8 +76,8 @@ class BlockStore:
         self._width = np.zeros(N_ACTIONS, dtype=np.intp)
         self._row = np.zeros(N_ACTIONS, dtype=np.intp)
         self._pos = np.zeros(capacity + 1, dtype=np.intp)
-        self._buckets: dict[int, _Bucket] = {}
-        self._packed: dict[int, _Packed] = {}
+        self._buckets: dict[int, Bucket] = {}
+        self._packed: dict[int, Packed] = {}
         self._layout: Layout | None = None
 
     def members(self, action: int) -> np.ndarray:
@@ -213,7 +107,7 @@ class BlockStore:
         n = int(self.n[action])
         bucket = self._buckets[int(self._width[action])]
         row = int(self._row[action])
-        block = _Packed(self.n_prior, 2 * n)
+        block = Packed(self.n_prior, 2 * n)
         block.idx[:n] = bucket.idx[row, :n]
         block.set_full(n, bucket.gram[row, :n, :n])
         block.pgram[:, :n] = bucket.pgram[row, :, :n]
@@ -230,9 +124,9 @@ class BlockStore:
         bucket.gram[row, :n, :n] = block.full(n)
         bucket.pgram[row, :, :n] = block.pgram[:, :n]
 
-    def _bucket(self, width: int) -> _Bucket:
+    def _bucket(self, width: int) -> Bucket:
         if width not in self._buckets:
-            self._buckets[width] = _Bucket(width, self.n_prior, self.pad)
+            self._buckets[width] = Bucket(width, self.n_prior, self.pad)
         return self._buckets[width]
 
     def _detach(self, action: int) -> None:
@@ -242,7 +136,7 @@ class BlockStore:
             self._row[moved] = self._row[action]
         self._width[action] = 0
 
-    def _attach(self, action: int, width: int) -> _Bucket:
+    def _attach(self, action: int, width: int) -> Bucket:
         bucket = self._bucket(width)
         self._row[action] = bucket.add_row(action)
         self._width[action] = width
@@ -264,7 +158,7 @@ class BlockStore:
                 saved = (old.idx[orow, :n].copy(), old.gram[orow, :n, :n].copy())
                 saved_p = old.pgram[orow, :, :n].copy()
                 self._detach(action)
-            new = self._attach(action, _next_width(width))
+            new = self._attach(action, next_width(width))
             if old is not None:
                 row = int(self._row[action])
                 new.idx[row, :n], new.gram[row, :n, :n] = saved
@@ -293,8 +187,8 @@ class BlockStore:
         block.reserve(n + 1)
         if zr is not None and zp is not None:
             row = gram_rows(zr[block.idx[:n]], zr[slot : slot + 1])[0]
-            block.gp[_tri(n) : _tri(n) + n] = row
-            block.gp[_tri(n) + n] = 1.0
+            block.gp[tri(n) : tri(n) + n] = row
+            block.gp[tri(n) + n] = 1.0
             block.pgram[:, n] = gram_rows(zp, zr[slot : slot + 1])[0]
         block.idx[n] = slot
         self._pos[slot] = n
@@ -438,7 +332,7 @@ class BlockStore:
         members = state.get("packed_members", np.zeros(0, np.intp))
         for action in state.get("packed_actions", np.zeros(0, np.intp)):
             nb = int(self.n[action])
-            block = _Packed(self.n_prior, 2 * nb)
+            block = Packed(self.n_prior, 2 * nb)
             block.idx[:nb] = members[offset : offset + nb]
             self._pos[block.idx[:nb]] = np.arange(nb)
             self._packed[int(action)] = block
