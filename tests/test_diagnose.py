@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow as pa
 import pytest
 
-from cocreate_ma.analysis import diagnose
+from cocreate_ma.analysis import ball_play, diagnose
 from cocreate_ma.cli import main as cli
 from cocreate_ma.record.trajectory import Trajectory
 from cocreate_ma.studies.sweep import Job, run_job
@@ -29,24 +29,24 @@ def _holder_series() -> tuple[np.ndarray, np.ndarray]:
 
 def test_out_of_play_is_the_time_after_the_first_5_s_of_each_free_stretch():
     t, holder = _holder_series()
-    assert diagnose.free_stretches(t, holder) == [(2.0, 12.0), (15.0, 17.0), (20.0, 30.0)]
-    w = diagnose.out_of_play_weights(t, holder, 5.0)
+    assert ball_play.free_stretches(t, holder) == [(2.0, 12.0), (15.0, 17.0), (20.0, 30.0)]
+    w = ball_play.out_of_play_weights(t, holder, 5.0)
     assert w.sum() == pytest.approx(10.0, abs=1e-9)  # 5 s + 0 s + 5 s
     assert np.all(w[t <= 7.0 + 1e-9] == 0) and np.all(w[(t > 7.01) & (t <= 12.0)] > 0)
     assert np.all(w[(t > 12.01) & (t <= 25.0 + 1e-9)] == 0) and np.all(w[t > 25.01] > 0)
     # A stretch that starts at the reset row counts from t = 0, and 5 s need not be whole steps.
     holder[:] = -1
-    assert diagnose.free_stretches(t, holder) == [(0.0, 30.0)]
-    assert diagnose.out_of_play_weights(t, holder, 4.975).sum() == pytest.approx(25.025, abs=1e-9)
+    assert ball_play.free_stretches(t, holder) == [(0.0, 30.0)]
+    assert ball_play.out_of_play_weights(t, holder, 4.975).sum() == pytest.approx(25.025, abs=1e-9)
 
 
 def test_reach_of_each_hand():
-    world = diagnose._world(Trajectory({}, pa.table({"t_s": [0.0]})))
+    world = ball_play.recorded_world(Trajectory({}, pa.table({"t_s": [0.0]})))
     x = np.array([-0.5, 0.0, 0.5, -0.3])  # seat 1 reaches to -0.1, and grasps 0.13 further
     z = np.full(4, 0.05)
-    assert diagnose.reachable(x, z, 0, world).tolist() == [True, True, False, True]
-    assert diagnose.reachable(x, z, 1, world).tolist() == [False, True, True, False]
-    assert not diagnose.reachable(np.array([0.0]), np.array([1.2]), 0, world)[0]  # too high
+    assert ball_play.reachable(x, z, 0, world).tolist() == [True, True, False, True]
+    assert ball_play.reachable(x, z, 1, world).tolist() == [False, True, True, False]
+    assert not ball_play.reachable(np.array([0.0]), np.array([1.2]), 0, world)[0]  # too high
 
 
 def test_possession_is_time_held_and_the_share_of_it_within_the_others_reach():
@@ -55,14 +55,14 @@ def test_possession_is_time_held_and_the_share_of_it_within_the_others_reach():
     near_0 = np.zeros(len(t), dtype=bool)  # seat 0 reaches the ball from 13.5 s to 14.5 s
     near_0[(t > 13.5 + 1e-9) & (t <= 14.5 + 1e-9)] = True
     near_1 = t > 19.0 + 1e-9  # seat 1 reaches it for the last second seat 0 holds it
-    out = diagnose._possession(t, holder, [near_0, near_1], 30.0)
+    out = ball_play._possession(t, holder, [near_0, near_1], 30.0)
     assert out["seat_0"]["held_s"] == pytest.approx(5.0) and out["seat_1"]["held_s"] == 3.0
     assert out["seat_0"]["held_within_other_reach"] == pytest.approx(1 / 5)
     assert out["seat_1"]["held_within_other_reach"] == pytest.approx(1 / 3)
     assert out["seat_1"]["held_fraction"] == pytest.approx(0.1)
     assert out["seat_0"]["kept_most"] == 0.0
     holder[:] = 1
-    kept = diagnose._possession(t, holder, [near_0, near_1], 30.0)
+    kept = ball_play._possession(t, holder, [near_0, near_1], 30.0)
     assert kept["seat_1"]["kept_most"] == 1.0 and kept["seat_0"]["held_within_other_reach"] is None
     # Over sessions, the share within reach is weighted by the time held.
     agg = diagnose.aggregate([{"ball": {"session_s": 30.0, "possession": p}} for p in (out, kept)])
