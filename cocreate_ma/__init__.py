@@ -35,7 +35,7 @@ def env(**kwargs: Any) -> AECEnv[str, Any, Any]:
     """
     from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-    from cocreate_ma.environment.parallel import CheckedAEC
+    from cocreate_ma.environment.aec import CheckedAEC
 
     return OrderEnforcingWrapper(CheckedAEC(parallel_env(**kwargs)))
 

@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from cocreate_ma import ENV_ID
 from cocreate_ma.world import observation as obs_layout
@@ -18,6 +17,9 @@ from cocreate_ma.world.config import MAX_SUBSTEPS
 from cocreate_ma.world.events import Event, EventConfig, EventDetector
 from cocreate_ma.world.physics import World, WorldConfig
 from cocreate_ma.world.state import WorldState
+
+if TYPE_CHECKING:
+    from cocreate_ma.environment.display import Display
 
 AGENTS = ("seat_0", "seat_1")
 #: ``reward_fn(state, events) -> {agent: reward}`` (see :mod:`cocreate_ma.environment.rewards`).
@@ -44,8 +46,9 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     Values outside the box are clipped to it; NaN or infinite values, a wrong
     shape or an unknown agent raise ``ValueError``, and then no seat's target
     has changed (every action is checked before any is applied; the AEC form,
-    :class:`CheckedAEC`, raises on the step that receives the action). A
-    seat missing from the action dict keeps its previous target.
+    :class:`~cocreate_ma.environment.aec.CheckedAEC`, raises on the step that
+    receives the action). A seat missing from the action dict keeps its
+    previous target.
 
     ## Observation space
     ``Box(float32, (17,))`` per seat, ego-centric and mirrored for
@@ -90,7 +93,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     ``render_mode`` (``"rgb_array"``: a side view as a ``uint8`` array, drawn
     by :mod:`cocreate_ma.world.render`; ``"human"``: the same in a pygame window,
     each frame held until the wall clock reaches its simulated time, so it
-    plays in real time), ``duration_s``,
+    plays in real time; :mod:`cocreate_ma.environment.display`), ``duration_s``,
     ``max_cycles``, ``ball_start``, ``posture_jitter``, ``render_size``,
     ``events`` (an :class:`~cocreate_ma.world.events.EventConfig`), ``world`` (a
     :class:`~cocreate_ma.world.physics.WorldConfig`) or any ``WorldConfig`` field as
@@ -158,7 +161,6 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         _release_when_collected(self)
         self._detector = EventDetector(events)
         low, high = obs_layout.bounds()
-        self._obs_low, self._obs_high = low, high
         self.observation_spaces = {a: spaces.Box(low, high, dtype=np.float32) for a in AGENTS}
         self.action_spaces = {a: spaces.Box(0.0, 1.0, (3,), dtype=np.float32) for a in AGENTS}
         self.state_space = spaces.Box(*obs_layout.state_bounds(config), dtype=np.float32)
@@ -168,9 +170,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         self._targets = np.zeros((2, 3))
         self._cycle = 0
         self._state: WorldState | None = None
-        self._window: Any = None
-        self._renderer: Any = None
-        self._pace_origin: float | None = None
+        self._display: Display | None = None
         self.metadata = {**self.metadata, "render_fps": config.control_hz}
 
     # ----------------------------------------------------------------- spaces
@@ -320,38 +320,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
 
     # ----------------------------------------------------------------- views
     def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
-        cfg = self._world.config
-        d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
-        hr = cfg.height_range_m
-        bx, bz = state.ball_pos_m.tolist()
-        bvx, bvz = state.ball_vel_m_s.tolist()
-        hand_x = state.hand_pos_m[:, 0].tolist()
-        height = (bz - cfg.rest_z(bx)) / hr
-        extra = [
-            [
-                (bx + d - r0) / rr,
-                height,
-                bvx / rr,
-                bvz / hr,
-                float(state.holder == 0),
-                float(state.holder == 1),
-                (hand_x[1] + d - r0) / rr,
-            ],
-            [
-                (-bx + d - r0) / rr,
-                height,
-                -bvx / rr,
-                bvz / hr,
-                float(state.holder == 1),
-                float(state.holder == 0),
-                (-hand_x[0] + d - r0) / rr,
-            ],
-        ]
-        # Each row: own posture and rates, the other's, then the ball and holder.
-        (p0, p1), (v0, v1) = state.posture.tolist(), state.posture_vel.tolist()
-        rows = [p0 + v0 + p1 + v1 + extra[0], p1 + v1 + p0 + v0 + extra[1]]
-        vecs = np.minimum(np.maximum(np.array(rows), self._obs_low), self._obs_high)
-        vecs = vecs.astype(np.float32)
+        vecs = obs_layout.observations(state, self._world.config)
         return {AGENTS[0]: vecs[0], AGENTS[1]: vecs[1]}
 
     def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:
@@ -365,65 +334,22 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             return None
         if self._state is None:
             raise RuntimeError("call reset() before render()")
-        if self._renderer is None:
-            from cocreate_ma.world.render import Renderer
+        if self._display is None:
+            from cocreate_ma.environment.display import Display
 
-            hz = self._world.config.control_hz
-            self._renderer = Renderer(
-                self._world.config, self.render_size, duration_s=self.max_cycles / hz
+            duration_s = self.max_cycles / self._world.config.control_hz
+            self._display = Display(
+                self.render_mode, self._world.config, self.render_size, duration_s
             )
-        from cocreate_ma.world.render import state_row
-
-        frame: np.ndarray = self._renderer.draw(state_row(self._state))
-        if self.render_mode == "rgb_array":
-            return frame
-        self._show(frame)
-        return None
-
-    def _show(self, frame: np.ndarray) -> None:
-        try:
-            import pygame
-        except ImportError as exc:  # pragma: no cover - depends on the install
-            raise RuntimeError(
-                "render_mode='human' needs pygame-ce: pip install 'cocreate_ma[human]'"
-            ) from exc
-        if self._window is None:
-            pygame.init()
-            pygame.display.set_caption("cocreate_ma")
-            self._window = pygame.display.set_mode(self.render_size)
-        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
-        self._window.blit(surface, (0, 0))
-        pygame.event.pump()
-        pygame.display.flip()
-        self._pace()
-
-    def _pace(self) -> None:
-        # Hold each frame until the wall clock reaches its simulated time, so a
-        # window plays in real time; re-anchor after a stall instead of racing
-        # to catch up (the time lost is lost, the pace is kept).
-        import time
-
-        assert self._state is not None
-        now = time.perf_counter()
-        if self._pace_origin is None or self._state.t_s == 0.0:
-            self._pace_origin = now - self._state.t_s
-        wait = self._pace_origin + self._state.t_s - now
-        if wait > 0:
-            time.sleep(wait)
-        elif wait < -0.25:
-            self._pace_origin = now - self._state.t_s
+        return self._display.render(self._state)
 
     def close(self) -> None:
         """Release the physics client and any window; the env needs reset() again."""
         self._world.close()
         self.agents = []
         self._state = None
-        if self._window is not None:
-            import pygame
-
-            pygame.display.quit()
-            self._window = None
-        self._pace_origin = None
+        if self._display is not None:
+            self._display.close()
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -432,8 +358,6 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     def __getstate__(self) -> dict[str, Any]:
         # The copy gets no physics client (see World): it starts at reset().
         state = self.__dict__.copy()
-        state["_window"] = None
-        state["_pace_origin"] = None
         state["agents"] = []
         state["_state"] = None
         return state
@@ -460,19 +384,3 @@ def _release_when_collected(env: CoCreationEnv) -> None:
     alive; ``close()`` stays the prompt way, and closing twice is harmless.
     """
     weakref.finalize(env, env.world.close)
-
-
-class CheckedAEC(parallel_to_aec_wrapper):  # type: ignore[misc]
-    """PettingZoo's AEC form of the env, rejecting a bad action on its own step.
-
-    PettingZoo's wrapper only collects actions until the last seat has acted,
-    so a NaN for ``seat_0`` would surface on ``seat_1``'s step; here it
-    raises ``ValueError`` on the step that receives it, and is not kept.
-    """
-
-    def step(self, action: Any) -> None:
-        """Take the selected seat's action (None for a finished seat)."""
-        agent = self.agent_selection
-        if action is not None and not (self.terminations[agent] or self.truncations[agent]):
-            self.env.check_action(agent, action)
-        super().step(action)

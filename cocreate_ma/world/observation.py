@@ -21,8 +21,10 @@ landmarks and :class:`View` answers the usual questions with them
 (``view.ball_on_my_side``, ``view.ball_within_reach``). The landmarks are the
 same for both seats, since each sees the world in its own mirrored frame.
 
-The env's global state (``env.state()``, for centralised critics) is laid
-out here too: :data:`STATE_FIELDS`, in one world frame for both seats.
+Both seats' vectors of a world state are :func:`observations` (the env's
+observations). The env's global state (``env.state()``, for centralised
+critics) is laid out here too: :data:`STATE_FIELDS`, in one world frame for
+both seats.
 """
 
 from __future__ import annotations
@@ -90,6 +92,50 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
     low[INDEX["other_hand_reach"]], high[INDEX["other_hand_reach"]] = BALL_REACH_BOUNDS
     low[INDEX["ball_height"]], high[INDEX["ball_height"]] = BALL_HEIGHT_BOUNDS
     return low, high
+
+
+#: The bounds, made once: every observation is clipped to them.
+_LOW, _HIGH = bounds()
+
+
+def observations(state: WorldState, config: WorldConfig) -> np.ndarray:
+    """Both seats' observation vectors of a world state, clipped to :func:`bounds`.
+
+    Row ``s`` is seat ``s``'s vector (:data:`FIELDS`, in its own ego frame),
+    float32, shape (2, 17).
+    """
+    cfg = config
+    d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
+    hr = cfg.height_range_m
+    bx, bz = state.ball_pos_m.tolist()
+    bvx, bvz = state.ball_vel_m_s.tolist()
+    hand_x = state.hand_pos_m[:, 0].tolist()
+    height = (bz - cfg.rest_z(bx)) / hr
+    extra = [
+        [
+            (bx + d - r0) / rr,
+            height,
+            bvx / rr,
+            bvz / hr,
+            float(state.holder == 0),
+            float(state.holder == 1),
+            (hand_x[1] + d - r0) / rr,
+        ],
+        [
+            (-bx + d - r0) / rr,
+            height,
+            -bvx / rr,
+            bvz / hr,
+            float(state.holder == 1),
+            float(state.holder == 0),
+            (-hand_x[0] + d - r0) / rr,
+        ],
+    ]
+    # Each row: own posture and rates, the other's, then the ball and holder.
+    (p0, p1), (v0, v1) = state.posture.tolist(), state.posture_vel.tolist()
+    rows = [p0 + v0 + p1 + v1 + extra[0], p1 + v1 + p0 + v0 + extra[1]]
+    vecs: np.ndarray = np.minimum(np.maximum(np.array(rows), _LOW), _HIGH).astype(np.float32)
+    return vecs
 
 
 @dataclass(frozen=True)
