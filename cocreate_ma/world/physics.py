@@ -1,8 +1,9 @@
 """The pybullet ball world in the sagittal plane.
 
 One :class:`World` owns one pybullet client in DIRECT mode; nothing else in
-the package calls pybullet. Bodies are looked up by name (``"floor"``,
-``"wall_0"``, ``"wall_1"``, ``"hand_0"``, ``"hand_1"``, ``"ball"``).
+the package calls pybullet but :mod:`cocreate_ma.world.bodies`, which builds
+the bodies in it. Bodies are looked up by name (``"floor"``, ``"wall_0"``,
+``"wall_1"``, ``"hand_0"``, ``"hand_1"``, ``"ball"``).
 
 Geometry (world frame, metres): x runs from seat 0 (left, body at
 ``-seat_distance_m``) to seat 1 (right, body at ``+seat_distance_m``); z is
@@ -23,10 +24,8 @@ hand lies nearer the middle than the hand, where the floor is lower, so it
 is a few millimetres above the floor. The old flat world is
 ``WorldConfig(floor_slope_deg=0, rolling_friction=0.014)``, bit for bit.
 
-Planar motion without a planar joint: every moving body is a multibody whose
-fixed, massless base sits at the origin, with a prismatic x joint and a
-prismatic z joint chained from it (the ball adds a revolute joint about y, so
-it can really roll). The joint values *are* the world x and z, so reading
+Planar motion without a planar joint: each moving body's prismatic x and z
+joints (:mod:`cocreate_ma.world.bodies`) *are* its world x and z, so reading
 state is one ``getJointStates`` call per body.
 
 Hands are driven by velocity motors: at each control step the commanded
@@ -52,17 +51,18 @@ from typing import Any
 import numpy as np
 import pybullet
 
+from cocreate_ma.world.bodies import (
+    COLOUR_CLOSED,
+    COLOUR_HOLDING,
+    COLOUR_OPEN,
+    build_ball,
+    build_hand,
+    build_static,
+)
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.state import WorldState
 
 __all__ = ["World", "WorldConfig"]
-
-#: Hand colours as in the paper: yellow open, orange closed and empty, red holding.
-COLOUR_OPEN = (1.0, 0.85, 0.1, 1.0)
-COLOUR_CLOSED = (1.0, 0.5, 0.0, 1.0)
-COLOUR_HOLDING = (0.9, 0.1, 0.1, 1.0)
-COLOUR_BALL = (0.2, 0.4, 1.0, 1.0)
-COLOUR_WALL = (0.6, 0.6, 0.6, 1.0)
 
 
 class _Client:
@@ -158,11 +158,10 @@ class World:
             numSolverIterations=cfg.solver_iterations,
             deterministicOverlappingPairs=1,
         )
-        self.bodies = {}
-        self._build_static()
+        self.bodies = build_static(p, cfg)
         postures = np.clip(np.asarray(postures, dtype=float), 0.0, 1.0)
         for seat in (0, 1):
-            self._build_hand(seat, cfg.hand_xz(seat, postures[seat, :2]))
+            build_hand(p, cfg, self.bodies, seat, cfg.hand_xz(seat, postures[seat, :2]))
         self._grasp = postures[:, 2].copy()
         self._grasp_target = self._grasp.copy()
         self._target = postures[:, :2].copy()
@@ -178,7 +177,7 @@ class World:
             start = cfg.grip_point(ball_holder, cfg.hand_xz(ball_holder, postures[ball_holder]))
         else:
             start = np.asarray(ball_pos_m, dtype=float)
-        self._build_ball(start)
+        self.bodies["ball"] = build_ball(p, cfg, start)
         self._hand_ids = (self.bodies["hand_0"], self.bodies["hand_1"])
         self._ball_id = self.bodies["ball"]
         self._gradient = cfg.floor_gradient
@@ -190,130 +189,6 @@ class World:
             self._attach(ball_holder)
         self._update_colours()
         self.state()
-
-    # ----------------------------------------------------------------- building
-    def _build_static(self) -> None:
-        cfg, p = self.config, self.client
-        half_len = cfg.seat_distance_m + 0.5
-        floor_rgba = [0.85, 0.85, 0.8, 1]
-        if cfg.floor_slope_deg == 0:
-            floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
-            floor_vis = p.createVisualShape(
-                pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=floor_rgba
-            )
-            self.bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
-        else:
-            self.bodies["floor"] = self._build_valley(half_len / 2, floor_rgba)
-        wall_half = [0.05, 0.5, 0.75]
-        wall_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=wall_half)
-        wall_vis = p.createVisualShape(
-            pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL
-        )
-        for seat, sign in ((0, -1.0), (1, 1.0)):
-            x = sign * (cfg.seat_distance_m + wall_half[0])
-            self.bodies[f"wall_{seat}"] = p.createMultiBody(0, wall_col, wall_vis, [x, 0, 0.75])
-        for name in ("floor", "wall_0", "wall_1"):
-            p.changeDynamics(
-                self.bodies[name],
-                -1,
-                restitution=cfg.restitution,
-                lateralFriction=cfg.lateral_friction,
-            )
-
-    def _build_valley(self, half_len: float, rgba: list[float]) -> int:
-        """One static body: two slabs whose top faces meet in the middle (x = 0).
-
-        A single base with a compound shape, so the floor is one body (link
-        -1) to collision filters and dynamics alike.
-        """
-        cfg, p = self.config, self.client
-        theta = math.radians(cfg.floor_slope_deg)
-        extents = [half_len, 0.5, 0.05]
-        positions, orientations = [], []
-        for side in (-1.0, 1.0):
-            # The slab's top face runs from the middle up to the wall: its centre
-            # is half a length along the face and half a thickness below it.
-            along = np.array([side * math.cos(theta), math.sin(theta)]) * half_len
-            normal = np.array([-side * math.sin(theta), math.cos(theta)])
-            centre = along - extents[2] * normal
-            positions.append([float(centre[0]), 0.0, float(centre[1])])
-            orientations.append(pybullet.getQuaternionFromEuler([0.0, -side * theta, 0.0]))
-        col = p.createCollisionShapeArray(
-            shapeTypes=[pybullet.GEOM_BOX] * 2,
-            halfExtents=[extents] * 2,
-            collisionFramePositions=positions,
-            collisionFrameOrientations=orientations,
-        )
-        vis = p.createVisualShapeArray(
-            shapeTypes=[pybullet.GEOM_BOX] * 2,
-            halfExtents=[extents] * 2,
-            rgbaColors=[rgba] * 2,
-            visualFramePositions=positions,
-            visualFrameOrientations=orientations,
-        )
-        return int(p.createMultiBody(0, col, vis, [0, 0, 0]))
-
-    def _planar_chain(self, mass: float, col: int, vis: int, start: np.ndarray, spin: bool) -> int:
-        """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
-        p = self.client
-        n = 3 if spin else 2
-        # Intermediate links carry a token mass so the tree is well-posed; the
-        # last link carries the body.
-        masses = [1e-4] * (n - 1) + [mass]
-        cols = [-1] * (n - 1) + [col]
-        viss = [-1] * (n - 1) + [vis]
-        types = [pybullet.JOINT_PRISMATIC, pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE][:n]
-        axes = [[1, 0, 0], [0, 0, 1], [0, 1, 0]][:n]
-        body = p.createMultiBody(
-            baseMass=0,
-            basePosition=[0, 0, 0],
-            linkMasses=masses,
-            linkCollisionShapeIndices=cols,
-            linkVisualShapeIndices=viss,
-            linkPositions=[[0, 0, 0]] * n,
-            linkOrientations=[[0, 0, 0, 1]] * n,
-            linkInertialFramePositions=[[0, 0, 0]] * n,
-            linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-            linkParentIndices=list(range(n)),
-            linkJointTypes=types,
-            linkJointAxis=axes,
-        )
-        for j in range(n):
-            # Default joint motors would hold the body still: disable them.
-            p.setJointMotorControl2(body, j, pybullet.VELOCITY_CONTROL, force=0)
-            p.changeDynamics(body, j, linearDamping=0, angularDamping=0, jointDamping=0)
-        p.resetJointState(body, 0, float(start[0]))
-        p.resetJointState(body, 1, float(start[1]))
-        return int(body)
-
-    def _build_hand(self, seat: int, xz: np.ndarray) -> None:
-        cfg, p = self.config, self.client
-        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m)
-        vis = p.createVisualShape(
-            pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN
-        )
-        hand = self._planar_chain(1.0, col, vis, xz, spin=False)
-        self.bodies[f"hand_{seat}"] = hand
-        for name in ("floor", "wall_0", "wall_1"):
-            p.setCollisionFilterPair(hand, self.bodies[name], 1, -1, 0)
-        if seat == 1:
-            p.setCollisionFilterPair(self.bodies["hand_0"], hand, 1, 1, 0)
-
-    def _build_ball(self, xz: np.ndarray) -> None:
-        cfg, p = self.config, self.client
-        col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m)
-        vis = p.createVisualShape(
-            pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL
-        )
-        ball = self._planar_chain(cfg.ball_mass_kg, col, vis, xz, spin=True)
-        p.changeDynamics(
-            ball,
-            2,
-            restitution=cfg.restitution,
-            lateralFriction=cfg.lateral_friction,
-            rollingFriction=cfg.rolling_friction,
-        )
-        self.bodies["ball"] = ball
 
     # ----------------------------------------------------------------- control
     def set_targets(self, postures: np.ndarray) -> None:
