@@ -18,25 +18,12 @@ Options are the participant's own discrete choices, in three groups:
 - ``gesture`` (a proposal without the ball): ``extend`` (reach out for
   ``show_s``, then back to rest).
 
-Learning. Each use of an option opens a *watch* of the other (for ``roll``
-and ``drop`` from the release) lasting ``answer_window_s`` (plus
-``patience_s`` for ``hand``, ``show_s`` for ``show``). The other's answer
-is ``take`` if it took hold of the ball in the window, else ``out`` / ``in``
-for the first change of its reach by more than :data:`ANSWER_STEP`, else
-``none``; an option started before the window ends closes it early. Per
-option, answer frequencies ``f`` (uniform at first) decay with the learning
-rate ``lr``, ``f <- (1 - lr) f + lr onehot(answer)``, and the option's
-*value* is ``max(f_take, f_out, f_in) / sum(f)``: the running probability
-that the other answers it in its usual way (near 1: answered consistently;
-near 0: ignored).
-
-Choice and boredom. Within a group, option ``o`` is chosen with probability
-proportional to ``exp(score_o / choice_temperature)``, ``score_o = (prior_o
-+ value_o) * exp(-habit_o)``. Each use adds ``boredom_rate`` to ``habit_o``;
-habit decays with time constant ``recovery_s``. Priors come from the
-participant's preferences: ``hand = 1 - roll_preference``, ``roll =
-roll_preference``, ``drop``/``show`` :data:`MINOR_PRIOR`, ``mirror =
-mirror_preference``, ``complement = 1 - mirror_preference``.
+Learning, choice and boredom (:mod:`partners.options`). Each use of an
+option opens a watch of the other's answer to it; an option's *value* is the
+running probability that the other answers it in its usual way. Within a
+group, an option is chosen by its prior (from the participant's
+preferences) plus its value, discounted by boredom (*habit*), which each use
+adds to and which decays with time.
 
 Responses (after the human timing of :class:`~partners.human.HumanLikePartner`):
 
@@ -84,24 +71,12 @@ from partners.human import (
     take,
     within_reach,
 )
+from partners.options import ALL_OPTIONS, Options, priors
 
-#: Option groups and their options.
-OPTIONS: dict[str, tuple[str, ...]] = {
-    "ball": ("hand", "roll", "drop", "show"),
-    "arm": ("mirror", "complement"),
-    "gesture": ("extend",),
-}
-ALL_OPTIONS: tuple[str, ...] = tuple(o for group in OPTIONS.values() for o in group)
-#: The other's answers to an option.
-ANSWERS: tuple[str, ...] = ("take", "out", "in", "none")
-#: Change of the other's reach that counts as an answer.
-ANSWER_STEP = 0.25
 #: The other's arm is out above this reach, in below this one (the detectors' thresholds).
 OUT_REACH, IN_REACH = EXTENDED_REACH, RETRACTED_REACH
 #: How long an arm answer lasts unless the other moves again.
 ARM_HOLD_S = 2.5
-#: Prior of the ball options a person thinks of less readily (drop, show).
-MINOR_PRIOR = 0.15
 #: Postures (reach, height) of the moves.
 ARM_OUT, ARM_IN = (0.8, 0.5), (0.1, 0.5)
 SHOW_AT, DROP_AT = (0.75, 0.55), (0.5, 0.35)
@@ -243,40 +218,27 @@ class NaiveParticipant(HumanLikePartner):
         self.participant = dict(params)
         for name, value in params.items():
             setattr(self, name, value)
-        self.prior = {
-            "hand": 1.0 - self.roll_preference,
-            "roll": self.roll_preference,
-            "drop": MINOR_PRIOR,
-            "show": MINOR_PRIOR,
-            "mirror": self.mirror_preference,
-            "complement": 1.0 - self.mirror_preference,
-            "extend": 0.5,
-        }
+        self.prior = priors(self.roll_preference, self.mirror_preference)
 
     # ------------------------------------------------------------ Player API
     def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
         """Start a session as a new participant drawn from the seed (given parameters kept)."""
         super().reset(seed)
         self._apply({**self.draw(self.rng), **self._given})
-        self.frequencies = {o: dict.fromkeys(ANSWERS, 1 / len(ANSWERS)) for o in ALL_OPTIONS}
-        self.values = dict.fromkeys(ALL_OPTIONS, 0.25)
-        self.habits = dict.fromkeys(ALL_OPTIONS, 0.0)
-        self.uses: list[tuple[float, str, bool]] = []  # (time, option, proposal?)
+        self.options = Options()
         self._reported = False
         self._proposed = False
 
     def act(self, observation: np.ndarray) -> Decision:
         """The human-timed decision, with the learning state in its info."""
-        decay = fx.exp(-self._dt_s / self.recovery_s)
-        for o in self.habits:
-            self.habits[o] *= decay
+        self.options.recover(fx.exp(-self._dt_s / self.recovery_s))
         self._proposed = False
         decision = super().act(observation)
         info: dict[str, Any] = dict(decision.info)
         info["proposal"] = float(self._proposed)
         info["option"] = self.memory.get("plan") or self.memory.get("arm_option") or ""
-        info.update({f"value_{o}": v for o, v in self.values.items()})
-        info.update({f"habit_{o}": h for o, h in self.habits.items()})
+        info.update({f"value_{o}": v for o, v in self.options.values.items()})
+        info.update({f"habit_{o}": h for o, h in self.options.habits.items()})
         if not self._reported:
             info["participant"] = dict(self.participant)
             self._reported = True
@@ -285,7 +247,7 @@ class NaiveParticipant(HumanLikePartner):
     # ------------------------------------------------------------ responses
     def choose(self, view: View) -> str:
         """Take, catch or fetch the ball; return or propose with it; answer the arm."""
-        self._watch(view)
+        self.options.see(self.t_s, view.other_reach, view.other_holds > 0.5, self.learning_rate)
         arm_move = self._other_arm_move(view)
         if view.i_hold > 0.5:
             return self._with_ball(view)
@@ -363,68 +325,29 @@ class NaiveParticipant(HumanLikePartner):
     # ------------------------------------------------------------ learning
     def _start(self, group: str, view: View, proposal: bool) -> str:
         """Choose an option of ``group``, get a little bored of it, watch the answer."""
-        names = OPTIONS[group]
-        scores = np.array(
-            [(self.prior[o] + self.values[o]) * fx.exp(-self.habits[o]) for o in names]
-        )
-        weights = fx.exp((scores - scores.max()) / self.choice_temperature)
-        option = names[int(self.rng.choice(len(names), p=weights / weights.sum()))]
-        self.habits[option] += self.boredom_rate
-        self.uses.append((self.t_s, option, proposal))
+        option = self.options.choose(group, self.prior, self.choice_temperature, self.rng)
+        self.options.use(option, self.t_s, proposal, self.boredom_rate)
         self._proposed = self._proposed or proposal
         if group == "arm":
             self.memory["arm_option"] = option
         if option in ("roll", "drop"):
-            if "watch" in self.memory:  # this one is watched once the ball has left my hand
-                self._learn(self.memory["watch"])
+            # This one is watched once the ball has left my hand.
+            self.options.learn(self.learning_rate)
         else:
             self._watch_answer(option, view)
         return option
 
     def _watch_answer(self, option: str, view: View) -> None:
         """Watch the other's answer to ``option`` from now (replaces an unfinished watch)."""
-        old = self.memory.get("watch")
-        if old is not None:  # a new option before the old one's window ended
-            self._learn(old)
         extra = {"hand": self.patience_s, "show": self.show_s}.get(option, 0.0)
-        self.memory["watch"] = {
-            "option": option,
-            "start": self.t_s,
-            "window": self.answer_window_s + extra,
-            "reach": view.other_reach,
-            "held": view.other_holds > 0.5,
-            "took": False,
-            "arm": None,
-        }
-
-    def _watch(self, view: View) -> None:
-        """Note the other's answer to the watched option; learn from it when the window ends.
-
-        The answer is ``take`` if the other took hold of the ball in the window,
-        else the first change of its reach (``out`` / ``in``), else ``none``.
-        """
-        watch = self.memory.get("watch")
-        if watch is None:
-            return
-        if not watch["held"] and view.other_holds > 0.5:
-            watch["took"] = True
-        if watch["arm"] is None:
-            if view.other_reach - watch["reach"] > ANSWER_STEP:
-                watch["arm"] = "out"
-            elif watch["reach"] - view.other_reach > ANSWER_STEP:
-                watch["arm"] = "in"
-        if self.t_s - watch["start"] > watch["window"]:
-            self._learn(watch)
-
-    def _learn(self, watch: dict[str, Any]) -> None:
-        self.memory.pop("watch", None)
-        answer = "take" if watch["took"] else watch["arm"] or "none"
-        option = watch["option"]
-        freq = self.frequencies[option]
-        for key in freq:
-            freq[key] *= 1.0 - self.learning_rate
-        freq[answer] += self.learning_rate
-        self.values[option] = max(freq["take"], freq["out"], freq["in"]) / sum(freq.values())
+        self.options.open_watch(
+            option,
+            self.t_s,
+            self.answer_window_s + extra,
+            view.other_reach,
+            view.other_holds > 0.5,
+            self.learning_rate,
+        )
 
     # ------------------------------------------------------------ postures
     def target(self, mode: str, view: View) -> tuple[float, float, float]:

@@ -89,7 +89,7 @@ def test_proposes_with_no_input_from_the_other():
     """Facing someone who never moves, it holds out, rolls, drops or extends now and then."""
     p = NaiveParticipant(**ATTENTIVE, proposal_rate_per_s=0.3)
     t = run(Still(), p, ball_start="seat_1", seconds=40, seed=3)
-    proposals = [o for _, o, proposal in p.uses if proposal]
+    proposals = [o for _, o, proposal in p.options.uses if proposal]
     assert len(proposals) >= 4 and len(set(proposals)) >= 2
     assert t.column("seat1_reach").max() > 0.6  # it reached out
     assert np.nansum(t.column("seat1_proposal")) == len(proposals)
@@ -99,7 +99,7 @@ def test_proposes_with_no_input_from_the_other():
 def test_never_proposes_when_it_never_does():
     p = NaiveParticipant(**ATTENTIVE, proposal_rate_per_s=0.0, responsiveness=0.0)
     run(Still(), p, ball_start="middle", seconds=20, seed=3)
-    assert not [o for _, o, proposal in p.uses if proposal]
+    assert not [o for _, o, proposal in p.options.uses if proposal]
 
 
 BALL_OPTIONS = ("hand", "roll", "drop", "show")
@@ -108,7 +108,7 @@ BALL_OPTIONS = ("hand", "roll", "drop", "show")
 def ball_options(participant, other, seconds=40.0, seed=4):
     """Play ``other`` with the ball in the participant's hand; the ball options it used."""
     run(other, participant, ball_start="seat_1", seconds=seconds, seed=seed)
-    return [o for _, o, _ in participant.uses if o in BALL_OPTIONS]
+    return [o for _, o, _ in participant.options.uses if o in BALL_OPTIONS]
 
 
 def roll_share(participant):
@@ -129,7 +129,7 @@ def test_preference_moves_toward_what_the_other_answers_predictably(other, answe
     p = NaiveParticipant(**ATTENTIVE, roll_preference=0.5, boredom_rate=0.0, learning_rate=0.4)
     used = ball_options(p, other)
     start = 0.25  # every option's value before any answer
-    assert p.values[answered] > 0.5 and p.values[ignored] <= start
+    assert p.options.values[answered] > 0.5 and p.options.values[ignored] <= start
     later = used[2:]
     assert later.count(answered) >= 0.7 * len(later)
 
