@@ -1,6 +1,7 @@
 """Back-ends of the kernel memory (definitions in :mod:`cocreate_ma.agent.density`).
 
-``store`` holds the samples and what the back-ends share; ``pooled`` (the
+``samples`` holds the samples and their bandwidths, ``store`` what the
+back-ends share on them (the marginal, the scores, the state); ``pooled`` (the
 exact-match conditional, its per-action ``blocks`` in the ``block_forms`` of
 their Gram matrices) and ``joint`` (the dense joint action kernel) compute
 the estimates with ``estimator``'s arithmetic.

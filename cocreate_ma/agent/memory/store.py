@@ -1,9 +1,10 @@
-"""The samples of a kernel memory and what every back-end shares.
+"""What every back-end of the kernel memory shares: the marginal, the scores, the state.
 
-:class:`KernelMemory` holds the remembered (c, a, r) samples in slots, their
-whitened coordinates, the bandwidths and the response marginal (the cached
-per-sample sums of the response Gram matrix, updated in O(N) per sample), and
-scores an observation (``-log p(r|c, a)``). How the conditional's action
+:class:`KernelMemory` keeps, on the remembered samples and their bandwidths
+(:class:`~cocreate_ma.agent.memory.samples.Samples`), the response marginal
+(the cached per-sample sums of the response Gram matrix, updated in O(N) per
+sample) and the prior's box, scores an observation (``-log p(r|c, a)``) and
+saves and restores its whole state. How the conditional's action
 kernel is computed is a back-end's: ``KernelMemory(config)`` returns the one
 the config names (:mod:`cocreate_ma.agent.memory.pooled` or
 :mod:`cocreate_ma.agent.memory.joint`).
@@ -22,6 +23,7 @@ from cocreate_ma.agent.actions import N_ACTIONS
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig, saved_config
 from cocreate_ma.agent.memory.estimator import Scales
+from cocreate_ma.agent.memory.samples import Samples, as_vector
 
 __all__ = ["KernelMemory"]
 
@@ -30,11 +32,7 @@ _LOG_2PI = fx.log(2.0 * math.pi)
 _CHUNK = 512
 
 
-def _as_vector(value: float | tuple[float, ...], dim: int) -> np.ndarray:
-    return np.broadcast_to(np.asarray(value, dtype=float), (dim,)).copy()
-
-
-class KernelMemory:
+class KernelMemory(Samples):
     """Gaussian product-kernel memory over (c, a, r) samples of one rule type.
 
     ``KernelMemory(config)`` returns the back-end the config names: the joint
@@ -62,32 +60,15 @@ class KernelMemory:
         return super().__new__(cls)
 
     def __init__(self, config: MemoryConfig | None = None) -> None:
-        cfg = config or MemoryConfig()
-        self.config = cfg
-        cap, dc, dr = cfg.capacity, cfg.context_dim, cfg.response_dim
-        # Slot ``cap`` is a padding dummy (never valid).
-        self._c = np.zeros((cap + 1, dc))
-        self._r = np.zeros((cap + 1, dr))
-        self._zc = np.zeros((cap + 1, dc))
-        self._zr = np.zeros((cap + 1, dr))
-        self._zc_sq = np.zeros(cap + 1)
-        self._zr_sq = np.zeros(cap + 1)
-        self._c0 = np.zeros(dc)
-        self._r0 = np.zeros(dr)
-        self._a = np.zeros(cap + 1, dtype=np.intp)
-        self._seq = np.full(cap + 1, -1, dtype=np.int64)
-        self._valid = np.zeros(cap + 1, dtype=bool)
+        super().__init__(config or MemoryConfig())
+        cfg = self.config
+        cap, dr = cfg.capacity, cfg.response_dim
         self._gsum = np.zeros(cap + 1)
         self._u_at = np.zeros(cap + 1)
         self._e = np.full(cap + 1, -np.inf)
         self._log_marg_loo = np.zeros(cap + 1)
-        self._hi = 0
-        self._n = 0
-        self._next_seq = 0
-        self._free: list[int] = list(range(cap - 1, -1, -1))
-        self._order: deque[int] = deque()
-        self._low = _as_vector(cfg.response_low, dr)
-        self._high = _as_vector(cfg.response_high, dr)
+        self._low = as_vector(cfg.response_low, dr)
+        self._high = as_vector(cfg.response_high, dr)
         self._u_box = fx.exp(-float(fx.log(self._high - self._low).sum()))
         m = cfg.prior_points_per_dim
         grid = (np.arange(m) + 0.5) / m
@@ -98,18 +79,6 @@ class KernelMemory:
         self._log_pmarg = np.zeros(len(self._prior_pts))
         self._mean_log_pmarg = 0.0
         self._marg_dirty = True
-        self._auto_c = cfg.context_bandwidth is None
-        self._auto_r = cfg.response_bandwidth is None
-        init = max(cfg.initial_bandwidth, cfg.bandwidth_floor)
-        self._h_c = (
-            np.full(dc, init) if self._auto_c else _as_vector(cfg.context_bandwidth or 0.0, dc)
-        )
-        self._h_r = (
-            np.full(dr, init) if self._auto_r else _as_vector(cfg.response_bandwidth or 0.0, dr)
-        )
-        if np.any(self._h_c <= 0) or np.any(self._h_r <= 0):
-            raise ValueError("bandwidths must be positive")
-        self._n_at_build = 0
         self._set_constants()
 
     # ------------------------------------------------------------------ back-end hooks
@@ -164,19 +133,6 @@ class KernelMemory:
 
     # ------------------------------------------------------------------ basics
 
-    def __len__(self) -> int:
-        return self._n
-
-    @property
-    def bandwidths(self) -> tuple[np.ndarray, np.ndarray]:
-        """Return copies of the current (context, response) bandwidths."""
-        return self._h_c.copy(), self._h_r.copy()
-
-    def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return the remembered (contexts, actions, responses), oldest first."""
-        s = np.fromiter(self._order, dtype=np.intp, count=len(self._order))
-        return self._c[s].copy(), self._a[s].copy(), self._r[s].copy()
-
     def _set_constants(self) -> None:
         dc, dr = self.config.context_dim, self.config.response_dim
         self._log_vc = 0.5 * dc * _LOG_2PI + float(fx.log(self._h_c).sum())
@@ -184,12 +140,6 @@ class KernelMemory:
         self._ck = fx.exp(self._log_ck)
         self._kernel_entropy = 0.5 * dr - self._log_ck
         self._zp = (self._prior_pts - self._r0) / self._h_r
-
-    def _whiten(self, lo: int, hi: int) -> None:
-        self._zc[lo:hi] = (self._c[lo:hi] - self._c0) / self._h_c
-        self._zr[lo:hi] = (self._r[lo:hi] - self._r0) / self._h_r
-        self._zc_sq[lo:hi] = (self._zc[lo:hi] ** 2).sum(axis=1)
-        self._zr_sq[lo:hi] = (self._zr[lo:hi] ** 2).sum(axis=1)
 
     def _scales(self) -> Scales:
         return Scales(
@@ -220,13 +170,7 @@ class KernelMemory:
         actions = np.asarray(actions, dtype=np.intp)[-cap:]
         if np.any((actions < 0) | (actions >= N_ACTIONS)):
             raise ValueError(f"actions must be in [0, {N_ACTIONS})")
-        n = len(actions)
-        mem._c[:n], mem._r[:n], mem._a[:n] = contexts, responses, actions
-        mem._seq[:n] = np.arange(n)
-        mem._valid[:n] = True
-        mem._n, mem._next_seq, mem._hi = n, n, n
-        mem._free = list(range(cap - 1, n - 1, -1))
-        mem._order = deque(range(n))
+        n = mem._fill(contexts, actions, responses)
         for slot in range(n):
             mem._u_at[slot] = mem._prior_density(mem._r[slot])
         mem._placed(np.arange(n))
@@ -248,23 +192,13 @@ class KernelMemory:
             raise ValueError(f"action must be in [0, {N_ACTIONS}), got {action}")
         if self._n == self.config.capacity:
             self._evict(self._order[0])
-        slot = self._free.pop()
-        self._c[slot] = context
-        self._r[slot] = response
-        self._a[slot] = action
-        self._whiten(slot, slot + 1)
+        slot = self._take_slot(context, action, response)
         self._u_at[slot] = self._prior_density(self._r[slot])
-        self._seq[slot] = self._next_seq
-        self._next_seq += 1
-        self._hi = max(self._hi, slot + 1)
         g = self._response_gram(slot)
         self._gsum[: self._hi] += g
         self._gsum[slot] = 1.0 + g.sum()
         gp = gram_rows(self._zp, self._zr[slot : slot + 1])[0]
         self._pgsum += gp
-        self._valid[slot] = True
-        self._order.append(slot)
-        self._n += 1
         self._added(slot, gp)
         self._marg_dirty = True
         if self._due_for_refit():
@@ -294,36 +228,10 @@ class KernelMemory:
         self._gsum[slot] = 0.0
         self._pgsum -= gram_rows(self._zp, self._zr[slot : slot + 1])[0]
         self._removed(slot)
-        self._valid[slot] = False
-        self._seq[slot] = -1
-        self._order.popleft()
-        self._free.append(slot)
-        self._n -= 1
+        self._free_oldest(slot)
         self._marg_dirty = True
 
-    # ------------------------------------------------------------------ bandwidths
-
-    def _due_for_refit(self) -> bool:
-        if not (self._auto_c or self._auto_r):
-            return False
-        if self._n < self.config.min_samples_for_bandwidth:
-            return False
-        return self._n_at_build == 0 or self._n >= self.config.rebuild_growth * self._n_at_build
-
-    def _estimate_bandwidths(self) -> None:
-        cfg = self.config
-        s = np.fromiter(self._order, dtype=np.intp, count=len(self._order))
-        factor = cfg.bandwidth_scale * fx.power(
-            len(s), -1.0 / (cfg.context_dim + cfg.response_dim + 4)
-        )
-        if self._auto_c:
-            self._h_c = np.maximum(self._c[s].std(axis=0) * factor, cfg.bandwidth_floor)
-        if self._auto_r:
-            self._h_r = np.maximum(self._r[s].std(axis=0) * factor, cfg.bandwidth_floor)
-        # Centring keeps |x|² - 2x·y + |y|² accurate for data far from the origin.
-        self._c0 = self._c[s].mean(axis=0)
-        self._r0 = self._r[s].mean(axis=0)
-        self._n_at_build = len(s)
+    # ------------------------------------------------------------------ rebuilding
 
     def rebuild(self, refit: bool = False) -> None:
         """Recompute every cached quantity from the raw samples, in O(N²).
