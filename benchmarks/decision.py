@@ -1,11 +1,11 @@
 """Time one decision of the agent's memories against naive scipy KDEs.
 
 Two memory variants are timed on the same samples (see
-:data:`cocreate_ma.agent.config.MEMORY_VARIANTS`): the agent's default, named
-in ``agent_default`` (today the joint variant, whose action kernel of 0.1 sits
-in the conditional as in p(c, a); at most 4 000 samples), and the pooled
-variant (``MemoryConfig()``: exact action match in the conditional, the same
-action kernel on p(c, a) only and I pooled under it; prior weight 1,
+:data:`cocreate_ma.agent.memory.config.MEMORY_VARIANTS`): the agent's default,
+named in ``agent_default`` (today the joint variant, whose action kernel of 0.1
+sits in the conditional as in p(c, a); at most 4 000 samples), and the pooled
+variant (``MEMORY_VARIANTS["pooled"]``: exact action match in the conditional,
+the same action kernel on p(c, a) only and I pooled under it; prior weight 1,
 leave-one-out I, twice Scott's bandwidths; capacity raised to N where N
 exceeds it). For each memory size N: two kernel memories (partner and ball
 rule types), each with N random samples (context dim 6, response dim 3,
@@ -57,9 +57,10 @@ from scipy.stats import gaussian_kde
 from threadpoolctl import threadpool_limits
 
 from cocreate_ma.agent.actions import N_ACTIONS, action_kernel
-from cocreate_ma.agent.config import MEMORY_VARIANTS, AgentConfig
-from cocreate_ma.agent.density import KernelMemory, MemoryConfig
+from cocreate_ma.agent.config import AgentConfig
+from cocreate_ma.agent.density import KernelMemory
 from cocreate_ma.agent.indices import HabitTrace, act, motiv, ruled, trust
+from cocreate_ma.agent.memory.config import MEMORY_VARIANTS
 
 SIZES = (1000, 2000, 4000, 5000, 10_000, 20_000)
 NAIVE_FULL_MAX = 5000
@@ -167,8 +168,8 @@ def _times_ms(fn: object, reps: int) -> tuple[float, float]:
 def run(n: int, seed: int = 0) -> dict[str, object]:
     """Measure one memory size ``n``; return the JSON row."""
     rng = np.random.default_rng(seed)
-    default = MemoryConfig()
-    cfg = dataclasses.replace(default, capacity=max(default.capacity, n + 60))
+    pooled = MEMORY_VARIANTS["pooled"]
+    cfg = dataclasses.replace(pooled, capacity=max(pooled.capacity, n + 60))
     mems, traces, data = [], [], []
     for _ in range(2):
         c, a, r = rng.random((n, D_C)), rng.integers(0, N_ACTIONS, n), rng.random((n, D_R))

@@ -199,7 +199,7 @@ def test_agent_keywords_reach_every_agent_condition(tmp_path, capsys):
     for bad, message in (
         ("pool_info", "expected KEY=VALUE"),
         ("telepathy=1", "telepathy"),
-        ("density_action_bandwidth=-1", "density_action_bandwidth must be"),
+        ("action_bandwidth=-1", "action_bandwidth must be"),
         ("pool_info=true", "applies to the pooled memory only"),
         ("preset=slow", "the conditions set the preset"),
     ):

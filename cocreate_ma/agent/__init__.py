@@ -6,14 +6,9 @@ numpy, and numba for the kernels whose bits must not depend on the CPU
 
 from cocreate_ma.agent.actions import LEVELS, N_ACTIONS, action_grid, action_index, action_kernel
 from cocreate_ma.agent.agent import CoCreationAgent
-from cocreate_ma.agent.config import (
-    BALL_RULE,
-    MEMORY_VARIANTS,
-    PARTNER_RULE,
-    AgentConfig,
-    RuleSpec,
-)
+from cocreate_ma.agent.config import BALL_RULE, PARTNER_RULE, AgentConfig, RuleSpec
 from cocreate_ma.agent.density import ActionStats, KernelMemory, MemoryConfig
+from cocreate_ma.agent.memory.config import MEMORY_VARIANTS
 
 __all__ = [
     "BALL_RULE",

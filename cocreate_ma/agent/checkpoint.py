@@ -25,7 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cocreate_ma.agent.config import AgentConfig, RuleSpec
-from cocreate_ma.agent.density import KernelMemory, MemoryConfig
+from cocreate_ma.agent.density import KernelMemory
+from cocreate_ma.agent.memory.config import from_saved
 
 if TYPE_CHECKING:
     from cocreate_ma.agent.agent import CoCreationAgent
@@ -185,7 +186,7 @@ def config_from_dict(d: dict[str, Any]) -> AgentConfig:
         return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
 
     rules = tuple(RuleSpec(**tuples(r)) for r in d["rules"])
-    memory = MemoryConfig(**tuples(_without_removed(d["memory"], _REMOVED_MEMORY, "memory.")))
+    memory = from_saved(tuples(_without_removed(d["memory"], _REMOVED_MEMORY, "memory.")))
     rest = {
         k: v for k, v in _without_removed(d, _REMOVED, "").items() if k not in ("rules", "memory")
     }

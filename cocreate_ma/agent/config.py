@@ -7,8 +7,9 @@ call ``CoCreationAgent(**params)`` into an :class:`AgentConfig`, in this order:
 
 1. ``preset`` (``"fast"``, the default: γ = 3; ``"slow"``: γ = 1) sets the
    agent fields of :data:`PRESETS`;
-2. ``memory`` names a memory variant of :data:`MEMORY_VARIANTS`
-   (default :data:`DEFAULT_MEMORY`);
+2. ``memory`` names a memory variant of
+   :data:`~cocreate_ma.agent.memory.config.MEMORY_VARIANTS` (default
+   :data:`~cocreate_ma.agent.memory.config.DEFAULT_MEMORY`);
 3. every other key is an :class:`AgentConfig` field or a
    :class:`~cocreate_ma.agent.density.MemoryConfig` field and overrides what
    the preset or the variant set; nothing else changes with it;
@@ -41,13 +42,12 @@ from typing import Any
 
 from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.agent.indices import HABIT_FUNCTIONS
+from cocreate_ma.agent.memory.config import DEFAULT_MEMORY, MEMORY_VARIANTS
 from cocreate_ma.suggest import did_you_mean
 from cocreate_ma.world.observation import FIELDS
 
 __all__ = [
     "BALL_RULE",
-    "DEFAULT_MEMORY",
-    "MEMORY_VARIANTS",
     "MOTIONS",
     "PARTNER_RULE",
     "PRESETS",
@@ -192,22 +192,6 @@ RULES: dict[str, RuleSpec] = {r.name: r for r in (PARTNER_RULE, BALL_RULE)}
 #: Habituation presets: agent fields by preset name (paper: γ = 3 fast, γ = 1 slow).
 PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
 
-#: The memory variants by name (dimensions and response boxes come from each
-#: rule). ``"joint"`` (the default, the paper's model): the action kernel of 0.1
-#: posture units sits in the joint (c, a, r) space, in the conditional as in
-#: p(c, a), as the paper's kernels do; its dense Gram matrices limit it to 4000
-#: samples. ``"pooled"`` (:class:`MemoryConfig`'s defaults), the fast variant:
-#: exact action match in the conditional p(r|c, a), the same action kernel on
-#: p(c, a) alone (behind trust), and each action's I pooled over its neighbours
-#: under that kernel; it decides in about a millisecond at 5 000 samples and
-#: holds 20 000.
-MEMORY_VARIANTS: dict[str, MemoryConfig] = {
-    "pooled": MemoryConfig(),
-    "joint": MemoryConfig(capacity=4000, action_bandwidth=0.1),
-}
-#: The memory variant of an agent that names none.
-DEFAULT_MEMORY = "joint"
-
 
 @dataclass(frozen=True)
 class AgentConfig:
@@ -248,7 +232,8 @@ class AgentConfig:
         rules: The rule types (names unique).
         memory: Memory settings shared by the rule types (dimensions and the
             response box come from each :class:`RuleSpec`); by default the
-            :data:`DEFAULT_MEMORY` variant of :data:`MEMORY_VARIANTS`.
+            ``DEFAULT_MEMORY`` variant of
+            :data:`~cocreate_ma.agent.memory.config.MEMORY_VARIANTS`.
     """
 
     gamma: float = 3.0
@@ -317,16 +302,15 @@ class AgentConfig:
             agent["rules"] = tuple(
                 RuleSpec.from_params(r, f"rules[{i}]") for i, r in enumerate(rules)
             )
-        composed = dataclasses.replace(memory, **changes)
-        # The joint variant stores the pooled-only settings as None / False;
-        # one asked for by name would otherwise vanish without a word.
-        pooled_only = [k for k in ("density_action_bandwidth", "pool_info") if params.get(k)]
-        if composed.action_bandwidth > 0 and pooled_only:
+        # Named, the other variant's setting would be an error or (pooled) dropped.
+        other = [k for k in _OTHER_VARIANT[memory.variant] if params.get(k)]
+        if other:
+            wanted = "joint" if memory.variant == "pooled" else "pooled"
             raise ValueError(
-                f"{pooled_only[0]} applies to the pooled memory only; this agent's memory is"
-                f' the joint variant (action_bandwidth > 0): add memory = "pooled" or drop it'
+                f"{other[0]} applies to the {wanted} memory only; this agent's memory is the"
+                f' {memory.variant} variant: use memory = "{wanted}" or drop it'
             )
-        return cls(**agent, memory=composed)
+        return cls(**agent, memory=dataclasses.replace(memory, **changes))
 
     def memory_config(self, rule: RuleSpec) -> MemoryConfig:
         """The memory settings of one rule type."""
@@ -341,11 +325,19 @@ class AgentConfig:
 
 #: MemoryConfig fields each rule type sets from its RuleSpec.
 _PER_RULE = {"context_dim", "response_dim", "response_low", "response_high"}
+#: Per memory variant, the settings of the other one.
+_OTHER_VARIANT = {
+    "joint": ("density_action_bandwidth", "pool_info"),
+    "pooled": ("action_bandwidth",),
+}
 _AGENT_FIELDS = {
     k: t for k, t in typing.get_type_hints(AgentConfig).items() if k not in ("rules", "memory")
 }
 _MEMORY_FIELDS = {
-    k: t for k, t in typing.get_type_hints(MemoryConfig).items() if k not in _PER_RULE
+    # ``memory`` names the variant.
+    k: t
+    for k, t in typing.get_type_hints(MemoryConfig).items()
+    if k not in {*_PER_RULE, "variant"}
 }
 #: Every key :meth:`AgentConfig.from_params` accepts.
 PARAMS = frozenset({"preset", "memory", "rules", *_AGENT_FIELDS, *_MEMORY_FIELDS})

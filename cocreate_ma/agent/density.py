@@ -39,9 +39,10 @@ Euclidean distance):
   (``V`` the box volume).
 
 The action kernel ``K_a`` has two variants, each a back-end of its own behind
-the :class:`Memory` protocol (``KernelMemory(config)`` picks it):
+the :class:`Memory` protocol; ``MemoryConfig.variant`` names it and
+``KernelMemory(config)`` makes it:
 
-* **Pooled** (:mod:`cocreate_ma.agent.memory.pooled`, ``action_bandwidth = 0``):
+* **Pooled** (:mod:`cocreate_ma.agent.memory.pooled`, ``variant="pooled"``):
   the conditional matches the action exactly, so I and H of action ``a`` use
   only its own samples; an action kernel of ``density_action_bandwidth`` smooths
   the per-action counts behind ``p(c, a)`` and trust,
@@ -50,11 +51,12 @@ the :class:`Memory` protocol (``KernelMemory(config)`` picks it):
   ``K[a, b] (count_b + w0)``. Averaging KLs is not the KL of the averaged
   conditional: where neighbours answer differently it says "predictable" where
   the joint kernel says "mixed". A decision costs O(N d_c + Σ_a n_a²).
-* **Joint** (:mod:`cocreate_ma.agent.memory.joint`, ``action_bandwidth > 0``):
-  a Gaussian over the actions' grid postures in the conditional and in
-  ``p(c, a)`` alike, as the paper's kernels sit in the joint (c, a, r) space; an
-  action near a contingent one inherits some of its I. It needs a dense Gram
-  matrix of all samples: O(N² + 125² N) per decision, ``capacity`` at most 4096.
+* **Joint** (:mod:`cocreate_ma.agent.memory.joint`, ``variant="joint"``, the
+  default): a Gaussian of ``action_bandwidth`` over the actions' grid postures
+  in the conditional and in ``p(c, a)`` alike, as the paper's kernels sit in
+  the joint (c, a, r) space; an action near a contingent one inherits some of
+  its I. It needs a dense Gram matrix of all samples: O(N² + 125² N) per
+  decision, ``capacity`` at most 4096.
 
 Eviction: when ``capacity`` samples are held, adding one first drops the oldest.
 """

@@ -117,6 +117,35 @@ def test_checkpoint_from_before_a_new_setting_still_loads(tmp_path: Path) -> Non
     _same_decision(resumed.act(obs), agent.act(obs))
 
 
+@pytest.mark.parametrize("memory", ["pooled", "joint"])
+def test_checkpoint_from_before_configs_named_their_variant_loads_as_it_behaved(
+    tmp_path: Path, memory: str
+) -> None:
+    # Then the variant followed from action_bandwidth > 0 (0: the pooled one).
+    agent = CoCreationAgent(memory=memory)
+    agent.reset(6)
+    obs = np.full(len(FIELDS), 0.4, np.float32)
+    for k in range(60):
+        agent.act(obs)
+        agent.observe(Step((k + 1) / 20, 0, obs, ()))
+    path = tmp_path / "new.npz"
+    agent.save(path)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {key: data[key] for key in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["config"]["memory"]["variant"]
+    arrays["meta"] = np.asarray(json.dumps(meta))
+    for key in [k for k in arrays if k.endswith("memory/config")]:
+        text = str(arrays[key])
+        assert f"variant='{memory}', " in text
+        arrays[key] = np.asarray(text.replace(f"variant='{memory}', ", ""))
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    resumed = CoCreationAgent.load(old)
+    assert resumed.config == agent.config and resumed.config.memory.variant == memory
+    _same_decision(resumed.act(obs), agent.act(obs))
+
+
 @pytest.mark.parametrize(
     ("section", "key", "off", "on"),
     [

@@ -40,7 +40,10 @@ def test_defaults_are_the_fast_preset_with_the_joint_memory() -> None:
     assert (config.memory.action_bandwidth, config.memory.pool_info) == (0.1, False)
     assert config.memory.capacity == 4000
     pooled = AgentConfig.from_params({"memory": "pooled"}).memory
-    assert pooled == MemoryConfig() and pooled.capacity > config.memory.capacity
+    assert config.memory == MemoryConfig() and config.memory.variant == "joint"
+    assert pooled == MEMORY_VARIANTS["pooled"] and pooled.variant == "pooled"
+    assert (pooled.action_bandwidth, pooled.pool_info) == (0.0, True)
+    assert pooled.capacity > config.memory.capacity
     assert config.rules == (PARTNER_RULE, BALL_RULE)
 
 
@@ -53,16 +56,19 @@ def test_each_key_sets_only_itself() -> None:
     # The joint variant, and one memory field changed on top of it, nothing else.
     joint = AgentConfig.from_params({"memory": "joint", "capacity": 1000})
     assert joint.memory == dataclasses.replace(MEMORY_VARIANTS["joint"], capacity=1000)
-    # No hidden side effect: a memory field that conflicts with the variant is an error.
-    with pytest.raises(ValueError, match="belongs to the pooled variant"):
-        AgentConfig.from_params({"memory": "joint", "density_action_bandwidth": 0.2})
-    # ... and one the joint variant would store as off is not dropped in silence.
-    for key, value in (("pool_info", True), ("density_action_bandwidth", 0.1)):
+    # No hidden side effect: a setting of the other variant is an error naming it.
+    for key, value in (("pool_info", True), ("density_action_bandwidth", 0.2)):
         with pytest.raises(ValueError, match=f"{key} applies to the pooled memory only"):
             AgentConfig.from_params({key: value})
+        with pytest.raises(ValueError, match=f"{key} applies to the pooled memory only"):
+            AgentConfig.from_params({"memory": "joint", key: value})
         assert getattr(AgentConfig.from_params({"memory": "pooled", key: value}).memory, key)
-    with pytest.raises(ValueError, match="needs capacity <= 4096"):
+    # ... and one the pooled variant would store as 0 is not dropped in silence.
+    with pytest.raises(ValueError, match="action_bandwidth applies to the joint memory only"):
         AgentConfig.from_params({"memory": "pooled", "action_bandwidth": 0.1})
+    # The variant is named by ``memory`` alone.
+    with pytest.raises(ValueError, match="unknown parameter 'variant'"):
+        AgentConfig.from_params({"variant": "pooled"})
 
 
 def test_the_agent_and_the_baseline_compose_through_from_params() -> None:
@@ -145,7 +151,8 @@ def test_bad_params_are_one_line_value_errors_naming_the_key(
 def test_every_agent_and_memory_field_is_a_parameter() -> None:
     per_rule = {"context_dim", "response_dim", "response_low", "response_high"}
     fields = {f.name for f in dataclasses.fields(AgentConfig)} - {"memory"}
-    memory = {f.name for f in dataclasses.fields(MemoryConfig)} - per_rule
+    # ``memory`` names the variant.
+    memory = {f.name for f in dataclasses.fields(MemoryConfig)} - per_rule - {"variant"}
     assert {"preset", "memory"} | fields | memory == PARAMS
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any
 
@@ -16,12 +15,14 @@ from cocreate_ma.agent.actions import N_ACTIONS, action_grid, action_index, acti
 from cocreate_ma.agent.density import KernelMemory, MemoryConfig
 
 FIELDS = ("info", "entropy", "ess", "log_density")
+#: The pooled variant as the agent uses it (a config's defaults are the joint variant's).
+POOLED: dict[str, Any] = {"variant": "pooled", "density_action_bandwidth": 0.1, "pool_info": True}
 #: The estimator alone: exact action match in the density too, nothing pooled.
-EXACT: dict[str, Any] = {"density_action_bandwidth": 0.0}
+EXACT: dict[str, Any] = {"variant": "pooled", "density_action_bandwidth": 0.0}
 #: (name, config keywords, reference keywords) of the three action kernels.
 VARIANTS = (
     ("exact", EXACT, {}),
-    ("pooled", {}, {"pool_bandwidth": 0.1}),
+    ("pooled", POOLED, {"pool_bandwidth": 0.1}),
     ("joint", {"action_bandwidth": 0.15}, {"action_bandwidth": 0.15}),
 )
 
@@ -117,7 +118,12 @@ def test_surprise_matches_explicit_conditional() -> None:
     c, r, a = rng.random((30, 2)), rng.random((30, 1)), rng.integers(0, 2, 30)
     h_c, h_r, w0 = 0.2, 0.1, 1.0
     cfg = MemoryConfig(
-        context_dim=2, response_dim=1, capacity=30, context_bandwidth=h_c, response_bandwidth=h_r
+        context_dim=2,
+        response_dim=1,
+        capacity=30,
+        context_bandwidth=h_c,
+        response_bandwidth=h_r,
+        **POOLED,
     )
     mem = _fill(cfg, c, a, r)
     query, obs = np.array([0.4, 0.6]), np.array([0.3])
@@ -190,6 +196,7 @@ def test_entropy_never_below_kernel_entropy() -> None:
             prior_weight=1e-3,
             context_bandwidth=0.3,
             response_bandwidth=tuple(h_r),
+            **POOLED,
         )
         r = 0.5 + spread * rng.standard_normal((300, 3))
         mem = KernelMemory.from_samples(rng.random((300, 6)), rng.integers(0, 125, 300), r, cfg)
@@ -211,7 +218,7 @@ def test_unexperienced_actions_get_prior_values() -> None:
     assert stats.info[1] > 2.0
     assert stats.entropy[1] == pytest.approx(0.0)  # log volume of the unit box
     assert np.all(stats.ess[1:] == 0.0) and np.all(np.isneginf(stats.log_density[1:]))
-    empty = KernelMemory(MemoryConfig(capacity=10)).evaluate(np.zeros(6))
+    empty = KernelMemory(MemoryConfig(capacity=10, **POOLED)).evaluate(np.zeros(6))
     assert np.all(empty.info == 0.0) and np.all(empty.entropy == 0.0)
 
 
@@ -219,7 +226,10 @@ def test_constant_responses_stay_finite() -> None:
     rng = np.random.default_rng(2)
     n = 200
     mem = KernelMemory.from_samples(
-        rng.random((n, 6)), rng.integers(0, 3, n), np.full((n, 3), 0.3), MemoryConfig(capacity=n)
+        rng.random((n, 6)),
+        rng.integers(0, 3, n),
+        np.full((n, 3), 0.3),
+        MemoryConfig(capacity=n, **POOLED),
     )
     _, h_r = mem.bandwidths
     assert np.all(h_r == mem.config.bandwidth_floor)
@@ -277,7 +287,7 @@ def test_small_sample_bias_at_default_bandwidths() -> None:
     rng = np.random.default_rng(0)
     n = 1000
     c, a, r = rng.random((n, 6)), rng.integers(0, 125, n), rng.random((n, 3))
-    cfg = MemoryConfig(capacity=n, prior_weight=1e-3, density_action_bandwidth=0.0)
+    cfg = MemoryConfig(capacity=n, prior_weight=1e-3, **EXACT)
     mem = KernelMemory.from_samples(c, a, r, cfg)
     vals = []
     for q in c[:10]:
@@ -346,12 +356,17 @@ def _random_samples(seed: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return rng.random((n, 6)), rng.integers(0, 12, n), rng.random((n, 3))
 
 
-FROZEN = MemoryConfig(capacity=150, context_bandwidth=0.25, response_bandwidth=0.2)
+FIXED: dict[str, Any] = {"capacity": 150, "context_bandwidth": 0.25, "response_bandwidth": 0.2}
+FROZEN = MemoryConfig(**FIXED, **POOLED)
+#: Keywords of both back-ends, the pooled one as the agent uses it.
+BACKENDS = pytest.mark.parametrize(
+    "variant", [POOLED, {"action_bandwidth": 0.2}], ids=["pooled", "joint"]
+)
 
 
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.2])
-def test_incremental_add_equals_batch_rebuild(action_bandwidth: float) -> None:
-    cfg = dataclasses.replace(FROZEN, action_bandwidth=action_bandwidth)
+@BACKENDS
+def test_incremental_add_equals_batch_rebuild(variant: dict[str, Any]) -> None:
+    cfg = MemoryConfig(**FIXED, **variant)
     c, a, r = _random_samples(0, 120)
     inc = _fill(cfg, c, a, r)
     batch = KernelMemory.from_samples(c, a, r, cfg)
@@ -361,9 +376,9 @@ def test_incremental_add_equals_batch_rebuild(action_bandwidth: float) -> None:
     _assert_stats_close(inc.evaluate(query), batch.evaluate(query), 1e-10)
 
 
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.2])
-def test_eviction_drops_oldest_first(action_bandwidth: float) -> None:
-    cfg = dataclasses.replace(FROZEN, action_bandwidth=action_bandwidth)
+@BACKENDS
+def test_eviction_drops_oldest_first(variant: dict[str, Any]) -> None:
+    cfg = MemoryConfig(**FIXED, **variant)
     c, a, r = _random_samples(2, 400)
     inc = _fill(cfg, c, a, r)
     assert len(inc) == cfg.capacity
@@ -375,19 +390,19 @@ def test_eviction_drops_oldest_first(action_bandwidth: float) -> None:
 
 def test_automatic_bandwidths_refit_and_floor() -> None:
     c, a, r = _random_samples(4, 100)
-    mem = _fill(MemoryConfig(capacity=100), c, a, r)
+    mem = _fill(MemoryConfig(capacity=100, **POOLED), c, a, r)
     h_c, h_r = mem.bandwidths
     factor = mem.samples()[0].shape[0] ** (-1 / 13)
     # Refits happen at N = 20, 30, 45, 68 with rebuild_growth = 1.5.
     np.testing.assert_allclose(h_c, 2.0 * c[:68].std(axis=0) * 68 ** (-1 / 13))
     assert np.all(h_r > 0) and factor > 0
-    batch = KernelMemory.from_samples(c, a, r, MemoryConfig(capacity=100))
+    batch = KernelMemory.from_samples(c, a, r, MemoryConfig(capacity=100, **POOLED))
     np.testing.assert_allclose(batch.bandwidths[0], 2.0 * c.std(axis=0) * 100 ** (-1 / 13))
 
 
-@pytest.mark.parametrize("action_bandwidth", [0.0, 0.2])
-def test_state_dict_round_trip_is_exact(action_bandwidth: float) -> None:
-    cfg = MemoryConfig(capacity=90, action_bandwidth=action_bandwidth)
+@BACKENDS
+def test_state_dict_round_trip_is_exact(variant: dict[str, Any]) -> None:
+    cfg = MemoryConfig(capacity=90, **variant)
     c, a, r = _random_samples(5, 200)
     mem = _fill(cfg, c, a, r)
     state = mem.state_dict()
@@ -406,7 +421,7 @@ def test_state_dict_round_trip_is_exact(action_bandwidth: float) -> None:
         m.add(query, 3, np.full(3, 0.5))
     _assert_stats_close(mem.evaluate(query), loaded.evaluate(query), 0.0)
     with pytest.raises(ValueError, match="different MemoryConfig"):
-        KernelMemory.from_state_dict(state, MemoryConfig(capacity=91))
+        KernelMemory.from_state_dict(state, MemoryConfig(capacity=91, **variant))
 
 
 @settings(max_examples=25, deadline=None)
@@ -426,7 +441,7 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     rng = np.random.default_rng(12)
     c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
     base: dict[str, Any] = dict(capacity=200, pool_info=False)
-    hybrid = _fill(MemoryConfig(**base, density_action_bandwidth=0.1), c, a, r)
+    hybrid = _fill(MemoryConfig(**base, variant="pooled", density_action_bandwidth=0.1), c, a, r)
     exact = _fill(MemoryConfig(**base, **EXACT), c, a, r)
     dense = _fill(MemoryConfig(**base, action_bandwidth=0.1), c, a, r)
     query = rng.random(6)
@@ -443,7 +458,8 @@ def test_density_action_kernel_smooths_counts_only() -> None:
     corner = np.where(a % 2 == 0, 0, 124)
     far_c = c + 8.0 * (corner == 124)[:, None]
     fixed = dict(base, context_bandwidth=0.3)
-    narrow = _fill(MemoryConfig(**fixed, density_action_bandwidth=0.02), far_c, corner, r)
+    narrow_cfg = MemoryConfig(**fixed, variant="pooled", density_action_bandwidth=0.02)
+    narrow = _fill(narrow_cfg, far_c, corner, r)
     narrow_dense = _fill(MemoryConfig(**fixed, action_bandwidth=0.02), far_c, corner, r)
     got, want = narrow.evaluate(query).log_count, narrow_dense.evaluate(query).log_count
     finite = np.isfinite(want)
@@ -455,8 +471,8 @@ def test_density_action_kernel_smooths_counts_only() -> None:
 def test_pooled_information_averages_neighbours_by_mass() -> None:
     rng = np.random.default_rng(13)
     c, a, r = rng.random((150, 6)), rng.integers(0, 40, 150), rng.random((150, 3))
-    plain = _fill(MemoryConfig(capacity=200, pool_info=False), c, a, r)
-    pooled = _fill(MemoryConfig(capacity=200), c, a, r)
+    plain = _fill(MemoryConfig(capacity=200, **{**POOLED, "pool_info": False}), c, a, r)
+    pooled = _fill(MemoryConfig(capacity=200, **POOLED), c, a, r)
     query = rng.random(6)
     p, q = plain.evaluate(query), pooled.evaluate(query)
     exact = _fill(MemoryConfig(capacity=200, **EXACT), c, a, r).evaluate(query)
@@ -469,18 +485,32 @@ def test_pooled_information_averages_neighbours_by_mass() -> None:
 
 
 def test_config_validation() -> None:
-    # The joint variant: the pooled variant's settings do not apply to it.
-    joint = MemoryConfig(action_bandwidth=0.1, capacity=100)
+    # The variant is named; the defaults are the joint variant's, the agent's.
+    assert MemoryConfig() == MemoryConfig(variant="joint", capacity=4000, action_bandwidth=0.1)
+    joint = MemoryConfig(capacity=100)
     assert (joint.density_action_bandwidth, joint.pool_info) == (None, False)
-    assert joint == MemoryConfig(action_bandwidth=0.1, capacity=100, pool_info=False)
-    with pytest.raises(ValueError, match="belongs to the pooled variant"):
-        MemoryConfig(action_bandwidth=0.1, capacity=100, density_action_bandwidth=0.3)
     assert type(KernelMemory(joint)).__name__ == "JointMemory"
-    assert type(KernelMemory()).__name__ == "PooledMemory"
+    assert type(KernelMemory()).__name__ == "JointMemory"
+    pooled = MemoryConfig(variant="pooled", capacity=100)
+    assert type(KernelMemory(pooled)).__name__ == "PooledMemory"
+    # Each variant's own settings do not apply to the other.
+    for key, value in (("density_action_bandwidth", 0.3), ("pool_info", True)):
+        with pytest.raises(ValueError, match=f"{key} belongs to the pooled variant"):
+            MemoryConfig(capacity=100, **{key: value})
+    assert pooled.action_bandwidth == 0.0  # no action kernel in its conditional
+    assert pooled == MemoryConfig(variant="pooled", capacity=100, action_bandwidth=0.0)
+    with pytest.raises(ValueError, match="belongs to the joint variant"):
+        MemoryConfig(variant="pooled", action_bandwidth=0.3)
+    with pytest.raises(ValueError, match="needs action_bandwidth > 0"):
+        MemoryConfig(action_bandwidth=0.0)
+    with pytest.raises(ValueError, match="variant must be one of"):
+        MemoryConfig(variant="dense")
+    with pytest.raises(ValueError, match="needs a config of the joint variant"):
+        type(KernelMemory(joint))(pooled)
     with pytest.raises(ValueError, match="density_action_bandwidth must be"):
         MemoryConfig(density_action_bandwidth=-1.0)
     with pytest.raises(ValueError, match="capacity"):
-        MemoryConfig(action_bandwidth=0.1, capacity=10_000)
+        MemoryConfig(capacity=10_000)
     with pytest.raises(ValueError, match="prior_weight must be"):
         MemoryConfig(prior_weight=0.0)
     with pytest.raises(ValueError, match="response_high"):

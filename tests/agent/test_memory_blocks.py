@@ -54,7 +54,8 @@ def test_memory_with_packed_blocks_is_incremental_and_reloads_exactly() -> None:
     # Three actions, evictions carrying blocks up through the threshold and down.
     rng = np.random.default_rng(2)
     cap = 3 * PACK_MIN + 30
-    cfg = MemoryConfig(capacity=cap, context_bandwidth=0.3, response_bandwidth=0.2)
+    pooled = {"variant": "pooled", "density_action_bandwidth": 0.1, "pool_info": True}
+    cfg = MemoryConfig(capacity=cap, context_bandwidth=0.3, response_bandwidth=0.2, **pooled)
     n = 2 * cap
     c, r = rng.random((n, 6)), rng.random((n, 3))
     a = np.where(np.arange(n) < cap, rng.integers(0, 2, n), rng.integers(1, 4, n))

@@ -1,4 +1,4 @@
-"""Settings of a kernel memory and the per-action estimates it returns."""
+"""Settings of a kernel memory, its variants by name, and the per-action estimates it returns."""
 
 from __future__ import annotations
 
@@ -6,32 +6,49 @@ import ast
 import dataclasses
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-__all__ = ["ActionStats", "MemoryConfig", "saved_config"]
+__all__ = [
+    "DEFAULT_MEMORY",
+    "MEMORY_VARIANTS",
+    "VARIANTS",
+    "ActionStats",
+    "MemoryConfig",
+    "from_saved",
+    "saved_config",
+]
 
+#: The memory variants by name; each is a back-end
+#: (:mod:`cocreate_ma.agent.memory.joint`, :mod:`cocreate_ma.agent.memory.pooled`).
+VARIANTS = ("joint", "pooled")
 #: Most samples the joint variant holds: its Gram matrix is dense, O(N²) memory.
 JOINT_MAX_CAPACITY = 4096
-_POOLED_DENSITY_BANDWIDTH = 0.1
+#: The joint variant's action kernel unless told otherwise.
+_JOINT_ACTION_BANDWIDTH = 0.1
 
 
 @dataclass(frozen=True)
 class MemoryConfig:
     """Settings of one kernel memory.
 
-    The defaults are the pooled variant: an exact-match conditional, an action
-    kernel of 0.1 on ``p(c, a)`` and I pooled under it. ``action_bandwidth > 0``
-    names the one alternative, the joint variant (the action kernel in the
-    conditional and the density alike, at most 4096 samples); the pooled
-    variant's ``density_action_bandwidth`` and ``pool_info`` do not apply to it:
-    left at their defaults, they are stored as ``None`` and ``False`` (so that
-    configs of the joint variant compare equal), and any other density kernel
-    is an error. See
-    :mod:`cocreate_ma.agent.density`.
+    ``variant`` names the back-end. ``"joint"``, the default and the agent's:
+    an action kernel of ``action_bandwidth`` in the conditional and the
+    density alike, at most 4096 samples. ``"pooled"``: an exact-match
+    conditional, with ``density_action_bandwidth`` and ``pool_info`` its own
+    settings (off by default; the pooled variant as the agent uses it,
+    ``MEMORY_VARIANTS["pooled"]``, turns them on). A variant's own settings
+    do not apply to the other: the joint variant refuses the pooled one's
+    turned on, and the pooled variant stores ``action_bandwidth`` as 0 (no
+    action kernel in its conditional), refusing any value but 0 and the
+    default. The other defaults are the joint variant's as the agent uses
+    it. See :mod:`cocreate_ma.agent.density`.
 
     Attributes:
+        variant: The back-end, one of :data:`VARIANTS`.
         context_dim: Dimension of the context ``c``.
         response_dim: Dimension of the response ``r``.
         capacity: Most samples held; the oldest is dropped beyond it.
@@ -42,8 +59,8 @@ class MemoryConfig:
         prior_points_per_dim: Midpoint-grid points per response dimension used to
             integrate over the prior's share.
         action_bandwidth: The joint variant's action kernel bandwidth in posture
-            units, in the conditional p(r|c, a) (hence I and H) and in p(c, a);
-            0 is the pooled variant.
+            units (> 0), in the conditional p(r|c, a) (hence I and H) and in
+            p(c, a); the pooled variant's is 0.
         density_action_bandwidth: The pooled variant's action kernel bandwidth
             of the density p(c, a) alone (``ActionStats.log_count``, behind
             trust); 0 or ``None``: exact match there too.
@@ -62,16 +79,17 @@ class MemoryConfig:
             factor since the last estimate.
     """
 
+    variant: str = "joint"
     context_dim: int = 6
     response_dim: int = 3
-    capacity: int = 20_000
+    capacity: int = 4000
     response_low: float | tuple[float, ...] = 0.0
     response_high: float | tuple[float, ...] = 1.0
     prior_weight: float = 1.0
     prior_points_per_dim: int = 3
-    action_bandwidth: float = 0.0
-    density_action_bandwidth: float | None = _POOLED_DENSITY_BANDWIDTH
-    pool_info: bool = True
+    action_bandwidth: float = _JOINT_ACTION_BANDWIDTH
+    density_action_bandwidth: float | None = None
+    pool_info: bool = False
     context_bandwidth: float | tuple[float, ...] | None = None
     response_bandwidth: float | tuple[float, ...] | None = None
     bandwidth_scale: float = 2.0
@@ -81,6 +99,8 @@ class MemoryConfig:
     rebuild_growth: float = 1.5
 
     def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
         if not (math.isfinite(self.prior_weight) and self.prior_weight > 0):
             raise ValueError(
                 "prior_weight must be finite and > 0 (leave-one-out needs it),"
@@ -90,10 +110,6 @@ class MemoryConfig:
             raise ValueError("context_dim and response_dim must be at least 1")
         if self.capacity < 1:
             raise ValueError("capacity must be at least 1")
-        if self.action_bandwidth > 0 and self.capacity > JOINT_MAX_CAPACITY:
-            raise ValueError(
-                f"action_bandwidth > 0 needs capacity <= {JOINT_MAX_CAPACITY} (got {self.capacity})"
-            )
         if not (math.isfinite(self.action_bandwidth) and self.action_bandwidth >= 0):
             raise ValueError(
                 f"action_bandwidth must be finite and >= 0, got {self.action_bandwidth}"
@@ -102,18 +118,17 @@ class MemoryConfig:
             dab = self.density_action_bandwidth
             if not (math.isfinite(dab) and dab >= 0):
                 raise ValueError(f"density_action_bandwidth must be finite and >= 0, got {dab}")
-        if self.action_bandwidth > 0:
-            # The joint variant: the pooled variant's settings do not apply;
-            # only their defaults (or None / False) are accepted, and stored
-            # as None / False.
-            if self.density_action_bandwidth not in (None, _POOLED_DENSITY_BANDWIDTH):
-                raise ValueError(
-                    "density_action_bandwidth belongs to the pooled variant (an exact-match"
-                    " conditional); the joint variant (action_bandwidth > 0) smooths p(c, a)"
-                    " with its own kernel: leave density_action_bandwidth unset"
-                )
-            object.__setattr__(self, "density_action_bandwidth", None)
-            object.__setattr__(self, "pool_info", False)
+        if self.variant == "joint":
+            self._check_joint()
+        elif self.action_bandwidth not in (0.0, _JOINT_ACTION_BANDWIDTH):
+            raise ValueError(
+                "action_bandwidth belongs to the joint variant; the pooled variant's"
+                " conditional matches the action exactly: leave action_bandwidth unset"
+            )
+        else:
+            # Stored as what it is in the pooled variant, so that its configs
+            # compare equal.
+            object.__setattr__(self, "action_bandwidth", 0.0)
         low = np.broadcast_to(np.asarray(self.response_low, float), (self.response_dim,))
         high = np.broadcast_to(np.asarray(self.response_high, float), (self.response_dim,))
         if np.any(high <= low):
@@ -122,6 +137,49 @@ class MemoryConfig:
             raise ValueError("bandwidth_floor and initial_bandwidth must be positive")
         if self.rebuild_growth <= 1.0:
             raise ValueError("rebuild_growth must exceed 1")
+
+    def _check_joint(self) -> None:
+        if not self.action_bandwidth > 0:
+            raise ValueError(
+                "the joint variant needs action_bandwidth > 0; an exact-match conditional"
+                ' is the pooled variant (variant="pooled")'
+            )
+        if self.capacity > JOINT_MAX_CAPACITY:
+            raise ValueError(
+                f"the joint variant needs capacity <= {JOINT_MAX_CAPACITY} (got {self.capacity})"
+            )
+        pooled_only = [
+            key
+            for key, on in (
+                ("density_action_bandwidth", self.density_action_bandwidth is not None),
+                ("pool_info", self.pool_info),
+            )
+            if on
+        ]
+        if pooled_only:
+            raise ValueError(
+                f"{pooled_only[0]} belongs to the pooled variant (an exact-match conditional);"
+                " the joint variant smooths p(c, a) with its own kernel: leave it unset"
+            )
+
+
+#: The memory variants by name, as the agent uses them (dimensions and response
+#: boxes come from each rule). ``"joint"`` (the default, :class:`MemoryConfig`'s
+#: defaults, the paper's model): the action kernel of 0.1 posture units sits in
+#: the joint (c, a, r) space, in the conditional as in p(c, a), as the paper's
+#: kernels do; its dense Gram matrices limit it to 4000 samples. ``"pooled"``,
+#: the fast variant: exact action match in the conditional p(r|c, a), the same
+#: action kernel on p(c, a) alone (behind trust), and each action's I pooled
+#: over its neighbours under that kernel; it decides in about a millisecond at
+#: 5 000 samples and holds 20 000.
+MEMORY_VARIANTS: dict[str, MemoryConfig] = {
+    "pooled": MemoryConfig(
+        variant="pooled", capacity=20_000, density_action_bandwidth=0.1, pool_info=True
+    ),
+    "joint": MemoryConfig(),
+}
+#: The memory variant of an agent that names none.
+DEFAULT_MEMORY = MemoryConfig().variant
 
 
 @dataclass(frozen=True)
@@ -147,8 +205,43 @@ class ActionStats:
     n_total: int
 
 
+#: What a config saved before configs named their variant meant by a setting
+#: it left out: the defaults were then the pooled variant's.
+_UNNAMED_DEFAULTS: dict[str, Any] = {
+    "capacity": 20_000,
+    "action_bandwidth": 0.0,
+    "density_action_bandwidth": 0.1,
+    "pool_info": True,
+}
+
+
+def from_saved(fields: Mapping[str, Any]) -> MemoryConfig:
+    """The :class:`MemoryConfig` of saved settings (a checkpoint's), by name.
+
+    A setting the saved config does not name (saved before it existed)
+    counts as its default. A config saved before configs named their variant
+    is read as it then behaved: the joint variant if ``action_bandwidth > 0``
+    (which ignored the pooled variant's settings), else the pooled one, with
+    that time's defaults for what it leaves out.
+
+    Raises:
+        ValueError, TypeError: The settings are not a valid config.
+    """
+    values = dict(fields)
+    if "variant" not in values:
+        values = {**_UNNAMED_DEFAULTS, **values}
+        if values["action_bandwidth"] > 0:
+            values.update(variant="joint", density_action_bandwidth=None, pool_info=False)
+        else:
+            values["variant"] = "pooled"
+    return MemoryConfig(**values)
+
+
 def saved_config(text: str) -> MemoryConfig | None:
-    """The :class:`MemoryConfig` whose ``repr`` is ``text`` (None if it is not one)."""
+    """The :class:`MemoryConfig` whose ``repr`` is ``text`` (None if it is not one).
+
+    Settings it names that no longer exist are ignored; see :func:`from_saved`.
+    """
     try:
         # repr writes infinity as a bare name, which literal_eval refuses; only
         # the bare name is replaced (a plain replace also hit "pool_info").
@@ -157,6 +250,6 @@ def saved_config(text: str) -> MemoryConfig | None:
             return None
         known = {f.name for f in dataclasses.fields(MemoryConfig)}
         values = {k.arg: ast.literal_eval(k.value) for k in call.keywords if k.arg in known}
-        return MemoryConfig(**values)
+        return from_saved(values)
     except (SyntaxError, ValueError, TypeError):
         return None

@@ -1,6 +1,6 @@
 """The joint variant: one action kernel in the joint (c, a, r) space, as in the paper.
 
-A Gaussian over the actions' grid postures (``action_bandwidth > 0``) weights
+A Gaussian of ``action_bandwidth`` over the actions' grid postures weights
 every sample for every action, in the conditional p(r|c, a) as well as in
 p(c, a): an action near a contingent one inherits some of its I. The response
 Gram matrix of all samples is dense and cached (O(N²) memory, hence
@@ -22,19 +22,15 @@ from cocreate_ma.agent.memory.store import KernelMemory
 __all__ = ["JointMemory"]
 
 
-class JointMemory(KernelMemory):
+class JointMemory(KernelMemory, variant="joint"):
     """Kernel memory with the action kernel in the conditional (see the module doc).
 
     Args:
-        config: Settings with ``action_bandwidth > 0``.
+        config: Settings of the joint variant (``variant="joint"``, the default).
     """
-
-    joint_action_kernel = True
 
     def __init__(self, config: MemoryConfig | None = None) -> None:
         super().__init__(config)
-        if not self.config.action_bandwidth > 0:
-            raise ValueError("JointMemory needs action_bandwidth > 0")
         with np.errstate(divide="ignore"):
             self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
         # Grown on demand (see _reserve): a full-capacity Gram is large.

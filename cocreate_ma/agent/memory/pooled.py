@@ -24,19 +24,15 @@ from cocreate_ma.agent.memory.store import KernelMemory
 __all__ = ["PooledMemory"]
 
 
-class PooledMemory(KernelMemory):
+class PooledMemory(KernelMemory, variant="pooled"):
     """Kernel memory with an exact-match conditional (see the module doc).
 
     Args:
-        config: Settings with ``action_bandwidth == 0``.
+        config: Settings of the pooled variant (``variant="pooled"``).
     """
-
-    joint_action_kernel = False
 
     def __init__(self, config: MemoryConfig | None = None) -> None:
         super().__init__(config)
-        if self.config.action_bandwidth > 0:
-            raise ValueError("PooledMemory needs action_bandwidth = 0 (an exact-match conditional)")
         self._blocks = BlockStore(self.config.capacity, len(self._prior_pts))
         self._flat: tuple[Layout, np.ndarray, np.ndarray] | None = None
         dab = self.config.density_action_bandwidth

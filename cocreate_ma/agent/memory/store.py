@@ -6,8 +6,8 @@
 sample) and the prior's box, scores an observation (``-log p(r|c, a)``) and
 saves and restores its whole state. How the conditional's action
 kernel is computed is a back-end's: ``KernelMemory(config)`` returns the one
-the config names (:mod:`cocreate_ma.agent.memory.pooled` or
-:mod:`cocreate_ma.agent.memory.joint`).
+that ``config.variant`` names (:mod:`cocreate_ma.agent.memory.joint` or
+:mod:`cocreate_ma.agent.memory.pooled`).
 """
 
 from __future__ import annotations
@@ -35,33 +35,40 @@ _CHUNK = 512
 class KernelMemory(Samples):
     """Gaussian product-kernel memory over (c, a, r) samples of one rule type.
 
-    ``KernelMemory(config)`` returns the back-end the config names: the joint
-    action kernel (:class:`~cocreate_ma.agent.memory.joint.JointMemory`) for
-    ``action_bandwidth > 0``, otherwise the exact-match conditional
-    (:class:`~cocreate_ma.agent.memory.pooled.PooledMemory`).
+    ``KernelMemory(config)`` returns the back-end of ``config.variant``: the
+    joint action kernel (:class:`~cocreate_ma.agent.memory.joint.JointMemory`,
+    ``"joint"``) or the exact-match conditional
+    (:class:`~cocreate_ma.agent.memory.pooled.PooledMemory`, ``"pooled"``).
+    A back-end names its variant where it is defined
+    (``class JointMemory(KernelMemory, variant="joint")``).
 
     Args:
-        config: Settings; defaults to :class:`MemoryConfig()`.
+        config: Settings; defaults to :class:`MemoryConfig()` (the joint variant).
+
+    Raises:
+        ValueError: A back-end given a config of another variant.
     """
 
-    #: Whether a back-end puts the action kernel in the conditional (the
-    #: config's ``action_bandwidth > 0``); each back-end registers by it.
-    joint_action_kernel: ClassVar[bool]
-    _backends: ClassVar[dict[bool, type[KernelMemory]]] = {}
+    #: The variant (``MemoryConfig.variant``) a back-end implements.
+    variant: ClassVar[str]
+    _variants: ClassVar[dict[str, type[KernelMemory]]] = {}
 
-    def __init_subclass__(cls, **kwargs: Any) -> None:
+    def __init_subclass__(cls, *, variant: str, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        KernelMemory._backends[cls.joint_action_kernel] = cls
+        cls.variant = variant
+        KernelMemory._variants[variant] = cls
 
     def __new__(cls, config: MemoryConfig | None = None) -> KernelMemory:
         """Return an instance of the back-end ``config`` names (``cls`` itself if a back-end)."""
         if cls is KernelMemory:
-            cls = KernelMemory._backends[(config or MemoryConfig()).action_bandwidth > 0]
+            cls = KernelMemory._variants[(config or MemoryConfig()).variant]
         return super().__new__(cls)
 
     def __init__(self, config: MemoryConfig | None = None) -> None:
         super().__init__(config or MemoryConfig())
         cfg = self.config
+        if cfg.variant != self.variant:
+            raise ValueError(f"{type(self).__name__} needs a config of the {self.variant} variant")
         cap, dr = cfg.capacity, cfg.response_dim
         self._gsum = np.zeros(cap + 1)
         self._u_at = np.zeros(cap + 1)
