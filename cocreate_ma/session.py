@@ -26,7 +26,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from cocreate_ma.players.contracts import Decision, LiveSeat, Player, Step, info_fields
+from cocreate_ma.players.contracts import (
+    Decision,
+    LiveSeat,
+    Player,
+    Step,
+    UsesWorld,
+    info_fields,
+)
 from cocreate_ma.record.provenance import env_parameters, player_parameters, versions
 from cocreate_ma.record.trajectory import Trajectory, row_info
 from cocreate_ma.record.writer import TrajectoryWriter
@@ -123,6 +130,8 @@ def _run(
     # draws its parameters from its seed (the naive participant) then
     # records the values it plays with, not its population's medians.
     for player, seat_seed in zip(players, seat_seeds, strict=True):
+        if isinstance(player, UsesWorld):
+            player.use_world(env.world.config)
         player.reset(seat_seed)
     recorded = {
         **options.meta,

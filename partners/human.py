@@ -36,13 +36,13 @@ import numpy as np
 
 from cocreate_ma.agent import kernels as fx
 from cocreate_ma.players.contracts import Decision, Step
-from cocreate_ma.world.observation import View
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.observation import DEFAULT_GEOMETRY, Geometry, View
 
 #: Grasp targets of the game pad's button.
 PRESSED, RELEASED = 0.8, 0.2
 #: Where a held ball sits in front of its hand, in reach units (hand radius +
 #: ball radius over the reach range, for the default world).
-GRIP_REACH = 0.095
 #: Distance (reach / height units) at which a hand "is at" a target.
 NEAR = 0.08
 #: A hand going for the ball stops this much short of it (within the touch margin).
@@ -102,9 +102,14 @@ class HumanLikePartner:
         self.lapse_rate_per_s = float(lapse_rate_per_s)
         self.lapse_mean_s = float(lapse_mean_s)
         self.rest = (float(rest[0]), float(rest[1]))
+        self.geometry: Geometry = DEFAULT_GEOMETRY
         self.reset(None)
 
     # ------------------------------------------------------------ Player API
+    def use_world(self, config: WorldConfig) -> None:
+        """Aim in this world: its landmarks and reach (the default world's until called)."""
+        self.geometry = Geometry.of(config)
+
     def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
         """Start a session: fresh randomness, resting, attentive."""
         self.rng = np.random.default_rng(seed)
@@ -126,7 +131,7 @@ class HumanLikePartner:
             self._history.popleft()
         lapse = self._in_lapse()
         if not lapse:
-            view = View(self._history[0][1])
+            view = View(self._history[0][1], self.geometry)
             wanted = self.choose(view)
             if self._first:  # the situation at the start needs no reaction
                 self.mode, self._first = wanted, False
@@ -227,7 +232,7 @@ def ball_resting(view: View, max_speed: float = 0.3) -> bool:
 
 def grip_target(view: View) -> tuple[float, float]:
     """Hand posture that puts the ball in front of the hand (for grasping it)."""
-    return view.ball_reach - GRIP_REACH, view.ball_height
+    return view.ball_reach - view.geometry.grip_reach, view.ball_height
 
 
 def within_reach(view: View, reach: float, height: float) -> bool:
@@ -237,7 +242,7 @@ def within_reach(view: View, reach: float, height: float) -> bool:
 
 def offer_target(view: View) -> tuple[float, float]:
     """Hand posture that holds the ball out to the other's hand."""
-    return view.other_hand_reach - 2 * GRIP_REACH, view.other_height
+    return view.other_hand_reach - 2 * view.geometry.grip_reach, view.other_height
 
 
 def other_has_hold_of(view: View) -> bool:

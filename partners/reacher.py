@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from cocreate_ma.world.observation import EXTENDED_REACH, RETRACTED_REACH, View
-from partners.human import GRIP_REACH, RELEASED, HumanLikePartner, take
+from partners.human import RELEASED, HumanLikePartner, take
 
 
 class Reacher(HumanLikePartner):
@@ -66,5 +66,5 @@ class Reacher(HumanLikePartner):
         if mode == "reach":
             if view.other_holds > 0.5:
                 return take(view)
-            return view.other_hand_reach - GRIP_REACH, view.other_height, RELEASED
+            return view.other_hand_reach - view.geometry.grip_reach, view.other_height, RELEASED
         return self.target_of_common(mode, view)

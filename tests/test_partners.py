@@ -144,3 +144,22 @@ def test_human_timing_varies_with_the_seed():
         modes = [i.get("mode") for i in t.infos(1)]
         firsts.add(modes.index("take"))
     assert len(firsts) > 1  # reaction times are drawn, not fixed
+
+
+def test_a_partner_aims_with_the_reach_of_the_world_it_is_in(make_env):
+    """The session hands its world to the partners (UsesWorld) before they reset."""
+    from cocreate_ma.players import UsesWorld
+    from cocreate_ma.world.observation import DEFAULT_GEOMETRY, Geometry, View
+
+    passer = ResponsivePasser()
+    assert isinstance(passer, UsesWorld) and passer.geometry == DEFAULT_GEOMETRY
+    env = make_env(duration_s=0.5, ball_radius_m=0.08, hand_radius_m=0.05)
+    run_session(env, [Waiter(), passer], seed=1)
+    big = Geometry.of(env.world.config)
+    assert passer.geometry == big and big.grip_reach > DEFAULT_GEOMETRY.grip_reach
+    # Its grip target puts the hand a grip reach (hand and ball radii) behind the ball.
+    from partners.human import grip_target
+
+    vector = env.observation_space("seat_1").sample()
+    reach, _ = grip_target(View(vector, passer.geometry))
+    assert reach == pytest.approx(float(View(vector).ball_reach) - big.grip_reach)

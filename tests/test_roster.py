@@ -91,7 +91,7 @@ def test_entry_point_plugins_are_found_lazily(outside_module, tmp_path, monkeypa
         ("nobody_at_all", r"unknown player 'nobody_at_all'"),
         ("no_such_module_x:Thing", r"cannot import module 'no_such_module_x'"),
         ("partners.passer:Nope", r"has no attribute 'Nope'"),
-        ("partners.human:GRIP_REACH", r"not a class or factory"),
+        ("partners.human:RELEASED", r"not a class or factory"),
         (":Thing", r"not of the form 'module:attr'"),
     ],
 )

@@ -16,6 +16,7 @@ from cocreate_ma.players.contracts import (
     Player,
     Step,
     TakesSnapshots,
+    UsesWorld,
 )
 from cocreate_ma.players.registry import PlayerError, player_factory
 from cocreate_ma.world.observation import View
@@ -30,6 +31,7 @@ __all__ = [
     "PlayerError",
     "Step",
     "TakesSnapshots",
+    "UsesWorld",
     "View",
     "player_factory",
 ]

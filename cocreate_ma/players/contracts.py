@@ -26,6 +26,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.events import Event
 
 __all__ = [
@@ -168,6 +169,20 @@ class HasConfig(Protocol):
     @property
     def config(self) -> Any:
         """The player's parameters (a dataclass instance)."""
+        ...
+
+
+@runtime_checkable
+class UsesWorld(Protocol):
+    """A player that reads the world it plays in (its geometry, its reach).
+
+    The session calls :meth:`use_world` with the env's world before it
+    resets the players, so a partner that aims its hand at a ball aims with
+    this world's hand and ball radii, not the default world's.
+    """
+
+    def use_world(self, config: WorldConfig) -> None:
+        """Take the world's parameters (:class:`~cocreate_ma.world.config.WorldConfig`)."""
         ...
 
 
