@@ -16,6 +16,14 @@ actions uniform over the 125), and a habit trace of N increments per memory.
   the argmax (median wall time); None where N exceeds that variant's capacity
   (``default_capacity``). ``default_growth_exponent``: its local exponent k of
   ``ms ∝ N^k`` from the previous N of the same run.
+* ``floor_ms``: the memory floor of that decision: for each of the two rule
+  types, the median wall time of numpy's ``G @ v`` over one float64 N x N
+  matrix (one read of a response Gram), timed in the same run, summed;
+  ``ratio_to_floor = default_decision_ms / floor_ms``.
+* ``default_max_abs_diff``: the largest |ΔI| over the 125 actions of both
+  default memories against :func:`dense_info`, a plain dense numpy
+  evaluation of the same sums (the Gram built anew from the responses, full
+  matrix products, no packing, blocking or caching).
 * ``decision_ms``: the same decision with the pooled variant (median wall
   time over 80 contexts); ``decision_cpu_ms`` the median process CPU time of
   the same calls (on a shared machine, wall time also counts the time the
@@ -143,6 +151,53 @@ def naive_pooled(mem: KernelMemory, context: np.ndarray) -> np.ndarray:
     return pooled
 
 
+def dense_info(mem: KernelMemory, context: np.ndarray) -> np.ndarray:
+    """The joint memory's I of all 125 actions, every sum written out in dense numpy.
+
+    Reads the memory's samples (whitened), not its cached sums: the response
+    Gram, the prior-point Gram, the leave-one-out marginal, the action-kernel
+    weights and the Gram products are all computed here anew.
+    """
+    w0, ck, tiny = mem.config.prior_weight, mem._ck, 1e-300
+    valid = np.flatnonzero(mem._valid[: mem._hi])
+    zc, zr, acts = mem._zc[valid], mem._zr[valid], mem._a[valid]
+    u_at, n = mem._u_at[valid], len(valid)
+    z = (np.asarray(context, dtype=float) - mem._c0) / mem._h_c
+    ev = -0.5 * ((zc - z) ** 2).sum(axis=1)
+    sq = (zr * zr).sum(axis=1)
+    gram = np.exp(-0.5 * np.maximum(sq[:, None] + sq[None, :] - 2.0 * zr @ zr.T, 0.0))
+    zp = mem._zp
+    pgram = np.exp(-0.5 * ((zp[:, None, :] - zr[None, :, :]) ** 2).sum(axis=2))
+    log_marg = np.log(np.maximum(ck * (gram.sum(axis=1) - 1.0) + w0 * u_at, tiny))
+    log_marg -= np.log(n - 1 + w0)
+    log_pmarg = np.log(ck * pgram.sum(axis=1) + w0 * mem._u_box) - np.log(n + w0)
+    with np.errstate(divide="ignore"):
+        log_ka = np.log(action_kernel(mem.config.action_bandwidth))
+    lw = log_ka[:, acts] + ev[None, :]
+    m = lw.max(axis=1)
+    u = np.exp(lw - m[:, None])
+    log_count = m + np.log(u.sum(axis=1))
+    log_z = np.logaddexp(log_count, np.log(w0))
+    pi0 = np.exp(np.log(w0) - log_z)
+    pi = u * np.exp(m - log_z)[:, None]
+    q = ck * (pi @ gram) + pi0[:, None] * u_at[None, :]
+    q = (q - ck * pi) / np.maximum(1.0 - pi, tiny)
+    info = (pi * np.log(np.maximum(q, tiny))).sum(axis=1) - (pi * log_marg[None, :]).sum(axis=1)
+    qp = ck * (pi @ pgram.T) + pi0[:, None] * mem._u_box
+    info += pi0 * (np.log(qp).mean(axis=1) - log_pmarg.mean())
+    out: np.ndarray = info
+    return out
+
+
+def floor_ms(n: int, reps: int = 15, seed: int = 0) -> float:
+    """Median ms of numpy's ``G @ v`` over one float64 n x n matrix (one thread)."""
+    rng = np.random.default_rng(seed)
+    g, v = rng.random((n, n)), rng.random(n)
+    g @ v  # first touch of the pages, outside the clock
+    wall, _ = _times_ms(lambda: g @ v, reps)
+    return wall
+
+
 def _decide(
     mems: list[KernelMemory], traces: list[HabitTrace], c: np.ndarray, rng: np.random.Generator
 ) -> int:
@@ -214,11 +269,16 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     observe_ms, _ = _times_ms(observe, 30)
 
     agent_memory = AgentConfig().memory
-    default_ms = None
+    default_ms = default_diff = None
     if n <= agent_memory.capacity:
         users = dataclasses.replace(agent_memory, context_dim=D_C, response_dim=D_R)
         used = [KernelMemory.from_samples(*d, users) for d in data]
         default_ms, _ = _times_ms(lambda: _decide(used, traces, next(it), rng), 20)
+        default_diff = max(
+            float(np.max(np.abs(m.evaluate(contexts[2]).info - dense_info(m, contexts[2]))))
+            for m in used
+        )
+    floor = 2 * floor_ms(n)  # one Gram read per rule type
 
     query = contexts[1]
     full = n <= NAIVE_FULL_MAX
@@ -253,6 +313,9 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
         "naive_extrapolated": not full,
         "agent_default": next(k for k, v in MEMORY_VARIANTS.items() if v == agent_memory),
         "default_decision_ms": None if default_ms is None else round(default_ms, 4),
+        "floor_ms": round(floor, 4),
+        "ratio_to_floor": None if default_ms is None else round(default_ms / floor, 3),
+        "default_max_abs_diff": default_diff,
         "default_capacity": agent_memory.capacity,
         "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",
     }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from helpers import load_benchmark
 
 
@@ -19,6 +20,10 @@ def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
     # The agent's default memory is timed too, up to its capacity.
     assert row["agent_default"] == "joint" and row["default_capacity"] == 4000
     assert row["default_decision_ms"] is not None and math.isfinite(row["default_decision_ms"])
+    # Its indices against a plain dense numpy evaluation, and its time over the memory floor.
+    assert row["default_max_abs_diff"] < 1e-9
+    ratio = row["default_decision_ms"] / row["floor_ms"]
+    assert row["floor_ms"] > 0 and row["ratio_to_floor"] == pytest.approx(ratio, rel=0.01)
     assert bench.SIZES == (1000, 2000, 4000, 5000, 10_000, 20_000)
 
 
