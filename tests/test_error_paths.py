@@ -69,6 +69,27 @@ def test_a_decisions_file_given_as_a_trajectory_is_one_line(recorded, tmp_path, 
     assert "decisions.parquet: not a trajectory (a run's per-decision snapshots)" in err
 
 
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["study", "{run}/decisions.parquet"], "not UTF-8 text: expected a study file"),
+        (["study", "{run}/trajectory.parquet"], "not UTF-8 text: expected a study file"),
+        (["study", "{scenarios}/ball_passing.toml"], "a scenario file, not a study"),
+        (["sweep", "{run}/decisions.parquet", "--seeds", "1"], "not UTF-8 text"),
+        (["validate", "{run}/decisions.parquet"], "not UTF-8 text"),
+    ],
+    ids=lambda a: a[0] if isinstance(a, list) else "",
+)
+def test_the_wrong_kind_of_file_for_a_study_is_one_line(recorded, capsys, argv, words):
+    from cocreate_ma import scenario
+
+    scenarios = scenario.find("ball_passing").parent
+    args = [a.format(run=recorded, scenarios=scenarios) for a in argv]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
+
+
 def test_an_attribute_that_is_no_detector_is_reported_not_raised(recorded, capsys):
     assert cli.main(["games", str(recorded), "--detector", "os:system"]) == 0
     out = capsys.readouterr().out

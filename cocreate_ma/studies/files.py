@@ -50,6 +50,7 @@ CELL_KEYS = {
 ANALYSIS_KEYS = {"kind", "higher", "lower", "games", "cells"}
 REPORT_KEYS = {"title", "representatives", "entropy_cells"}
 MAX_SESSIONS = 100_000
+EXPECTED = "expected a study file (TOML with a [study] table and [cells.NAME] tables)"
 
 
 class StudyFileError(scenario.ScenarioError):
@@ -107,9 +108,11 @@ def load(name_or_path: str | os.PathLike[str]) -> Study:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise StudyFileError(str(path), "", f"not valid TOML: {exc}") from None
-    except (UnicodeDecodeError, RecursionError) as exc:
-        raise StudyFileError(str(path), "", f"not readable: {type(exc).__name__}") from None
+        raise StudyFileError(str(path), "", f"not valid TOML: {exc} ({EXPECTED})") from None
+    except UnicodeDecodeError:
+        raise StudyFileError(str(path), "", f"not UTF-8 text: {EXPECTED}") from None
+    except RecursionError:
+        raise StudyFileError(str(path), "", "not readable: nested too deeply") from None
     return parse(data, str(path), path.stem)
 
 
@@ -177,6 +180,13 @@ def parse(data: Mapping[str, Any], source: str, study_id: str) -> Study:
     Raises:
         StudyFileError: Every problem found (``errors``), each naming its key.
     """
+    if "seats" in data and "cells" not in data:
+        raise StudyFileError(
+            source,
+            "",
+            "a scenario file, not a study: run it with cocreate run or cocreate "
+            "sweep, or name it as a cell's scenario in a study file",
+        )
     c = _Checker(source)
     c.keys("", data, {"study", "cells", "analyses", "report"})
     head = c.table("study", data.get("study", {}))
