@@ -119,6 +119,8 @@ _SHIFT_BITS = 0x4338000000000000
 _MANT = 0x000FFFFFFFFFFFFF
 _SQRT2_MANT = 0x6A09E667F3BCD  # mantissa bits of sqrt(2)
 _ONE_BITS = 0x3FF0000000000000
+_TWO52_BITS = 0x4330000000000000  # 2**52: an integer below 2**52 added to its bits is exact
+_TWO52 = 4503599627370496.0
 
 
 def _bits_intrinsic(typingctx: object, x: types.Type) -> tuple[object, object]:
@@ -149,12 +151,17 @@ def _exp_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
     # One branch-free pass over the common range, so that it vectorises; the
     # rest (huge, tiny, NaN) is redone by the scalar form.
     n = x.size
+    special = 0
     for i in range(n):
         xi = x[i]
-        xc = xi if (xi > -708.0) & (xi < 709.0) else 0.0
+        inside = (xi > -708.0) & (xi < 709.0)
+        xc = xi if inside else 0.0
         t = xc * _INV_LN2 + _SHIFT
         y = _exp_core(xc, t - _SHIFT)
         out[i] = y * _float((_bits(t) - _SHIFT_BITS + 1023) << 52)
+        special += int(not inside)
+    if special == 0:
+        return
     for i in range(n):
         xi = x[i]
         if not ((xi > -708.0) & (xi < 709.0)):
@@ -163,17 +170,26 @@ def _exp_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
 
 @jit
 def _log_flat(x: np.ndarray, out: np.ndarray, pow2: np.ndarray) -> None:
-    # As _exp_flat: positive normal numbers branch-free, the rest scalar.
+    # As _exp_flat: positive normal numbers branch-free, the rest scalar (and
+    # only if there is any: the first pass counts them).
     n = x.size
+    special = 0
     for i in range(n):
         b = _bits(x[i])
         mant = b & _MANT
         up = int(mant > _SQRT2_MANT)
         f = _float(mant | (_ONE_BITS - (up << 52))) - 1.0
-        out[i] = _log_core(f, float(((b >> 52) & 0x7FF) - 1023 + up))
+        # The exponent as a float through its bits (exact), not an int64
+        # conversion, which x86 vectorises only with AVX-512.
+        k = _float(((b >> 52) & 0x7FF) + up + _TWO52_BITS) - (_TWO52 + 1023.0)
+        out[i] = _log_core(f, k)
+        e = (b >> 52) & 0xFFF  # with the sign bit
+        special += int((e == 0) | (e >= 0x7FF))
+    if special == 0:
+        return
     for i in range(n):
         b = _bits(x[i])
-        e = (b >> 52) & 0xFFF  # with the sign bit
+        e = (b >> 52) & 0xFFF
         if (e == 0) | (e >= 0x7FF):
             out[i] = _log1(x[i], np.uint64(b), pow2)
 
