@@ -43,3 +43,28 @@ def test_growth_exponent_is_the_local_log_log_slope() -> None:
         {"N": 1000, "decision_ms": 1.0}, {"N": 2000, "decision_ms": 4.0}
     )
     assert linear == 1.0 and quadratic == 2.0
+
+
+@pytest.mark.slow
+def test_long_session_benchmark_counts_the_gram_reads_at_their_floor(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    bench = load_benchmark("long_session")
+    table = bench.floor_table((500, 1000), reps=3)
+    assert bench.floor_s(table, 0) == 0.0 and bench.floor_s(table, 1000) == table[1000]
+    bench.main(["paper_condition_2", "--minutes", "1", "--every", "1"])
+    header, row, done = capsys.readouterr().out.strip().splitlines()
+    names = header.split()
+    assert names[:6] == [
+        "sim_min",
+        "cpu_s_this_min",
+        "agent_cpu_s_this_min",
+        "gram_reads_this_min",
+        "floor_s_this_min",
+        "rss_mib",
+    ]
+    values = dict(zip(names, row.split(), strict=False))
+    # One decision a second, both rule types, and the observations' evaluate_action.
+    assert values["sim_min"] == "1" and int(values["gram_reads_this_min"]) >= 120
+    assert 0 < float(values["agent_cpu_s_this_min"]) <= float(values["cpu_s_this_min"])
+    assert done.startswith("done: ")
