@@ -149,8 +149,9 @@ def test_random_players_produce_no_candidates():
     from cocreate_ma.session import run_session
     from partners.baselines import RandomPlayer
 
-    for seed in range(3):
-        env = cocreate_ma.parallel_env(duration_s=120, ball_start="random")
+    # Six one-minute sessions (sessions longer than a minute belong in benchmarks/).
+    for seed in range(6):
+        env = cocreate_ma.parallel_env(duration_s=60, ball_start="random")
         trajectory = run_session(env, [RandomPlayer(), RandomPlayer()], seed)
         assert not games.detect(trajectory).candidates
 
