@@ -87,13 +87,20 @@ def test_fisher_mcnemar_and_wilson_known_values():
 
 def _result(label, passing, diffs=None):
     return SessionResult(
-        label=label, scenario="s", seed=0, seats=("a", "b"), seat_params=({}, {}), sim_s=60.0,
-        games={"passing": GameOutcome(passing, 2 * passing, int(passing), diffs),
-               "feint": GameOutcome(False)},
+        label=label,
+        scenario="s",
+        seed=0,
+        seats=("a", "b"),
+        seat_params=({}, {}),
+        sim_s=60.0,
+        games={
+            "passing": GameOutcome(passing, 2 * passing, int(passing), diffs),
+            "feint": GameOutcome(False),
+        },
         games_shifted={"passing": False, "feint": False},
         actions=({"distinct": 5.0, "entropy_bits": 2.0}, {}),
         diagnose={"ball": {"out_of_play_fraction": 0.25}},
-    )  # fmt: skip
+    )
 
 
 def test_the_table_counts_reciprocated_sessions_and_the_second_cycle():
@@ -128,10 +135,19 @@ def test_every_bundled_study_loads_and_every_cell_builds_its_seats():
 def test_the_papers_seeds_meet_other_participants_per_condition():
     study = studies.load("paper")
     got = seeds(study, RunOptions(seeds=3, first_seed=10, single=2))
-    assert got == {"2 fast": [10, 11, 12], "3 slow": [13, 14, 15], "1 expert": [16, 17],
-                   "4 long": [18, 19], "random": [10, 11, 12]}  # fmt: skip
+    assert got == {
+        "2 fast": [10, 11, 12],
+        "3 slow": [13, 14, 15],
+        "1 expert": [16, 17],
+        "4 long": [18, 19],
+        "random": [10, 11, 12],
+    }
     assert {j.label for j in studies.jobs(study, RunOptions(seeds=1, baselines=False))} == {
-        "2 fast", "3 slow", "1 expert", "4 long"}  # fmt: skip
+        "2 fast",
+        "3 slow",
+        "1 expert",
+        "4 long",
+    }
     shared = seeds(studies.load("cocreation"), RunOptions(seeds=2))
     assert set(map(tuple, shared.values())) == {(0, 1)}  # the same participants everywhere
 
@@ -161,6 +177,43 @@ def test_the_papers_seeds_meet_other_participants_per_condition():
             "cells.waiter.seeds_of",
             "shared_seeds = false",
         ),
+        (
+            ("baseline = true", 'seeds_of = "waiter"'),
+            "cells.waiter.seeds_of",
+            "shared_seeds = false",
+        ),
+        (
+            ("[cells.waiter]", '[cells." "]\nscenario = "quick.toml"\n\n[cells.waiter]'),
+            "cells. ",
+            "a cell's name must be non-empty",
+        ),
+        (
+            (
+                "[cells.waiter]",
+                '[cells."a b"]\nscenario = "quick.toml"\n[cells.a_b]\n'
+                'scenario = "quick.toml"\n\n[cells.waiter]',
+            ),
+            "cells.a_b",
+            "same session directory",
+        ),
+        (
+            (
+                'scenario = "quick.toml"\n\n[cells.waiter]',
+                'scenario = "quick.toml"\nreference = { passing = 1 }\n\n[cells.waiter]',
+            ),
+            "cells.picker.reference.n",
+            "missing",
+        ),
+        (
+            (
+                'scenario = "quick.toml"\n\n[cells.waiter]',
+                'scenario = "quick.toml"\nreference = { n = 2, passing = 3 }\n\n[cells.waiter]',
+            ),
+            "cells.picker.reference.passing",
+            "out of range",
+        ),
+        (('lower = "waiter"', 'lower = "picker"'), "analyses[0].lower", "with itself"),
+        (("seeds = 2", "seeds = 2\nduration_s = 0.01"), "study.duration_s", "out of range"),
     ],
 )
 def test_a_malformed_study_names_the_file_the_key_and_the_reason(study_file, change, key, words):
@@ -195,8 +248,12 @@ def test_a_users_study_runs_with_its_plugin_detector_everywhere(study_file, tmp_
     assert [r["cell"] for r in rows] == ["picker", "waiter"]
     assert "mirroring" in rows[0]["games"]  # the plugin's game is a column of the table
     found = studies.results.load(out)
-    assert [(r.label, r.seed) for r in found] == [("picker", 0), ("picker", 1), ("waiter", 0),
-                                                  ("waiter", 1)]  # fmt: skip
+    assert [(r.label, r.seed) for r in found] == [
+        ("picker", 0),
+        ("picker", 1),
+        ("waiter", 0),
+        ("waiter", 1),
+    ]
     assert all("mirroring" in r.games for r in found)
     assert "![emergence](figures/emergence.png)" in (out / "report.md").read_text()
     assert cli.main(["plot", str(out)]) == 0  # the study's figures, from its directory alone
@@ -237,3 +294,39 @@ def test_an_entry_point_detector_reaches_a_study_on_a_process_pool(tmp_path, mon
     assert "| mirror |" in capsys.readouterr().out
     assert all("mirror" in r.games for r in studies.results.load(out))
     assert "mirror" in json.loads((out / "table.json").read_text())[0]["games"]
+
+
+@pytest.mark.parametrize(
+    ("cells", "key"),
+    [
+        ('[cells.a]\nscenario = "quick.toml"\nseeds_of = "a"\n', "cells.a.seeds_of"),
+        (
+            '[cells.a]\nscenario = "quick.toml"\n[cells.b]\nscenario = "quick.toml"\nseeds_of = "a"'
+            '\n[cells.c]\nscenario = "quick.toml"\nseeds_of = "b"\n',
+            "cells.c.seeds_of",
+        ),
+    ],
+    ids=["itself", "a chain"],
+)
+def test_seeds_of_names_a_cell_with_seeds_of_its_own(study_file, cells, key):
+    study_file.write_text("[study]\nshared_seeds = false\n" + cells)
+    with pytest.raises(studies.StudyFileError) as caught:
+        studies.load(study_file)
+    assert caught.value.key == key and "seeds of its own" in caught.value.reason
+
+
+def test_a_run_with_no_cell_left_is_one_line_and_a_study_file_is_no_scenario(study_file, capsys):
+    argv = ["study", str(study_file), "--cells", "waiter", "--no-baseline"]
+    assert cli.main(argv) == 2
+    assert "no cell to run" in capsys.readouterr().err
+    assert cli.main(["run", str(study_file)]) == 2
+    assert "a study file, not a scenario: run it with cocreate study" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_distinct_actions_are_counted_by_session_time(tmp_path):
+    (tmp_path / "quick.toml").write_text(QUICK.replace("6.0", "35.0"))
+    result = studies.run_job(studies.Job(str(tmp_path / "quick.toml"), 0))
+    by_s = result.actions[0]["distinct_by_s"]
+    # The random player picks a grid action a second: about 30 decisions by 30 s.
+    assert set(by_s) == {"30"} and 15 <= by_s["30"] <= result.actions[0]["distinct"]

@@ -38,8 +38,9 @@ Results: with --out DIR each finished session is appended to DIR/results.jsonl a
 once, and DIR gets table.md, table.json, analysis.json, report.md, report.html and
 figures/; an interrupted study (Ctrl-C, SIGTERM) keeps its sessions, and --resume
 runs only what is missing, with results identical to an uninterrupted run; a study
-resumed with more seeds grows. A failing session is recorded with its error and the
-others go on; the progress line's ETA weighs sessions by their simulated duration."""
+whose cells share their seeds grows when resumed with more of them. A failing
+session is recorded with its error and the others go on; the progress line's ETA
+weighs sessions by their simulated duration."""
 
 
 def add_parsers(sub: Any) -> None:
@@ -151,8 +152,11 @@ def main(args: argparse.Namespace) -> int:
     if args.command == "sweep":
         study = _sweep_study(args)
     else:
+        from cocreate_ma.players import registry
+
         try:
-            study = studies.load(args.name)
+            with registry.plugin_path(args.plugin_path):  # the players the file names
+                study = studies.load(args.name)
         except studies.StudyFileError as exc:
             raise UserError(str(exc)) from exc
     options = RunOptions(
@@ -209,37 +213,52 @@ def _run(args: argparse.Namespace, study: Study, options: RunOptions) -> int:
     except studies.StudyError as exc:
         raise UserError(str(exc)) from exc
     numbers = study_report.analyse(study, results)
-    print(study_report.text(study, numbers))
-    if args.command == "sweep":
-        print("\n" + _diagnose_hint(args, study))
-    if args.out is None:
-        return 0
+    report = None
     workers = (
         f"Dask scheduler {args.scheduler}"
         if args.scheduler
         else f"{args.workers or os.cpu_count()} local workers"
     )
-    meta = {"command": _command(args), "workers_text": workers, "duration_s": args.duration}
-    report = study_report.write_report(
-        args.out, study, results, failed, jobs, meta, workers=args.workers, scheduler=args.scheduler
-    )
-    print(
-        f"report: {report} ({report.with_suffix('.html').name} beside it); "
-        f"{time.monotonic() - start:.0f} s wall, {workers}"
-    )
+    if args.out is not None:  # written before anything is printed: a closed pipe loses nothing
+        meta = {"command": _command(args), "workers_text": workers, "duration_s": args.duration}
+        report = study_report.write_report(
+            args.out,
+            study,
+            results,
+            failed,
+            jobs,
+            meta,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            numbers=numbers,
+        )
+    print(study_report.text(study, numbers))
+    if args.command == "sweep":
+        print("\n" + _diagnose_hint(args, study))
+    if report is not None:
+        print(
+            f"report: {report} ({report.with_suffix('.html').name} beside it); "
+            f"{time.monotonic() - start:.0f} s wall, {workers}"
+        )
     return 0
 
 
 def validate(path: str, plugin_path: Sequence[str]) -> int:
     """``cocreate validate`` of a study file: every problem, one line each; 0 if none."""
-    from cocreate_ma import studies
-    from cocreate_ma.studies.job import check_jobs
+    from cocreate_ma import games, studies
+    from cocreate_ma.players import registry
+    from cocreate_ma.studies.job import check_jobs, register_detectors
+    from cocreate_ma.studies.plan import check_games, check_seats
 
     try:
-        study = studies.load(path)
-        check_jobs(
-            studies.jobs(study, RunOptions(seeds=1, single=1, plugin_path=tuple(plugin_path)))
-        )
+        with registry.plugin_path(plugin_path):
+            study = studies.load(path)
+            check_seats(study, plugin_path)
+            options = RunOptions(seeds=1, single=1, plugin_path=tuple(plugin_path))
+            jobs = studies.jobs(study, options)
+            check_jobs(jobs)
+            register_detectors(jobs[0])
+            check_games(study, games.names())
     except studies.StudyFileError as exc:
         for error in exc.errors:
             print(f"cocreate: error: {error.line}", file=sys.stderr)
@@ -247,7 +266,8 @@ def validate(path: str, plugin_path: Sequence[str]) -> int:
     except Exception as exc:  # a player or detector plugin the file names
         print(f"cocreate: error: {path}: {getattr(exc, 'line', None) or exc}", file=sys.stderr)
         return USER_ERROR
-    print(f"ok: {study.id}: {study.description} ({len(study.cells)} cells)")
+    cells = f"{len(study.cells)} cell{'s' if len(study.cells) != 1 else ''}"
+    print(f"ok: {study.id}: {study.description or '(no description)'} ({cells})")
     return 0
 
 

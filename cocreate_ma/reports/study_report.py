@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from cocreate_ma.record.trajectory import strict_value
-from cocreate_ma.reports import report
+from cocreate_ma.reports import plots, report
 from cocreate_ma.reports.plots import plot_run, save
 from cocreate_ma.reports.plots import study as study_plots
 from cocreate_ma.studies import analyses, table
@@ -90,8 +90,11 @@ def write_report(
     *,
     workers: int | None = None,
     scheduler: str | None = None,
+    numbers: dict[str, Any] | None = None,
 ) -> Path:
     """Analyse, draw and write the report in ``out``; return ``report.md``.
+
+    ``numbers`` is :func:`analyse` of the same results, if already computed.
 
     With the study's ``representatives``, each cell's representative session
     is run again (the same seed gives the same session) with its trajectory
@@ -99,12 +102,12 @@ def write_report(
     already (a cell of one session records it while the study runs), and its
     figures are drawn from those files.
     """
-    numbers = analyse(study, results)
+    numbers = analyse(study, results) if numbers is None else numbers
     references = {n: c.reference for n, c in study.cells.items() if c.reference is not None}
-    fig = study_plots.emergence_figure(results, references or None, "Reciprocated games per cell")
+    fig = study_plots.emergence_figure(results, references or None, plots.STUDY_TITLE)
     paths = save(fig, out / "figures" / "emergence")
     if study.entropy_cells:
-        fig = study_plots.entropy_figure(results, study.entropy_cells, "Action entropy over time")
+        fig = study_plots.entropy_figure(results, study.entropy_cells, plots.ENTROPY_TITLE)
         paths += save(fig, out / "figures" / "entropy")
     figures = {"The study": [str(p.relative_to(out)) for p in paths if p.suffix == ".png"]}
     if study.representatives:

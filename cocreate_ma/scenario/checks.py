@@ -221,6 +221,8 @@ def validate(data: Mapping[str, Any], source: str, scenario_id: str) -> Scenario
         ScenarioError: The first problem found (file, key, reason); its
             ``errors`` holds all of them.
     """
+    if "cells" in data and "seats" not in data:
+        raise ScenarioError(source, "", "a study file, not a scenario: run it with cocreate study")
     structural = _structure(source, data)
     if any(e.reason.startswith("nested deeper") for e in structural):
         raise ScenarioError.of(structural)

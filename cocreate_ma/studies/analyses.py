@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from cocreate_ma.studies.result import SessionResult
 from cocreate_ma.studies.stats import fisher_greater, mannwhitney_greater, sign_test
+from cocreate_ma.studies.table import measured
 
 if TYPE_CHECKING:
     from cocreate_ma.studies.definition import Analysis, Study
@@ -69,11 +70,12 @@ def _contrast(
     refs = study.cells[a.higher or ""].reference, study.cells[a.lower or ""].reference
     out: dict[str, Any] = {}
     for game in ("any", *games) if a.games == ("each",) else a.games:
-        k1 = sum(r.reciprocated(game) for r in high)
-        k2 = sum(r.reciprocated(game) for r in low)
+        h, lo = measured(high, game), measured(low, game)
+        k1 = sum(r.reciprocated(game) for r in h)
+        k2 = sum(r.reciprocated(game) for r in lo)
         row: dict[str, Any] = {
-            "counts": [k1, len(high), k2, len(low)],
-            "p": fisher_greater(k1, len(high), k2, len(low)),
+            "counts": [k1, len(h), k2, len(lo)],
+            "p": fisher_greater(k1, len(h), k2, len(lo)),
         }
         if refs[0] is not None and refs[1] is not None:
             r1, r2 = refs[0].get(game, 0), refs[1].get(game, 0)

@@ -41,7 +41,10 @@ format::
 
 Seeds: with ``shared_seeds`` every cell runs ``first_seed`` ... (its count);
 without it, each cell that has no ``seeds_of`` takes the next block of seeds
-in file order, so its sessions meet other participants.
+in file order, so its sessions meet other participants, and ``seeds_of``
+names a cell with a block of its own. A study with shared seeds grows when
+it is resumed with more seeds; one without them cannot (its blocks move with
+the count), so it is run anew.
 """
 
 from __future__ import annotations
@@ -159,6 +162,7 @@ class Study:
             },
             "measures": list(self.measures),
             "title": self.title,
+            "entropy_cells": list(self.entropy_cells),
         }
 
 

@@ -214,11 +214,14 @@ def parse(data: Mapping[str, Any], source: str, study_id: str) -> Study:
                 f"unknown measure {m!r}{did_you_mean(m, MEASURES)} (known: {', '.join(MEASURES)})",
             )
     base = Path(source).parent
-    opts["plugin_path"] = tuple(str(base / p) for p in opts.get("plugin_path", ()))
+    opts["plugin_path"] = tuple(str((base / p).resolve()) for p in opts.get("plugin_path", ()))
     cells_table = c.table("cells", data.get("cells", {}))
     if not cells_table and not c.errors:
         c.fail("cells", "missing: a study has at least one cell ([cells.NAME] with a scenario)")
-    cells = {name: _cell(c, name, value) for name, value in cells_table.items()}
+    from cocreate_ma.players import registry
+
+    with registry.plugin_path(list(opts["plugin_path"])):  # the players the cells name
+        cells = {name: _cell(c, name, value) for name, value in cells_table.items()}
     shared = opts.get("shared_seeds", True)
     for cell in cells.values():
         if cell.seeds_of is not None and shared:
@@ -228,6 +231,26 @@ def parse(data: Mapping[str, Any], source: str, study_id: str) -> Study:
                 f"cells.{cell.name}.seeds_of",
                 f"no cell {cell.seeds_of!r}{did_you_mean(cell.seeds_of, cells)}",
             )
+        elif cell.seeds_of is not None and cells[cell.seeds_of].seeds_of is not None:
+            c.fail(
+                f"cells.{cell.name}.seeds_of",
+                f"{cell.seeds_of!r} takes another cell's seeds itself (or is this cell): "
+                "name a cell with seeds of its own",
+            )
+    dirs: dict[str, str] = {}
+    for name in cells:
+        # Each cell's sessions are kept under a directory named after it.
+        if not name.strip() or "|" in name:
+            c.fail(f"cells.{name}", "a cell's name must be non-empty and hold no '|'")
+        other = dirs.setdefault(name.replace(" ", "_").replace("/", "_"), name)
+        if other != name:
+            c.fail(f"cells.{name}", f"names the same session directory as cell {other!r}")
+    if "own_game" in opts.get("measures", ()):
+        for cell in cells.values():
+            if cell.game is None:
+                c.fail(
+                    f"cells.{cell.name}.game", "missing: measure own_game needs every cell's game"
+                )
     for name in opts.get("default_cells", ()):
         if name not in cells:
             c.fail("study.default_cells", f"no cell {name!r}{did_you_mean(name, cells)}")
@@ -251,8 +274,9 @@ def parse(data: Mapping[str, Any], source: str, study_id: str) -> Study:
 
 
 def _duration(value: float) -> str:
-    if not math.isfinite(value) or not 0 < value <= scenario.MAX_DURATION_S:
-        return f"{value!r} is out of range (0, {scenario.MAX_DURATION_S}]"
+    # At least one control step at the default 20 Hz, as cocreate run --duration.
+    if not math.isfinite(value) or not 0.05 <= value <= scenario.MAX_DURATION_S:
+        return f"{value!r} is out of range [0.05, {scenario.MAX_DURATION_S}]"
     return ""
 
 
@@ -264,7 +288,7 @@ def _cell(c: _Checker, name: str, value: Any) -> Cell:
         c.fail(prefix + ".scenario", "missing: every cell names its scenario")
     where = c.typed(prefix + ".scenario", table.get("scenario", ""), str, "")
     if where.endswith(".toml") or os.sep in where:  # a file: found beside the study file
-        where = str(Path(c.source).parent / where)
+        where = str((Path(c.source).parent / where).resolve())
     if where:
         try:
             scenario.find(where)
@@ -289,10 +313,15 @@ def _cell(c: _Checker, name: str, value: Any) -> Cell:
     reference = None
     if "reference" in table:
         ref = c.table(prefix + ".reference", table["reference"])
-        for k, v in ref.items():
-            c.typed(f"{prefix}.reference.{k}", v, int, 0, _count(0, MAX_SESSIONS))
-        if ref and "n" not in ref:
+        n_ref = ref.get("n")
+        if "n" not in ref:
             c.fail(prefix + ".reference.n", "missing: the reference's number of sessions")
+        else:
+            n_ref = c.typed(prefix + ".reference.n", n_ref, int, None, _count(1, MAX_SESSIONS))
+        for k, v in ref.items():
+            if k != "n":
+                high = n_ref if isinstance(n_ref, int) else MAX_SESSIONS
+                c.typed(f"{prefix}.reference.{k}", v, int, 0, _count(0, high))
         reference = frozen(ref)
     return Cell(
         name=name,
@@ -322,17 +351,25 @@ def _analyses(c: _Checker, value: Any, cells: Mapping[str, Cell]) -> tuple[Analy
         if kind not in KINDS:
             c.fail(prefix + ".kind", f"must be one of {', '.join(KINDS)}, got {kind!r}")
             continue
+        games = c.names(prefix + ".games", table["games"]) if "games" in table else ("any",)
+        if ("each" in games and len(games) > 1) or not games:
+            c.fail(prefix + ".games", 'either ["each"] or a non-empty list of games (and "any")')
         a = Analysis(
             kind=kind,
             higher=c.typed(prefix + ".higher", table.get("higher", ""), str, None) or None,
             lower=c.typed(prefix + ".lower", table.get("lower", ""), str, None) or None,
-            games=c.names(prefix + ".games", table["games"]) if "games" in table else ("any",),
+            games=games,
             cells=c.names(prefix + ".cells", table["cells"]) if "cells" in table else (),
         )
         if kind != "second_cycle" and (a.higher is None or a.lower is None):
-            c.fail(prefix, f"a {kind} names the cells it compares: higher and lower")
-        for key, name in (("higher", a.higher), ("lower", a.lower)):
-            if name is not None and name not in cells:
-                c.fail(f"{prefix}.{key}", f"no cell {name!r}{did_you_mean(name, cells)}")
+            c.fail(prefix, f"a {kind} names the two cells it compares: higher and lower")
+        elif a.higher is not None and a.higher == a.lower:
+            c.fail(prefix + ".lower", "compares a cell with itself")
+        for listed in a.cells:
+            if listed not in cells:
+                c.fail(f"{prefix}.cells", f"no cell {listed!r}{did_you_mean(listed, cells)}")
+        for key, named in (("higher", a.higher), ("lower", a.lower)):
+            if named is not None and named not in cells:
+                c.fail(f"{prefix}.{key}", f"no cell {named!r}{did_you_mean(named, cells)}")
         out.append(a)
     return tuple(out)

@@ -61,7 +61,7 @@ class Job:
             per 3-minute session of one agent).
         detectors: Plugin detectors (``"module:attr"``) to load and run
             besides the registered ones and the entry-point plugins.
-        plugin_path: Directories to look for ``detectors`` in.
+        plugin_path: Directories to look for ``detectors`` and players in.
     """
 
     scenario: str
@@ -109,10 +109,11 @@ def run_job(job: Job) -> SessionResult:
 
     register_detectors(job)
     spec = scenario.load(job.scenario)
-    players = [
-        seat.build() if override is None else roster.build(override[0], dict(override[1]))
-        for seat, override in zip(spec.seats, job.seats, strict=True)
-    ]
+    with roster.plugin_path(list(job.plugin_path)):
+        players = [
+            seat.build() if override is None else roster.build(override[0], dict(override[1]))
+            for seat, override in zip(spec.seats, job.seats, strict=True)
+        ]
     # overwrite: a job runs from its seed, so what an interrupted attempt left is replaced.
     meta = {"label": job.label, "seats": _seat_names(spec, job)}
     options = SessionOptions(
@@ -219,8 +220,9 @@ def action_stats(trajectory: Any, seat: int) -> dict[str, Any]:
             "entropy_bits_per_window": [],
             "distinct_by_s": {},
         }
-    t, index = decisions(trajectory, seat)
-    end = float(trajectory.column("t_s")[-1])
+    rows, index = decisions(trajectory, seat)
+    t_s = trajectory.column("t_s")
+    t, end = t_s[rows], float(t_s[-1])
     return {
         "distinct": float(np.unique(index).size),
         "entropy_bits": action_entropy(index),
@@ -260,10 +262,11 @@ def check_jobs(jobs: Sequence[Job]) -> None:
             continue
         seen.add(key)
         spec = scenario.load(job.scenario)
-        for seat, override in zip(spec.seats, job.seats, strict=True):
-            if override is None:
-                seat.build()
-            else:
-                roster.build(override[0], dict(override[1]))
+        with roster.plugin_path(list(job.plugin_path)):
+            for seat, override in zip(spec.seats, job.seats, strict=True):
+                if override is None:
+                    seat.build()
+                else:
+                    roster.build(override[0], dict(override[1]))
         register_detectors(job)
     games.names()

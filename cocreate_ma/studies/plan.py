@@ -57,20 +57,27 @@ def cells_to_run(study: Study, options: RunOptions) -> list[Cell]:
     """The cells a run covers, in the study's order.
 
     Raises:
-        StudyFileError: A named cell the study does not have.
+        StudyFileError: A named cell the study does not have, or no cell left.
     """
     for name in options.cells:
         if name not in study.cells:
             raise StudyFileError(
                 study.source,
-                "cells",
-                f"no cell {name!r}{did_you_mean(name, study.cells)} "
+                "",
+                f"--cells: no cell {name!r}{did_you_mean(name, study.cells)} "
                 f"(cells: {', '.join(study.cells)})",
             )
     names = set(options.cells or study.default_cells or study.cells)
-    return [
+    chosen = [
         c for c in study.cells.values() if c.name in names and (options.baselines or not c.baseline)
     ]
+    if not chosen:
+        raise StudyFileError(
+            study.source,
+            "",
+            "no cell to run: the chosen cells are all baselines, left out by --no-baseline",
+        )
+    return chosen
 
 
 def seeds(study: Study, options: RunOptions = RunOptions()) -> dict[str, list[int]]:
@@ -162,12 +169,53 @@ def session_dir(label: str, seed: int) -> str:
     return f"sessions/{label.replace(' ', '_').replace('/', '_')}-seed{seed}"
 
 
-def check_games(study: Study, names: Sequence[str]) -> None:
-    """Every cell's own game is one of ``names`` (the registry's, plugins loaded).
+def check_seats(study: Study, plugin_path: Sequence[str] = ()) -> None:
+    """Build every seat override of every cell once, so a bad parameter names its key.
+
+    ``plugin_path``: more directories to find players in, besides the study's.
 
     Raises:
-        StudyFileError: A cell names a game no detector has.
+        StudyFileError: A player that rejects its parameters (file, key, reason).
     """
+    from cocreate_ma.players import registry
+
+    with registry.plugin_path([*study.plugin_path, *plugin_path]):
+        for cell in study.cells.values():
+            for i, override in enumerate(cell.seats):
+                if override is None:
+                    continue
+                try:
+                    registry.build(override[0], dict(override[1]))
+                except registry.PlayerError as exc:
+                    key = f"cells.{cell.name}.seats.seat_{i}.params"
+                    raise StudyFileError(study.source, key, str(exc)) from exc
+
+
+def check_games(study: Study, names: Sequence[str]) -> None:
+    """Every game the study names is one of ``names`` (the registry's, plugins loaded).
+
+    The cells' own games, the games of the contrasts and the references' counts.
+
+    Raises:
+        StudyFileError: A game no detector has.
+    """
+    known = [*names, "any"]
+    for i, analysis in enumerate(study.analyses):
+        for game in analysis.games if analysis.games != ("each",) else ():
+            if game not in known:
+                hint = did_you_mean(game, known)
+                raise StudyFileError(
+                    study.source, f"analyses[{i}].games", f"no detector of game {game!r}{hint}"
+                )
+    for cell in study.cells.values():
+        for game in cell.reference or {}:
+            if game != "n" and game not in known:
+                hint = did_you_mean(game, known)
+                raise StudyFileError(
+                    study.source,
+                    f"cells.{cell.name}.reference.{game}",
+                    f"no detector of game {game!r}{hint}",
+                )
     for cell in study.cells.values():
         if cell.game is not None and cell.game not in names:
             raise StudyFileError(

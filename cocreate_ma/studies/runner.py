@@ -19,7 +19,7 @@ from cocreate_ma.session import sigterm_interrupts
 from cocreate_ma.studies import results as results_file
 from cocreate_ma.studies.definition import Study
 from cocreate_ma.studies.job import Job, check_jobs, job_durations, register_detectors
-from cocreate_ma.studies.plan import RunOptions, check_games
+from cocreate_ma.studies.plan import RunOptions, check_games, check_seats
 from cocreate_ma.studies.plan import jobs as plan_jobs
 from cocreate_ma.studies.pool import run_jobs
 from cocreate_ma.studies.progress import Progress
@@ -155,6 +155,7 @@ def run(
     except StudyFileError as exc:
         raise StudyError(str(exc)) from exc
     try:
+        check_seats(study, options.plugin_path)
         if jobs:
             register_detectors(jobs[0])  # every job names the same plugins
         check_games(study, games.names())

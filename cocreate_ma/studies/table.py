@@ -30,12 +30,20 @@ def games_of(results: Sequence[SessionResult]) -> list[str]:
     return list(dict.fromkeys(g for r in results for g in r.games))
 
 
+def measured(group: Group, game: str) -> list[SessionResult]:
+    """The sessions in which ``game`` was looked for (every session for ``"any"``)."""
+    return [r for r in group if game == "any" or game in r.games]
+
+
 def count(group: Group, game: str, reference: Mapping[str, int] | None = None) -> dict[str, Any]:
     """A game's (or ``"any"``'s) count in a cell, with its interval and chance baseline.
 
     The baseline counts the sessions long enough to shift, each paired with
-    its own time-shift surrogate (exact one-sided McNemar p).
+    its own time-shift surrogate (exact one-sided McNemar p). A game counts
+    only the sessions whose detector ran (``n``): a plugin that failed on a
+    session measured nothing there.
     """
+    group = measured(group, game)
     n = len(group)
     k = sum(r.reciprocated(game) for r in group)
     paired = [r for r in group if r.games_shifted is not None]
@@ -43,6 +51,7 @@ def count(group: Group, game: str, reference: Mapping[str, int] | None = None) -
     shifted = [bool(r.shifted(game)) for r in paired]
     out: dict[str, Any] = {
         "k": k,
+        "n": n,
         "ci95": list(wilson(k, n)),
         "shifted": sum(shifted),
         "n_shifted": len(paired),
@@ -58,6 +67,7 @@ def count_text(
 ) -> str:
     """``k/n [lo-hi] shift s (p=..) · ref k/n``; without ``full``, no interval and no p."""
     lo, hi = c["ci95"]
+    n = c.get("n", n)
     text = f"{c['k']}/{n} [{lo:.2f}-{hi:.2f}]" if full else f"{c['k']}/{n}"
     if c["n_shifted"]:
         text += f" shift {c['shifted']}"
@@ -114,13 +124,15 @@ def _fraction(pair: Sequence[int]) -> str:
 
 def _own_game(group: Group, cell: Cell, games: Sequence[str]) -> dict[str, Any]:
     game = cell.game or ""
+    group = measured(group, game)
     n = len(group)
     k = sum(r.reciprocated(game) for r in group)
     return {
         "own_game": {
             "game": game,
             "k": k,
-            "fraction": k / n,
+            "n": n,
+            "fraction": k / n if n else math.nan,
             "ci95": list(wilson(k, n)),
             "mean_max_cycles": _mean(r.games[game].max_cycles for r in group if game in r.games),
             "other_games": sum(
@@ -135,7 +147,7 @@ def _own_text(row: Mapping[str, Any], games: Sequence[str]) -> list[str]:
     lo, hi = o["ci95"]
     return [
         o["game"],
-        f"{o['k']}/{row['n']} [{lo:.2f}-{hi:.2f}]",
+        f"{o['k']}/{o['n']} [{lo:.2f}-{hi:.2f}]",
         f"{o['mean_max_cycles']:.2f}",
         str(o["other_games"]),
     ]
@@ -161,7 +173,7 @@ def _exploration_text(row: Mapping[str, Any], games: Sequence[str]) -> list[str]
     return [distinct or "-", windows or "-"]
 
 
-#: Every measure a study may name, in the order of its table's columns.
+#: Every measure a study may name (a study's table has its measures' columns in its order).
 MEASURES: dict[str, Measure] = {
     "any": Measure(
         "any game: sessions with some game reciprocated (its cycle repeated at least twice in "
@@ -184,9 +196,9 @@ MEASURES: dict[str, Measure] = {
     ),
     "own_game": Measure(
         "game: the cell's own game; reciprocated: sessions that reciprocated it [95% Wilson "
-        "interval]; mean max cycles: its longest run per session, in cycles (1 = done once), "
-        "averaged; other games: sessions that reciprocated some other game",
-        lambda games: ["game", "reciprocated", "mean max cycles", "other games"],
+        "interval]; its mean max cycles: its longest run per session, in cycles (1 = done "
+        "once), averaged; other games: sessions that reciprocated some other game",
+        lambda games: ["game", "reciprocated", "its mean max cycles", "other games"],
         _own_game,
         _own_text,
     ),

@@ -69,6 +69,11 @@ def title(trajectory: Any) -> str:
     return f"{scenario}, seed {meta.get('seed', '?')}: {who}"
 
 
+#: The titles of a study's figures (the report's and ``cocreate plot``'s).
+STUDY_TITLE = "Reciprocated games per cell"
+ENTROPY_TITLE = "Action entropy over time"
+
+
 def plot_study(
     directory: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None
 ) -> list[Path]:
@@ -83,11 +88,15 @@ def plot_study(
     from cocreate_ma.studies import results
 
     found = results.load(directory)
-    cells = results.definition(directory).get("study", {}).get("cells", {})
+    recorded = results.definition(directory).get("study", {})
+    cells = recorded.get("cells", {})
     references = {name: c["reference"] for name, c in cells.items() if "reference" in c}
     out = Path(out_dir) if out_dir is not None else Path(directory) / "figures"
-    paths = save(study.emergence_figure(found, references or None), out / "emergence")
-    return paths + save(study.entropy_figure(found), out / "entropy")
+    fig = study.emergence_figure(found, references or None, STUDY_TITLE)
+    paths = save(fig, out / "emergence")
+    # The cells the study's report draws; every cell for a study that names none.
+    entropy = recorded.get("entropy_cells") or None
+    return paths + save(study.entropy_figure(found, entropy, ENTROPY_TITLE), out / "entropy")
 
 
 def plot_run(
