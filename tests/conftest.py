@@ -68,3 +68,14 @@ def make_env() -> Iterator[Any]:
     yield factory
     for env in made:
         env.close()
+
+
+@pytest.fixture
+def detectors_restored() -> Iterator[None]:
+    """Undo what a test registers as a detector (``--detector``, a study's plugins)."""
+    from cocreate_ma import games
+
+    saved = dict(games.DETECTORS)
+    yield
+    games.DETECTORS.clear()
+    games.DETECTORS.update(saved)

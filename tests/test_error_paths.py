@@ -32,12 +32,8 @@ def recorded(tmp_path_factory):
 
 
 @pytest.fixture(autouse=True)
-def registry_restored():
+def _clean_detectors(detectors_restored):
     """``--detector`` registers its plugin in this process; each test starts clean."""
-    saved = dict(games.DETECTORS)
-    yield
-    games.DETECTORS.clear()
-    games.DETECTORS.update(saved)
 
 
 @pytest.fixture

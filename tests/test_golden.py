@@ -24,6 +24,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -105,18 +106,22 @@ def _report() -> dict[str, object]:
     }
 
 
-def run_in_subprocess(setting: dict[str, str]) -> dict[str, object]:
-    """:func:`_report` from a fresh process with ``setting`` and the baseline C maths."""
+def run_in_subprocess(setting: dict[str, str], script: str = __file__) -> dict[str, Any]:
+    """``script --report`` (this file's :func:`_report`) from a fresh process.
+
+    It runs with ``setting`` and the baseline C maths, as the ``cocreate``
+    command runs; the last line it prints is the report, as JSON.
+    """
     env = fpenv.canonical_environ({**os.environ, **setting})
     done = subprocess.run(
-        [sys.executable, __file__, "--report"],
+        [sys.executable, script, "--report"],
         env=env,
         capture_output=True,
         text=True,
         timeout=600,
     )
     assert done.returncode == 0, done.stderr[-3000:]
-    report: dict[str, object] = json.loads(done.stdout.strip().splitlines()[-1])
+    report: dict[str, Any] = json.loads(done.stdout.strip().splitlines()[-1])
     return report
 
 

@@ -14,15 +14,11 @@ says why::
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from test_golden import column_hashes
-
-from cocreate_ma import fpenv
+from test_golden import column_hashes, run_in_subprocess
 
 pytestmark = pytest.mark.slow
 
@@ -47,17 +43,7 @@ def _report() -> dict[str, dict[str, str]]:
 
 
 def _run() -> dict[str, dict[str, str]]:
-    env = fpenv.canonical_environ(dict(os.environ))
-    done = subprocess.run(
-        [sys.executable, __file__, "--report"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    report: dict[str, dict[str, str]] = json.loads(done.stdout.strip().splitlines()[-1])
-    return report
+    return run_in_subprocess({}, __file__)
 
 
 def test_the_papers_conditions_do_not_move() -> None:

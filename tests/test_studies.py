@@ -6,23 +6,13 @@ import json
 import math
 
 import pytest
+from test_sweep import SCENARIO as QUICK
 
-from cocreate_ma import games, studies
+from cocreate_ma import studies
 from cocreate_ma.cli import main as cli
 from cocreate_ma.studies import GameOutcome, RunOptions, SessionResult, stats, table
 from cocreate_ma.studies.job import check_jobs
 from cocreate_ma.studies.plan import seeds
-
-QUICK = """
-description = "random player and a picker"
-duration_s = 6.0
-[env]
-ball_start = "seat_0"
-[seats.seat_0]
-player = "random"
-[seats.seat_1]
-player = "picker"
-"""
 
 STUDY = """
 [study]
@@ -56,12 +46,8 @@ def detect(trajectory):
 
 
 @pytest.fixture(autouse=True)
-def detectors_restored():
+def _clean_detectors(detectors_restored):
     """A study's plugin detectors are registered in the process that runs it: undo that."""
-    saved = dict(games.DETECTORS)
-    yield
-    games.DETECTORS.clear()
-    games.DETECTORS.update(saved)
 
 
 @pytest.fixture
