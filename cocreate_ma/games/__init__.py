@@ -169,11 +169,14 @@ class Catalogue:
         skipped: Detector plugins that failed to load or to run on this
             record, one line each (name, origin, cause); their games were
             not looked for.
+        failed: The names of the registered detectors among them that
+            failed on this record.
     """
 
     detections: tuple[Detection, ...]
     candidates: tuple[Candidate, ...]
     skipped: tuple[str, ...] = ()
+    failed: tuple[str, ...] = ()
 
     def games(self, reciprocated_only: bool = True) -> list[Detection]:
         """The detections (by default only reciprocated ones)."""
@@ -213,6 +216,7 @@ def detect(
     if unknown:
         raise KeyError(f"unknown game(s) {unknown}; known: {sorted(detectors)}")
     found: list[Detection] = []
+    failed: list[str] = []
     for name in names:
         if detectors[name] is BUNDLED.get(name):
             found.extend(detectors[name](trajectory))
@@ -223,14 +227,16 @@ def detect(
             got = detectors[name](trajectory)
         except Exception as exc:  # a plugin's own error: contained, reported
             skipped.append(f"detector {name!r} ({origin}) failed: {roster.cause(exc)}")
+            failed.append(name)
             continue
         if not isinstance(got, list) or not all(isinstance(d, Detection) for d in got):
             skipped.append(
                 f"detector {name!r} ({origin}) returned {type(got).__name__}, "
                 "not a list of Detection"
             )
+            failed.append(name)
             continue
         found.extend(got)
     found.sort(key=lambda d: (d.start_s, d.game))
     candidates = tuple(discover(trajectory, found)) if discover_motifs else ()
-    return Catalogue(tuple(found), candidates, tuple(skipped))
+    return Catalogue(tuple(found), candidates, tuple(skipped), tuple(failed))

@@ -122,13 +122,10 @@ def run_job(job: Job) -> SessionResult:
     trajectory = run_scenario(spec, job.seed, players, options, duration_s=job.duration_s)
     catalogue = games.detect(trajectory)
     # A plugin that failed on this record has no outcome: its line in ``skipped`` says why.
-    failed = {
-        n for n in games.names() for s in catalogue.skipped if s.startswith(f"detector {n!r} ")
-    }
     per_game = {
         name: _outcome([d for d in catalogue.detections if d.game == name])
         for name in games.names()
-        if name not in failed
+        if name not in catalogue.failed
     }
     return SessionResult(
         label=job.label,
