@@ -137,8 +137,8 @@ def feint_cycle() -> list[Segment]:
     """Seat 0 offers the ball, seat 1 reaches, seat 0 pulls back, seat 1 pulls back."""
     return [
         (1.0, (0.9, 0.5, C), (0.3, 0.5, O)),
-        (1.0, (0.9, 0.5, C), (0.7, 0.5, O)),
-        (1.0, (0.2, 0.5, C), (0.7, 0.5, O)),
+        (1.0, (0.9, 0.5, C), (0.8, 0.5, O)),
+        (1.0, (0.2, 0.5, C), (0.8, 0.5, O)),
         (1.0, (0.2, 0.5, C), (0.2, 0.5, O)),
     ]
 
@@ -222,3 +222,26 @@ def drop_across_game(k: int) -> list[Segment]:
     """``k`` cycles, then the last picker carries the ball over again (so every half is whole)."""
     halves = [seg for _ in range(k) for seg in drop_across() + flip(drop_across())]
     return halves + drop_across()[:1]
+
+
+def in_world(script: Sequence[Segment], world: str) -> list[Segment]:
+    """The same motions in another named world: every posture moved to its place there.
+
+    The scripts above are written in the paper world's ego units; a posture
+    maps to the world point it names there, and then to that point's posture
+    in ``world`` (clipped to the hand's range), so the hands go to the same
+    places wherever the grid's units differ.
+    """
+    from cocreate_ma.world.config import WorldConfig, world_preset
+
+    paper, there = WorldConfig(), world_preset(world)
+
+    def moved(posture: tuple[float, float, float]) -> tuple[float, float, float]:
+        reach, height, grasp = posture
+        x = -paper.seat_distance_m + paper.reach_min_m + reach * paper.reach_range_m
+        lift = height * paper.height_range_m
+        new_reach = (x + there.seat_distance_m - there.reach_min_m) / there.reach_range_m
+        new_height = lift / there.height_range_m
+        return (min(max(new_reach, 0.0), 1.0), min(max(new_height, 0.0), 1.0), grasp)
+
+    return [(s, moved(a), moved(b)) for s, a, b in script]

@@ -63,6 +63,13 @@ MALFORMED = [
     (HEAD + "[env]\nball_radius_m = -0.1\n" + SEATS, "env.ball_radius_m", "out of range"),
     (HEAD + "[env]\nreach_max_m = 0.5\n" + SEATS, "env.reach_max_m", "overlap"),
     (HEAD + "[env]\nposture_jitter = 0.9\n" + SEATS, "env.posture_jitter", "out of range"),
+    (HEAD + '[env]\nworld = "afrod"\n' + SEATS, "env.world", "did you mean 'afford'"),
+    (HEAD + "[env]\nworld = 3\n" + SEATS, "env.world", "must be a world's name"),
+    (
+        HEAD + '[env]\nworld = "afford"\nreach_max_m = 0.9\n' + SEATS,
+        "env.reach_max_m",
+        "overlap",
+    ),
     (HEAD + "[env]\ngravity = 9.8\n" + SEATS, "env.gravity", "did you mean 'gravity_m_s2'"),
     (HEAD + "[events]\nball_on = 0.1\n" + SEATS, "events.ball_on", "did you mean"),
     (HEAD + "[events]\nball_on_m_s = -1.0\n" + SEATS, "events.ball_on_m_s", "negative"),
@@ -288,3 +295,15 @@ def test_every_unknown_key_of_a_table_is_reported(tmp_path):
     lines = [e.line for e in err.value.errors]
     assert any("durration_s: unknown key; did you mean 'duration_s'?" in x for x in lines)
     assert any("seedd: unknown key; did you mean 'seed'?" in x for x in lines), lines
+
+
+def test_a_named_world_and_its_overrides_reach_the_env(tmp_path):
+    path = tmp_path / "w.toml"
+    path.write_text(HEAD + '[env]\nworld = "afford"\nrestitution = 0.5\n' + SEATS)
+    spec = scenario.load(path)
+    env = spec.make_env(duration_s=1.0)
+    try:
+        config = env.world.config
+        assert config.reach_max_m == 1.3 and config.restitution == 0.5
+    finally:
+        env.close()

@@ -14,7 +14,7 @@ from pettingzoo import ParallelEnv
 from cocreate_ma import ENV_ID
 from cocreate_ma.environment.rewards import ResettableReward
 from cocreate_ma.world import observation as obs_layout
-from cocreate_ma.world.config import MAX_SUBSTEPS
+from cocreate_ma.world.config import MAX_SUBSTEPS, world_preset
 from cocreate_ma.world.events import Event, EventConfig, EventDetector
 from cocreate_ma.world.physics import World, WorldConfig
 from cocreate_ma.world.state import WorldState
@@ -97,7 +97,9 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
     plays in real time; :mod:`cocreate_ma.environment.display`), ``duration_s``,
     ``max_cycles``, ``ball_start``, ``posture_jitter``, ``render_size``,
     ``events`` (an :class:`~cocreate_ma.world.events.EventConfig`), ``world`` (a
-    :class:`~cocreate_ma.world.physics.WorldConfig`) or any ``WorldConfig`` field as
+    :class:`~cocreate_ma.world.physics.WorldConfig`, or the name of a world of
+    :data:`~cocreate_ma.world.config.WORLD_PRESETS`, whose fields the keywords
+    then override; by default ``DEFAULT_WORLD``) or any ``WorldConfig`` field as
     a keyword (e.g. ``control_hz=10``), ``reward_fn`` (see above; None: rewards 0).
 
     ## Physics client
@@ -124,7 +126,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         posture_jitter: float = 0.05,
         render_size: tuple[int, int] = (640, 360),
         events: EventConfig | None = None,
-        world: WorldConfig | None = None,
+        world: WorldConfig | str | None = None,
         reward_fn: RewardFn | None = None,
         **world_kwargs: Any,
     ) -> None:
@@ -135,12 +137,19 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             )
         if ball_start not in BALL_STARTS:
             raise ValueError(f"ball_start must be one of {BALL_STARTS}, got {ball_start!r}")
-        if world is not None and world_kwargs:
+        if isinstance(world, WorldConfig) and world_kwargs:
             raise ValueError("give either world=WorldConfig(...) or its fields, not both")
         unknown = set(world_kwargs) - set(WorldConfig.__dataclass_fields__)
         if unknown:
             raise TypeError(f"unknown argument(s) {sorted(unknown)} for CoCreationEnv")
-        config = world or WorldConfig(**world_kwargs)
+        if isinstance(world, WorldConfig):
+            config = world
+        elif world is None or isinstance(world, str):
+            config = world_preset(world or "default", **world_kwargs)
+        else:
+            raise TypeError(
+                f"world must be a WorldConfig or a world's name, got {type(world).__name__}"
+            )
         _check_world(config)
         if max_cycles is None:
             if not (math.isfinite(duration_s) and duration_s * config.control_hz >= 0.5):

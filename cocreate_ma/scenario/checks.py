@@ -86,7 +86,7 @@ def _typed_fields(source: str, prefix: str, table: Mapping[str, Any], cls: type)
 
 def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
     """The env table; every key is checked, and all its errors are raised together."""
-    from cocreate_ma.world.config import WorldConfig
+    from cocreate_ma.world.config import WORLD_PRESETS, WorldConfig, world_preset
 
     errors: list[ScenarioError] = []
 
@@ -97,7 +97,7 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
             errors.extend(exc.errors)
             return None
 
-    env_keys = {"ball_start", "posture_jitter"}
+    env_keys = {"ball_start", "posture_jitter", "world"}
     world_keys = {f.name for f in dataclasses.fields(WorldConfig)}
     attempt(_unknown, source, "env.", table, env_keys | world_keys)
     out: dict[str, Any] = {}
@@ -111,6 +111,20 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
                     source, "env.ball_start", f"{value!r} is not one of {', '.join(BALL_STARTS)}"
                 )
             )
+    name = table.get("world", "default")
+    if not isinstance(name, str):
+        reason = f"must be a world's name, got {type(name).__name__} {name!r}"
+        errors.append(ScenarioError(source, "env.world", reason))
+        name = "default"
+    elif name != "default" and name not in WORLD_PRESETS:
+        reason = (
+            f"{name!r} is not a named world{did_you_mean(name, WORLD_PRESETS)}"
+            f" (named worlds: {', '.join(WORLD_PRESETS)})"
+        )
+        errors.append(ScenarioError(source, "env.world", reason))
+        name = "default"
+    elif "world" in table:
+        out["world"] = name
     if "posture_jitter" in table:
         jitter = attempt(
             _number, source, "env.posture_jitter", table["posture_jitter"], 0.0, 0.2, False
@@ -132,7 +146,7 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
         raise ScenarioError.of(errors)
     # The world's own checks relate keys to each other, so they need every key valid.
     try:
-        config = WorldConfig(**world)
+        config = world_preset(name, **world)
     except ValueError as exc:
         bad = next((k for k in world if k in str(exc)), "")
         raise ScenarioError(source, f"env.{bad}" if bad else "env", str(exc)) from None

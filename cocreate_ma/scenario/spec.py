@@ -82,6 +82,7 @@ WORLD_RANGES: dict[str, tuple[float, float]] = {
     "hand_tau_s": (0.0, 10.0),
     "grasp_rate_per_s": (0.0, 100.0),
     "touch_margin_m": (0.0, 1.0),
+    "floor_touch_margin_m": (0.0, 1.0),
     "restitution": (0.0, 1.0),
     "lateral_friction": (0.0, 10.0),
     "rolling_friction": (0.0, 10.0),

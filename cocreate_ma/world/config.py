@@ -9,11 +9,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 #: Physics steps per control step at most: beyond it one step takes seconds.
 MAX_SUBSTEPS = 500
+#: A ball on the floor slower than this (m/s) is lying there (see
+#: ``WorldConfig.floor_touch_margin_m``).
+LYING_SPEED_M_S = 0.3
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,10 @@ class WorldConfig:
         hand_tau_s: Time constant of the approach to a target.
         grasp_rate_per_s: Rate of change of the grasp degree, units per second.
         touch_margin_m: Slack added to the contact distance for grasping.
+        floor_touch_margin_m: The same slack for a ball lying on the floor
+            (touching it and slower than :data:`LYING_SPEED_M_S`): a hand that
+            closes near a lying ball scoops it up, as a person's does, while a
+            ball in flight or rolling fast must be met by the hand itself.
         restitution: Restitution of ball, floor and walls.
         lateral_friction: Friction of ball and floor.
         rolling_friction: Rolling friction of the ball: low enough that a ball at
@@ -63,6 +71,7 @@ class WorldConfig:
     hand_tau_s: float = 0.1
     grasp_rate_per_s: float = 3.0
     touch_margin_m: float = 0.04
+    floor_touch_margin_m: float = 0.04
     restitution: float = 0.6
     lateral_friction: float = 0.6
     rolling_friction: float = 0.007
@@ -166,3 +175,44 @@ class WorldConfig:
         offset = np.array([sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0])
         point: np.ndarray = np.asarray(hand_xz, dtype=float) + offset
         return point
+
+
+#: Named worlds: the fields each sets on :class:`WorldConfig`'s defaults.
+#:
+#: - ``"paper"``: the world of the paper's reproduction (``WorldConfig()``):
+#:   the hands' ranges overlap by 0.1 m in the middle, where the valley floor
+#:   brings every lying ball, and a hand takes a ball it touches. From the
+#:   middle, 1 of a seat's 25 reach × height grid postures takes a lying ball.
+#: - ``"afford"``: a world that affords every game. Each hand reaches 0.3 m
+#:   past the middle (``reach_max_m`` 1.3), so the rest point of the valley
+#:   and a roll's path on the other's side lie well within both players'
+#:   reach; the hands' heights span 0.6 m rather than 0.85 m, so the grid's
+#:   lower two height levels are within a forearm of the floor; and a closed
+#:   hand scoops up a ball lying within 0.2 m of touching it
+#:   (``floor_touch_margin_m``). 7 of each seat's 25 grid postures take a
+#:   lying ball, wherever a dropped ball comes to rest
+#:   (:mod:`cocreate_ma.analysis.affordance`).
+WORLD_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "afford": {"reach_max_m": 1.3, "height_max_m": 0.6, "floor_touch_margin_m": 0.2},
+}
+#: The world a scenario or an env gets when it names none.
+DEFAULT_WORLD = "paper"
+
+
+def world_preset(name: str = "default", **overrides: Any) -> WorldConfig:
+    """The named world of :data:`WORLD_PRESETS`, with ``overrides`` of its fields.
+
+    Args:
+        name: A preset name, or ``"default"`` for :data:`DEFAULT_WORLD`.
+        **overrides: :class:`WorldConfig` fields that replace the preset's.
+
+    Raises:
+        ValueError: An unknown name (naming the known ones), or a field the
+            world's own checks refuse.
+    """
+    if name == "default":
+        name = DEFAULT_WORLD
+    if name not in WORLD_PRESETS:
+        raise ValueError(f"unknown world {name!r} (named worlds: {', '.join(WORLD_PRESETS)})")
+    return WorldConfig(**(WORLD_PRESETS[name] | overrides))

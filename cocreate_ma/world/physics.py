@@ -59,7 +59,7 @@ from cocreate_ma.world.bodies import (
     build_hand,
     build_static,
 )
-from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.config import LYING_SPEED_M_S, WorldConfig
 from cocreate_ma.world.state import WorldState
 
 __all__ = ["World", "WorldConfig"]
@@ -250,7 +250,10 @@ class World:
         dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
         if self._holder < 0 and (closed[0] or closed[1]):
             cfg = self.config
-            reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+            margin = cfg.touch_margin_m
+            if cfg.floor_touch_margin_m != margin and self._ball_lying(bx, bz):
+                margin = cfg.floor_touch_margin_m
+            reach = cfg.hand_radius_m + cfg.ball_radius_m + margin
             # The nearer hand takes a ball that both could take.
             for seat in sorted((0, 1), key=lambda s: dist[s]):
                 if closed[seat] and dist[seat] <= reach:
@@ -259,6 +262,13 @@ class World:
         if self._holder < 0 and not all(self._ball_hand_collides):
             self._restore_collisions(dist)
         self._update_colours()
+
+    def _ball_lying(self, bx: float, bz: float) -> bool:
+        """The ball touches the floor and moves slower than ``LYING_SPEED_M_S``."""
+        if bz > abs(bx) * self._gradient + self._rest_lift + 0.002 or self._last is None:
+            return False
+        vx, vz = self._last.ball_vel_m_s.tolist()
+        return math.hypot(vx, vz) < LYING_SPEED_M_S
 
     def _attach(self, seat: int) -> None:
         cfg, p = self.config, self.client
