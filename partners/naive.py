@@ -33,6 +33,15 @@ Responses (after the human timing of :class:`~partners.human.HumanLikePartner`):
   ``fetch_after_s`` -> **fetch** it (people assist, paper phase 1);
 - I got the ball -> **hold** it for ``hold_s``, then return it with a
   ``ball`` option;
+- with ``assist``, the paper's phase 1 ("the partner waits for or assists
+  the robot's interpretable action"): the other holds its empty hand out
+  (reach above :data:`OUT_REACH`), closed and still, within my reach while
+  I hold the ball -> **assist**: bring the ball into that hand and let go
+  once it has hold; and I *wait*: I hold a ball I hand back out at
+  :data:`SHOW_AT` for the other to come and take (rather than bringing it
+  to the other's hand wherever that is), and I wait for a ball in the
+  other's hand to be held out to me (beyond :data:`OUT_REACH`) before I
+  take it;
 - the other's arm goes out (reach above :data:`OUT_REACH`) or in (below
   :data:`IN_REACH`) -> with probability ``responsiveness``, answer with an
   ``arm`` option for :data:`ARM_HOLD_S` (or until its next move).
@@ -67,6 +76,7 @@ from partners.human import (
     ball_is_free,
     grip_target,
     offer,
+    offer_target,
     other_has_hold_of,
     take,
     within_reach,
@@ -75,6 +85,8 @@ from partners.options import ALL_OPTIONS, Options, priors
 
 #: The other's arm is out above this reach, in below this one (the detectors' thresholds).
 OUT_REACH, IN_REACH = EXTENDED_REACH, RETRACTED_REACH
+#: A hand slower than this (posture units per second) holds still.
+STILL_SPEED = 0.3
 #: How long an arm answer lasts unless the other moves again.
 ARM_HOLD_S = 2.5
 #: Postures (reach, height) of the moves.
@@ -125,8 +137,10 @@ class NaiveParticipant(HumanLikePartner):
         perception_lag_s: Age of the observation the responses see.
         lapse_mean_s: Mean duration of a lapse.
         rest: Resting posture (reach, height).
+        assist: Bring the ball into the other's hand when it closes within reach.
     """
 
+    precise_modes = frozenset({"take", "fetch", "assist"})
     info_fields: tuple[str, ...] = (
         "lapse",
         "proposal",
@@ -170,6 +184,7 @@ class NaiveParticipant(HumanLikePartner):
         perception_lag_s: float = 0.1,
         lapse_mean_s: float = 1.5,
         rest: tuple[float, float] = (0.3, 0.5),
+        assist: bool = False,
     ) -> None:
         given = {k: v for k, v in locals().items() if k in POPULATION and v is not None}
         self._given = {k: float(v) for k, v in given.items()}
@@ -183,6 +198,7 @@ class NaiveParticipant(HumanLikePartner):
             if not value > 0:
                 raise ValueError(f"NaiveParticipant: {name} must be positive: {value}")
             setattr(self, name, float(value))
+        self.assist = bool(assist)
         self.drawn_parameters = tuple(k for k in POPULATION if k not in self._given)
         medians = {**{k: m for k, (m, _) in POPULATION.items()}, **self._given}
         timing = {k: medians[k] for k in ("reaction_median_s", "motor_noise", "lapse_rate_per_s")}
@@ -255,7 +271,8 @@ class NaiveParticipant(HumanLikePartner):
             self._watch_answer(self.memory["plan"], view)
         for key in ("held", "plan", "plan_t", "next_s"):
             self.memory.pop(key, None)
-        if view.other_holds > 0.5 and within_reach(view, *grip_target(view)):
+        offered = not self.assist or view.other_reach > OUT_REACH
+        if view.other_holds > 0.5 and offered and within_reach(view, *grip_target(view)):
             return "take"
         if ball_is_free(view):
             coming = view.ball_reach_vel < -0.2 and view.ball_height < 0.1
@@ -268,6 +285,8 @@ class NaiveParticipant(HumanLikePartner):
     def _with_ball(self, view: View) -> str:
         self.memory.pop("arm", None)
         held = self.since("held", True)
+        if self.assist and self._asks(view):
+            return "assist"
         plan = self.memory.get("plan")
         if plan is None:
             due = self.memory.get("next_s")
@@ -319,6 +338,13 @@ class NaiveParticipant(HumanLikePartner):
         self.memory["other_arm"] = now
         return now if before is not None else None
 
+    @staticmethod
+    def _asks(view: View) -> bool:
+        """The other holds its empty hand out to me, closed and still, within my reach."""
+        still = abs(view.other_reach_vel) < STILL_SPEED and abs(view.other_height_vel) < STILL_SPEED
+        out = view.other_reach > OUT_REACH and view.other_grasp > 0.5
+        return out and still and within_reach(view, *offer_target(view))
+
     def _proposal_due(self) -> bool:
         return bool(self.rng.random() < 1.0 - fx.exp(-self.proposal_rate_per_s * self._dt_s))
 
@@ -354,7 +380,9 @@ class NaiveParticipant(HumanLikePartner):
         """Postures of the modes."""
         if mode == "catch":
             return min(max(view.ball_reach - 0.25, 0.2), 0.8), 0.0, PRESSED
-        if mode == "offer":
+        if mode == "offer" and self.assist:  # held out in the middle: the other comes
+            return (*SHOW_AT, RELEASED if other_has_hold_of(view) else PRESSED)
+        if mode in ("offer", "assist"):
             return offer(view)
         if mode == "show":
             return (*SHOW_AT, RELEASED if other_has_hold_of(view) else PRESSED)

@@ -112,7 +112,7 @@ def test_the_table_counts_reciprocated_sessions_and_the_second_cycle():
 def test_every_bundled_study_loads_and_every_cell_builds_its_seats():
     # A mistyped seat (an unknown agent key, a memory the key does not apply
     # to) fails here, not 60 sessions into a study.
-    assert set(studies.available()) == {"cocreation", "emergence", "exploration", "paper"}
+    assert set(studies.available()) == {"cocreation", "emergence", "exploration", "intent", "paper"}
     for name in studies.available():
         study = studies.load(name)
         check_jobs(studies.jobs(study, RunOptions(seeds=1, single=1)))

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import checkpoint
-from cocreate_ma.agent.actions import N_ACTIONS, action_grid
+from cocreate_ma.agent.actions import N_ACTIONS, action_grid, anchor, relative_posture
 from cocreate_ma.agent.config import (
     BALL_RULE,
     MOTIONS,
@@ -66,7 +66,8 @@ from cocreate_ma.agent.indices import (
     trust,
 )
 from cocreate_ma.players.contracts import Decision, Step
-from cocreate_ma.world.observation import FIELDS, INDEX, OWN_POSTURE
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.observation import DEFAULT_GEOMETRY, FIELDS, INDEX, OWN_POSTURE, Geometry
 
 __all__ = [
     "BALL_RULE",
@@ -161,7 +162,12 @@ class CoCreationAgent:
         )
         self._h = HABIT_FUNCTIONS[config.habit_fn](config.gamma)
         self._grid = action_grid()
+        self.grip_reach = DEFAULT_GEOMETRY.grip_reach
         self.reset(None)
+
+    def use_world(self, config: WorldConfig) -> None:
+        """Take the world's grip distance (relative actions aim with it)."""
+        self.grip_reach = Geometry.of(config).grip_reach
 
     def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
         """Forget everything; seed the tie-breaking generator."""
@@ -203,6 +209,10 @@ class CoCreationAgent:
         info["decided"] = float(decided)
         if self.config.excitement_samples > 0:
             info["excitement"] = self.excitement
+        if self.config.relative_actions and self._action >= 0:
+            # The aim is followed as it moves: the ball rolls, the hand comes.
+            at = anchor(np.asarray(observation, dtype=float), self.grip_reach)
+            self._target = relative_posture(self._grid[self._action], at)
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
         target = motion_path(self.config.motion, self._start, self._target, frac)
         return Decision(np.clip(target, 0.0, 1.0), info)

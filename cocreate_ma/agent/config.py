@@ -5,8 +5,9 @@ plain parameters of a scenario seat (``params = {...}`` in a TOML file, which
 :func:`cocreate_ma.players.registry.build` passes on as keyword arguments) or of a Python
 call ``CoCreationAgent(**params)`` into an :class:`AgentConfig`, in this order:
 
-1. ``preset`` (``"fast"``, the default: γ = 3; ``"slow"``: γ = 1) sets the
-   agent fields of :data:`PRESETS`;
+1. ``model`` (``"paper"``, the default, or ``"intent"``) sets the agent
+   fields of :data:`MODELS`, and ``preset`` (``"fast"``, the default: γ = 3;
+   ``"slow"``: γ = 1) those of :data:`PRESETS`;
 2. ``memory`` names a memory variant of
    :data:`~cocreate_ma.agent.memory.config.MEMORY_VARIANTS` (default
    :data:`~cocreate_ma.agent.memory.config.DEFAULT_MEMORY`);
@@ -48,6 +49,7 @@ from cocreate_ma.world.observation import FIELDS
 
 __all__ = [
     "BALL_RULE",
+    "MODELS",
     "MOTIONS",
     "PARTNER_RULE",
     "PRESETS",
@@ -192,12 +194,29 @@ RULES: dict[str, RuleSpec] = {r.name: r for r in (PARTNER_RULE, BALL_RULE)}
 #: Habituation presets: agent fields by preset name (paper: γ = 3 fast, γ = 1 slow).
 PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
 
+#: The agent's models: the fields each sets before the preset's.
+#:
+#: - ``"paper"``: the paper's model as reproduced here, frozen: the reference
+#:   every extension is measured against.
+#: - ``"intent"``: the paper's model with two of its own proposals added, each
+#:   a field of its own that an ablation turns off (``docs/extension.md``):
+#:   actions relative to the thing they aim at (``relative_actions``; "the
+#:   rule definition should be revised to support intention", the
+#:   discussion), and habituation regulated by the partner's excitement
+#:   (``excitement_samples``; future work).
+MODELS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "intent": {"relative_actions": True, "excitement_samples": 20.0},
+}
+
 
 @dataclass(frozen=True)
 class AgentConfig:
     """Parameters of the co-creation agent.
 
     Attributes:
+        model: The name of the model the fields came from (:data:`MODELS`),
+            kept for the record; the fields themselves decide the behaviour.
         gamma: Habituation step ``γ`` (paper: 3 fast, 1 slow).
         beta: Trust exponent ``β`` in ``trust = (count / N)^β``.
         habit_fn: ``"step"`` (the paper's), ``"linear"`` or ``"tanh"`` (see
@@ -229,6 +248,13 @@ class AgentConfig:
             ``1 - e``. A partner who keeps answering as predicted holds the
             agent on the rule; one who stops moving (bored, or never engaged)
             or moves unpredictably lets it habituate and move on. At least 1.
+        relative_actions: False (the paper's model): an action is the grid
+            posture itself. True: the extension *actions relative to their
+            aim*: each grid action is read in the frame of its anchor, the
+            ball (or, with the ball in hand, the other's hand), and followed
+            as the anchor moves (:func:`~cocreate_ma.agent.actions.relative_posture`),
+            so one action means "take the ball" or "give it" wherever the
+            ball and the hands are.
         rules: The rule types (names unique).
         memory: Memory settings shared by the rule types (dimensions and the
             response box come from each :class:`RuleSpec`); by default the
@@ -236,6 +262,7 @@ class AgentConfig:
             :data:`~cocreate_ma.agent.memory.config.MEMORY_VARIANTS`.
     """
 
+    model: str = "paper"
     gamma: float = 3.0
     beta: float = 0.5
     habit_fn: str = "step"
@@ -245,10 +272,12 @@ class AgentConfig:
     motion: str = "glide"
     habit_bandwidth_scale: float = 1.0
     excitement_samples: float = 0.0
+    relative_actions: bool = False
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     memory: MemoryConfig = field(default_factory=lambda: MEMORY_VARIANTS[DEFAULT_MEMORY])
 
     def __post_init__(self) -> None:
+        _choice("model", self.model, MODELS)
         _choice("habit_fn", self.habit_fn, HABIT_FUNCTIONS)
         _choice("motion", self.motion, MOTIONS)
         if self.gamma < 0 or self.beta < 0:
@@ -285,6 +314,8 @@ class AgentConfig:
             if key not in PARAMS:
                 valid = ", ".join(sorted(PARAMS))
                 raise ValueError(f"unknown parameter {key!r}{_hint(key, PARAMS)} (valid: {valid})")
+        model = params.get("model", "paper")
+        _choice("model", model, MODELS)
         preset = params.get("preset", "fast")
         _choice("preset", preset, PRESETS)
         memory = params.get("memory", DEFAULT_MEMORY)
@@ -292,9 +323,8 @@ class AgentConfig:
             _choice("memory", memory, MEMORY_VARIANTS)
             memory = MEMORY_VARIANTS[memory]
         changes = {k: _conform(k, params[k], t) for k, t in _MEMORY_FIELDS.items() if k in params}
-        agent = PRESETS[preset] | {
-            k: _conform(k, params[k], t) for k, t in _AGENT_FIELDS.items() if k in params
-        }
+        agent = MODELS[model] | PRESETS[preset] | {"model": model}
+        agent |= {k: _conform(k, params[k], t) for k, t in _AGENT_FIELDS.items() if k in params}
         if "rules" in params:
             rules = params["rules"]
             if isinstance(rules, (str, Mapping)) or not isinstance(rules, Iterable):

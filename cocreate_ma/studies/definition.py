@@ -18,6 +18,7 @@ format::
 
     [cells.fast]            # one table per cell, in table order
     scenario = "paper_condition_2"   # a name, or a file (relative to this one)
+    world = "afford"        # a named world instead of the scenario's (its [env] keys kept)
     description = "..."
     sessions = 1            # a fixed count (cocreate study --single replaces it)
     seeds_of = "other"      # with shared_seeds = false: that cell's seeds
@@ -66,6 +67,8 @@ class Cell:
     Attributes:
         name: Its name (the table's row, every session's ``label``).
         scenario: The scenario's name or path.
+        world: A named world (:data:`~cocreate_ma.world.config.WORLD_PRESETS`)
+            instead of the scenario's, or None for the scenario's own.
         seats: Per seat, None (the scenario's player) or (player, params).
         description: One line for the report.
         sessions: A fixed number of sessions, or None for the study's ``seeds``.
@@ -78,6 +81,7 @@ class Cell:
     name: str
     scenario: str
     seats: tuple[SeatOverride, SeatOverride] = (None, None)
+    world: str | None = None
     description: str = ""
     sessions: int | None = None
     seeds_of: str | None = None

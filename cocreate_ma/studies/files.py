@@ -23,6 +23,7 @@ from cocreate_ma.studies.definition import Analysis, Cell, Study, frozen
 from cocreate_ma.studies.job import SeatOverride
 from cocreate_ma.studies.table import MEASURES
 from cocreate_ma.suggest import did_you_mean
+from cocreate_ma.world.config import WORLD_PRESETS
 
 __all__ = ["StudyFileError", "available", "find", "is_study_file", "load", "parse"]
 
@@ -39,6 +40,7 @@ STUDY_KEYS = {
 }
 CELL_KEYS = {
     "scenario",
+    "world",
     "description",
     "seats",
     "sessions",
@@ -280,6 +282,18 @@ def _duration(value: float) -> str:
     return ""
 
 
+def _world(c: _Checker, key: str, value: Any) -> str | None:
+    name: str | None = c.typed(key, value, str, None)
+    if name is not None and name not in WORLD_PRESETS:
+        c.fail(
+            key,
+            f"{name!r} is not a named world{did_you_mean(name, WORLD_PRESETS)}"
+            f" (named worlds: {', '.join(WORLD_PRESETS)})",
+        )
+        return None
+    return name
+
+
 def _cell(c: _Checker, name: str, value: Any) -> Cell:
     prefix = f"cells.{name}"
     table = c.table(prefix, value)
@@ -327,6 +341,7 @@ def _cell(c: _Checker, name: str, value: Any) -> Cell:
         name=name,
         scenario=where,
         seats=(seats[0], seats[1]),
+        world=_world(c, prefix + ".world", table["world"]) if "world" in table else None,
         description=c.typed(prefix + ".description", table.get("description", ""), str, ""),
         sessions=sessions,
         seeds_of=c.typed(prefix + ".seeds_of", table["seeds_of"], str, None)

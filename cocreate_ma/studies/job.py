@@ -13,10 +13,12 @@ of its fields, so its result is the same wherever it runs.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import traceback
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -55,6 +57,7 @@ class Job:
         label: The study cell this job belongs to (free text).
         duration_s: Simulated seconds, or None for the scenario's.
         seats: Per seat, None (the scenario's player) or (player, params).
+        world: A named world instead of the scenario's, or None.
         out_dir: Where to write the trajectory, or None to keep nothing.
         decisions: With ``out_dir``, also write every decision's snapshot
             (``decisions.parquet``, :mod:`cocreate_ma.record.decisions`; about 0.6 MB
@@ -69,6 +72,7 @@ class Job:
     label: str = ""
     duration_s: float | None = None
     seats: tuple[SeatOverride, SeatOverride] = (None, None)
+    world: str | None = None
     out_dir: str | None = None
     decisions: bool = False
     detectors: tuple[str, ...] = ()
@@ -109,6 +113,8 @@ def run_job(job: Job) -> SessionResult:
 
     register_detectors(job)
     spec = scenario.load(job.scenario)
+    if job.world is not None:
+        spec = dataclasses.replace(spec, env=MappingProxyType({**spec.env, "world": job.world}))
     with roster.plugin_path(list(job.plugin_path)):
         players = [
             seat.build() if override is None else roster.build(override[0], dict(override[1]))

@@ -155,6 +155,7 @@ def jobs(
                     label=cell.name,
                     duration_s=duration,
                     seats=(seats[0], seats[1]),
+                    world=cell.world,
                     out_dir=f"{sessions_dir}/{session_dir(cell.name, seed)}" if record else None,
                     decisions=record,
                     detectors=(*study.detectors, *options.detectors),
