@@ -49,6 +49,8 @@ NEAR = 0.08
 APPROACH_GAP = 0.01
 #: ... and presses the button once it is this close to where it is going.
 CLOSE_WITHIN = 0.25
+#: A hand slower than this (posture units per second) holds still.
+STILL_SPEED = 0.3
 #: Motor noise scale in sight-guided modes.
 PRECISE_NOISE = 0.25
 
@@ -243,6 +245,13 @@ def within_reach(view: View, reach: float, height: float) -> bool:
 def offer_target(view: View) -> tuple[float, float]:
     """Hand posture that holds the ball out to the other's hand."""
     return view.other_hand_reach - 2 * view.geometry.grip_reach, view.other_height
+
+
+def asks_for_ball(view: View, out_reach: float) -> bool:
+    """The other holds its empty hand out to me (beyond ``out_reach``), closed, still, in reach."""
+    still = abs(view.other_reach_vel) < STILL_SPEED and abs(view.other_height_vel) < STILL_SPEED
+    out = view.other_reach > out_reach and view.other_grasp > 0.5 and view.other_holds < 0.5
+    return out and still and within_reach(view, *offer_target(view))
 
 
 def other_has_hold_of(view: View) -> bool:

@@ -73,10 +73,10 @@ from partners.human import (
     PRESSED,
     RELEASED,
     HumanLikePartner,
+    asks_for_ball,
     ball_is_free,
     grip_target,
     offer,
-    offer_target,
     other_has_hold_of,
     take,
     within_reach,
@@ -85,8 +85,6 @@ from partners.options import ALL_OPTIONS, Options, priors
 
 #: The other's arm is out above this reach, in below this one (the detectors' thresholds).
 OUT_REACH, IN_REACH = EXTENDED_REACH, RETRACTED_REACH
-#: A hand slower than this (posture units per second) holds still.
-STILL_SPEED = 0.3
 #: How long an arm answer lasts unless the other moves again.
 ARM_HOLD_S = 2.5
 #: Postures (reach, height) of the moves.
@@ -285,7 +283,7 @@ class NaiveParticipant(HumanLikePartner):
     def _with_ball(self, view: View) -> str:
         self.memory.pop("arm", None)
         held = self.since("held", True)
-        if self.assist and self._asks(view):
+        if self.assist and asks_for_ball(view, OUT_REACH):
             return "assist"
         plan = self.memory.get("plan")
         if plan is None:
@@ -337,13 +335,6 @@ class NaiveParticipant(HumanLikePartner):
             return None
         self.memory["other_arm"] = now
         return now if before is not None else None
-
-    @staticmethod
-    def _asks(view: View) -> bool:
-        """The other holds its empty hand out to me, closed and still, within my reach."""
-        still = abs(view.other_reach_vel) < STILL_SPEED and abs(view.other_height_vel) < STILL_SPEED
-        out = view.other_reach > OUT_REACH and view.other_grasp > 0.5
-        return out and still and within_reach(view, *offer_target(view))
 
     def _proposal_due(self) -> bool:
         return bool(self.rng.random() < 1.0 - fx.exp(-self.proposal_rate_per_s * self._dt_s))

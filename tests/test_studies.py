@@ -199,6 +199,14 @@ def test_the_papers_seeds_meet_other_participants_per_condition():
             "out of range",
         ),
         (('lower = "waiter"', 'lower = "picker"'), "analyses[0].lower", "with itself"),
+        (
+            (
+                'scenario = "quick.toml"\n\n[cells.waiter]',
+                'scenario = "quick.toml"\nworld = "afrod"\n\n[cells.waiter]',
+            ),
+            "cells.picker.world",
+            "did you mean 'afford'",
+        ),
         (("seeds = 2", "seeds = 2\nduration_s = 0.01"), "study.duration_s", "out of range"),
     ],
 )
@@ -316,3 +324,16 @@ def test_distinct_actions_are_counted_by_session_time(tmp_path):
     by_s = result.actions[0]["distinct_by_s"]
     # The random player picks a grid action a second: about 30 decisions by 30 s.
     assert set(by_s) == {"30"} and 15 <= by_s["30"] <= result.actions[0]["distinct"]
+
+
+def test_a_cell_runs_in_the_world_it_names(study_file):
+    study_file.write_text(
+        STUDY.replace(
+            'scenario = "quick.toml"\n\n[cells.waiter]',
+            'scenario = "quick.toml"\nworld = "afford"\n\n[cells.waiter]',
+        )
+    )
+    from cocreate_ma.studies.plan import jobs
+
+    planned = {job.label: job.world for job in jobs(studies.load(study_file), RunOptions(seeds=1))}
+    assert planned == {"picker": "afford", "waiter": None}

@@ -64,6 +64,7 @@ from cocreate_ma.agent.indices import (
     motiv,
     ruled,
     trust,
+    trust_with_prior,
 )
 from cocreate_ma.players.contracts import Decision, Step
 from cocreate_ma.world.config import WorldConfig
@@ -222,7 +223,11 @@ class CoCreationAgent:
         for rule in self._rules:
             rule.context = observation[rule.ctx_idx].copy()
             stats = rule.memory.evaluate(rule.context)
-            tr = trust(stats.log_count, stats.n_total, self.config.beta)
+            kappa = self.config.trust_prior_count
+            if kappa > 0:
+                tr = trust_with_prior(stats.log_count, stats.n_total, self.config.beta, kappa)
+            else:
+                tr = trust(stats.log_count, stats.n_total, self.config.beta)
             ru = ruled(stats.info, tr)
             h_c = self.config.habit_bandwidth_scale * rule.memory.bandwidths[0]
             if not np.array_equal(h_c, rule.habit.bandwidth):

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import types
 import typing
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -44,8 +43,15 @@ from typing import Any
 from cocreate_ma.agent.density import MemoryConfig
 from cocreate_ma.agent.indices import HABIT_FUNCTIONS
 from cocreate_ma.agent.memory.config import DEFAULT_MEMORY, MEMORY_VARIANTS
-from cocreate_ma.suggest import did_you_mean
-from cocreate_ma.world.observation import FIELDS
+from cocreate_ma.agent.rules import (
+    BALL_RULE,
+    PARTNER_RULE,
+    RULES,
+    RuleSpec,
+    choice,
+    conform,
+    hint,
+)
 
 __all__ = [
     "BALL_RULE",
@@ -60,137 +66,6 @@ __all__ = [
 
 #: How an action is carried out (see :class:`AgentConfig`).
 MOTIONS = ("glide", "min_jerk", "jump")
-#: Rule-type targets: whose turn/stop events trigger an observation.
-TARGETS = ("other", "ball")
-
-
-def _hint(name: str, valid: Iterable[str]) -> str:
-    return did_you_mean(name, valid)
-
-
-def _choice(key: str, value: Any, valid: Iterable[str]) -> None:
-    """Raise if ``value`` is not one of ``valid``, suggesting the nearest."""
-    valid = tuple(valid)
-    if value not in valid:
-        hint = _hint(value, valid) if isinstance(value, str) else ""
-        raise ValueError(f"{key} must be one of {', '.join(valid)}; got {value!r}{hint}")
-
-
-@dataclass(frozen=True)
-class RuleSpec:
-    """What one rule type looks at.
-
-    Attributes:
-        name: Short name, used in ``Decision.info`` keys.
-        target: Whose turn/stop events trigger an observation: ``"other"`` (the
-            other seat's hand) or ``"ball"``.
-        context: Observation fields of the context ``c`` (see
-            :data:`cocreate_ma.world.observation.FIELDS`).
-        response: Observation fields of the response ``r``.
-        response_low: Lower corner of the response box (the prior's support).
-        response_high: Upper corner of the response box.
-    """
-
-    name: str
-    target: str
-    context: tuple[str, ...]
-    response: tuple[str, ...]
-    response_low: tuple[float, ...]
-    response_high: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        where = f"rule {self.name!r}"
-        if not (isinstance(self.name, str) and self.name):
-            raise ValueError(f"rule name must be a non-empty string, got {self.name!r}")
-        _choice(f"{where}: target", self.target, TARGETS)
-        for key in ("context", "response"):
-            names = getattr(self, key)
-            if not names:
-                raise ValueError(f"{where}: {key} needs at least one observation field")
-            for f in names:
-                if f not in FIELDS:
-                    raise ValueError(
-                        f"{where}: {key}: unknown observation field {f!r}{_hint(f, FIELDS)}"
-                    )
-        if not len(self.response_low) == len(self.response_high) == len(self.response):
-            raise ValueError(
-                f"{where}: response_low and response_high need one number per response field"
-                f" ({len(self.response)})"
-            )
-
-    @classmethod
-    def from_params(cls, value: Any, key: str = "rules[0]") -> RuleSpec:
-        """A rule type from a name of :data:`RULES` or a table of its fields.
-
-        Args:
-            value: A :class:`RuleSpec`, a name such as ``"partner"``, or a mapping
-                with every field (lists for the tuples).
-            key: Where the value stands, for messages.
-
-        Raises:
-            ValueError: Unknown name or key, a missing field, or a value of the
-                wrong type.
-        """
-        if isinstance(value, RuleSpec):
-            return value
-        if isinstance(value, str):
-            if value not in RULES:
-                raise ValueError(
-                    f"{key}: unknown rule type {value!r}{_hint(value, RULES)}"
-                    f" (built in: {', '.join(RULES)}; or give a table of its fields)"
-                )
-            return RULES[value]
-        if not isinstance(value, Mapping):
-            raise ValueError(
-                f"{key} must be a rule name or a table, got {type(value).__name__} {value!r}"
-            )
-        names = [f.name for f in dataclasses.fields(cls)]
-        for k in value:
-            if k not in names:
-                raise ValueError(
-                    f"{key}.{k}: unknown key{_hint(k, names)} (valid: {', '.join(names)})"
-                )
-        missing = [n for n in names if n not in value]
-        if missing:
-            raise ValueError(f"{key}: missing {', '.join(missing)}")
-        hints = typing.get_type_hints(cls)
-        return cls(**{n: _conform(f"{key}.{n}", value[n], hints[n]) for n in names})
-
-
-PARTNER_RULE = RuleSpec(
-    name="partner",
-    target="other",
-    context=(
-        "own_reach",
-        "own_height",
-        "own_grasp",
-        "other_reach",
-        "other_height",
-        "other_grasp",
-    ),
-    response=("other_reach", "other_height", "other_grasp"),
-    response_low=(0.0, 0.0, 0.0),
-    response_high=(1.0, 1.0, 1.0),
-)
-BALL_RULE = RuleSpec(
-    name="ball",
-    target="ball",
-    context=(
-        "own_reach",
-        "own_height",
-        "own_grasp",
-        "ball_reach",
-        "ball_height",
-        "i_hold",
-    ),
-    response=("ball_reach", "ball_height", "i_hold"),
-    # Heights above 2 (high tosses) fall outside the prior's box, which is fine.
-    response_low=(-0.5, -0.2, 0.0),
-    response_high=(2.5, 2.0, 1.0),
-)
-#: The built-in rule types by name.
-RULES: dict[str, RuleSpec] = {r.name: r for r in (PARTNER_RULE, BALL_RULE)}
-
 #: Habituation presets: agent fields by preset name (paper: γ = 3 fast, γ = 1 slow).
 PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 1.0}}
 
@@ -206,7 +81,7 @@ PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 
 #:   (``excitement_samples``; future work).
 MODELS: dict[str, dict[str, Any]] = {
     "paper": {},
-    "intent": {"relative_actions": True, "excitement_samples": 20.0},
+    "intent": {"relative_actions": True, "excitement_samples": 20.0, "trust_prior_count": 0.02},
 }
 
 
@@ -255,6 +130,13 @@ class AgentConfig:
             as the anchor moves (:func:`~cocreate_ma.agent.actions.relative_posture`),
             so one action means "take the ball" or "give it" wherever the
             ball and the hands are.
+        trust_prior_count: 0 (the paper's model): ``trust = (count / N)^β``.
+            Positive: the extension *exploration beyond trust's domain*:
+            every action carries this pseudo-count in trust
+            (:func:`~cocreate_ma.agent.indices.trust_with_prior`), so an
+            untried action is trusted like one tried that often until the
+            memory fills; the paper's phase 1, in which "the robot simply
+            tries various actions".
         rules: The rule types (names unique).
         memory: Memory settings shared by the rule types (dimensions and the
             response box come from each :class:`RuleSpec`); by default the
@@ -273,13 +155,14 @@ class AgentConfig:
     habit_bandwidth_scale: float = 1.0
     excitement_samples: float = 0.0
     relative_actions: bool = False
+    trust_prior_count: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     memory: MemoryConfig = field(default_factory=lambda: MEMORY_VARIANTS[DEFAULT_MEMORY])
 
     def __post_init__(self) -> None:
-        _choice("model", self.model, MODELS)
-        _choice("habit_fn", self.habit_fn, HABIT_FUNCTIONS)
-        _choice("motion", self.motion, MOTIONS)
+        choice("model", self.model, MODELS)
+        choice("habit_fn", self.habit_fn, HABIT_FUNCTIONS)
+        choice("motion", self.motion, MOTIONS)
         if self.gamma < 0 or self.beta < 0:
             raise ValueError("gamma and beta must be >= 0")
         if not (math.isfinite(self.habit_bandwidth_scale) and self.habit_bandwidth_scale > 0):
@@ -287,6 +170,9 @@ class AgentConfig:
         n = self.excitement_samples
         if not (math.isfinite(n) and (n == 0 or n >= 1)):
             raise ValueError(f"excitement_samples must be 0 (off) or finite and >= 1, got {n}")
+        k = self.trust_prior_count
+        if not (math.isfinite(k) and k >= 0):
+            raise ValueError(f"trust_prior_count must be finite and >= 0, got {k}")
         if self.decision_interval_s <= 0 or self.observe_interval_s <= 0:
             raise ValueError("decision_interval_s and observe_interval_s must be positive")
         if not self.rules:
@@ -313,18 +199,18 @@ class AgentConfig:
         for key in params:
             if key not in PARAMS:
                 valid = ", ".join(sorted(PARAMS))
-                raise ValueError(f"unknown parameter {key!r}{_hint(key, PARAMS)} (valid: {valid})")
+                raise ValueError(f"unknown parameter {key!r}{hint(key, PARAMS)} (valid: {valid})")
         model = params.get("model", "paper")
-        _choice("model", model, MODELS)
+        choice("model", model, MODELS)
         preset = params.get("preset", "fast")
-        _choice("preset", preset, PRESETS)
+        choice("preset", preset, PRESETS)
         memory = params.get("memory", DEFAULT_MEMORY)
         if not isinstance(memory, MemoryConfig):
-            _choice("memory", memory, MEMORY_VARIANTS)
+            choice("memory", memory, MEMORY_VARIANTS)
             memory = MEMORY_VARIANTS[memory]
-        changes = {k: _conform(k, params[k], t) for k, t in _MEMORY_FIELDS.items() if k in params}
+        changes = {k: conform(k, params[k], t) for k, t in _MEMORY_FIELDS.items() if k in params}
         agent = MODELS[model] | PRESETS[preset] | {"model": model}
-        agent |= {k: _conform(k, params[k], t) for k, t in _AGENT_FIELDS.items() if k in params}
+        agent |= {k: conform(k, params[k], t) for k, t in _AGENT_FIELDS.items() if k in params}
         if "rules" in params:
             rules = params["rules"]
             if isinstance(rules, (str, Mapping)) or not isinstance(rules, Iterable):
@@ -371,45 +257,3 @@ _MEMORY_FIELDS = {
 }
 #: Every key :meth:`AgentConfig.from_params` accepts.
 PARAMS = frozenset({"preset", "memory", "rules", *_AGENT_FIELDS, *_MEMORY_FIELDS})
-
-
-def _conform(key: str, value: Any, annotation: Any) -> Any:
-    """``value`` as the type ``annotation`` names (an int counts as a float).
-
-    Raises:
-        ValueError: It is not of that type, naming ``key``.
-    """
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
-        for option in typing.get_args(annotation):
-            try:
-                return _conform(key, value, option)
-            except ValueError:
-                continue
-    elif annotation is type(None):
-        if value is None:
-            return None
-    elif typing.get_origin(annotation) is tuple:
-        if isinstance(value, (list, tuple)):
-            item = typing.get_args(annotation)[0]
-            return tuple(_conform(f"{key}[{i}]", v, item) for i, v in enumerate(value))
-    elif annotation is float:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return float(value)
-    elif isinstance(value, annotation) and not (annotation is int and isinstance(value, bool)):
-        return value
-    raise ValueError(f"{key} must be {_describe(annotation)}, got {type(value).__name__} {value!r}")
-
-
-def _describe(annotation: Any) -> str:
-    """A type in words, for messages."""
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
-        return " or ".join(_describe(a) for a in typing.get_args(annotation))
-    if typing.get_origin(annotation) is tuple:
-        return f"a list ({_describe(typing.get_args(annotation)[0])} each)"
-    words = {
-        float: "a number",
-        int: "an integer",
-        bool: "true or false",
-        str: "a string",
-    }
-    return words.get(annotation, "none" if annotation is type(None) else str(annotation))

@@ -71,6 +71,30 @@ def trust(log_count: np.ndarray, n_total: int, beta: float) -> np.ndarray:
     return out
 
 
+def trust_with_prior(
+    log_count: np.ndarray, n_total: int, beta: float, prior_count: float
+) -> np.ndarray:
+    """Return ``trust = q^β`` with ``q = (count + κ) / (N + κ A)`` over ``A`` actions.
+
+    :func:`trust` with a pseudo-count ``κ = prior_count`` at every action: an
+    untried action starts with the trust of ``κ`` samples, which fades as
+    the memory fills. It is the trust-side twin of the memory's prior
+    pseudo-observation, and lets the agent's phase 1 reach beyond the
+    postures it happened to try first.
+
+    Args:
+        log_count: ``log count(c, a)`` per action (``-inf`` for none).
+        n_total: Number of samples in the memory.
+        beta: Exponent.
+        prior_count: ``κ > 0``, in sample equivalents per action.
+    """
+    log_count = np.asarray(log_count, dtype=float)
+    count = fx.exp(log_count) + prior_count
+    total = n_total + prior_count * log_count.shape[-1]
+    out: np.ndarray = fx.exp(beta * (fx.log(count) - fx.log(np.asarray(total, dtype=float))))
+    return out
+
+
 def ruled(info: np.ndarray, trust_: np.ndarray) -> np.ndarray:
     """Return response-predictability ``ruled = I · trust`` (eq. 2)."""
     out: np.ndarray = np.asarray(info, dtype=float) * trust_
