@@ -149,13 +149,28 @@ def affordance_table(config: WorldConfig) -> list[dict[str, object]]:
     return rows
 
 
+def grid_figure(grid: np.ndarray) -> str:
+    """A take grid as text: heights from the top down, reaches left to right, ``#`` takes."""
+    lines = ["height \\ reach " + " ".join(f"{r:g}" for r in LEVELS)]
+    for j in reversed(range(len(LEVELS))):
+        cells = "   ".join("#" if grid[i, j] else "." for i in range(len(LEVELS)))
+        lines.append(f"{LEVELS[j]:>14g}  {cells}")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the affordance table of a named world, one JSON line per rest point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", default="default", help="a world preset name")
+    parser.add_argument(
+        "--figure", action="store_true", help="also draw seat 0's grid for a ball in the middle"
+    )
     args = parser.parse_args(argv)
-    for row in affordance_table(world_preset(args.world)):
+    config = world_preset(args.world)
+    for row in affordance_table(config):
         print(json.dumps(row))
+    if args.figure:
+        print(grid_figure(take_grid(config, 0, (0.0, config.rest_z(0.0)))))
     return 0
 
 
