@@ -39,9 +39,10 @@ Responses (after the human timing of :class:`~partners.human.HumanLikePartner`):
   I hold the ball -> **assist**: bring the ball into that hand and let go
   once it has hold; and I *wait*: I hold a ball I hand back out at
   :data:`SHOW_AT` for the other to come and take (rather than bringing it
-  to the other's hand wherever that is), and I wait for a ball in the
-  other's hand to be held out to me (beyond :data:`OUT_REACH`) before I
-  take it;
+  to the other's hand wherever that is), and I take a ball from the
+  other's hand only once the other has brought it toward me, by
+  :data:`OFFER_MOVE` since it got it and beyond :data:`OUT_REACH` (so I
+  neither take back a ball I just gave nor keep my hand around it);
 - the other's arm goes out (reach above :data:`OUT_REACH`) or in (below
   :data:`IN_REACH`) -> with probability ``responsiveness``, answer with an
   ``arm`` option for :data:`ARM_HOLD_S` (or until its next move).
@@ -85,6 +86,8 @@ from partners.options import ALL_OPTIONS, Options, priors
 
 #: The other's arm is out above this reach, in below this one (the detectors' thresholds).
 OUT_REACH, IN_REACH = EXTENDED_REACH, RETRACTED_REACH
+#: How far (reach units) the other must bring a ball toward me to offer it.
+OFFER_MOVE = 0.1
 #: How long an arm answer lasts unless the other moves again.
 ARM_HOLD_S = 2.5
 #: Postures (reach, height) of the moves.
@@ -262,6 +265,10 @@ class NaiveParticipant(HumanLikePartner):
     def choose(self, view: View) -> str:
         """Take, catch or fetch the ball; return or propose with it; answer the arm."""
         self.options.see(self.t_s, view.other_reach, view.other_holds > 0.5, self.learning_rate)
+        if view.other_holds > 0.5:  # where the other's hand was when it got the ball
+            self.memory.setdefault("other_got_at", view.other_reach)
+        else:
+            self.memory.pop("other_got_at", None)
         arm_move = self._other_arm_move(view)
         if view.i_hold > 0.5:
             return self._with_ball(view)
@@ -269,7 +276,7 @@ class NaiveParticipant(HumanLikePartner):
             self._watch_answer(self.memory["plan"], view)
         for key in ("held", "plan", "plan_t", "next_s"):
             self.memory.pop(key, None)
-        offered = not self.assist or view.other_reach > OUT_REACH
+        offered = not self.assist or self._brought_to_me(view)
         if view.other_holds > 0.5 and offered and within_reach(view, *grip_target(view)):
             return "take"
         if ball_is_free(view):
@@ -335,6 +342,11 @@ class NaiveParticipant(HumanLikePartner):
             return None
         self.memory["other_arm"] = now
         return now if before is not None else None
+
+    def _brought_to_me(self, view: View) -> bool:
+        """The other holds the ball out to me, having moved it toward me since it got it."""
+        got_at = self.memory.get("other_got_at", view.other_reach)
+        return view.other_reach > max(OUT_REACH, got_at + OFFER_MOVE)
 
     def _proposal_due(self) -> bool:
         return bool(self.rng.random() < 1.0 - fx.exp(-self.proposal_rate_per_s * self._dt_s))

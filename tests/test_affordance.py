@@ -39,7 +39,7 @@ def test_in_the_afford_world_a_fifth_of_the_grid_takes_a_lying_ball_everywhere()
 
 def test_every_dropped_ball_rests_within_both_players_reach_in_the_afford_world():
     config = world_preset("afford")
-    reach_past_middle = config.reach_max_m + config.reach_min_m - config.seat_distance_m
+    reach_past_middle = config.reach_max_m - config.seat_distance_m  # hand x at reach 1
     for point in rest_points(config):
         assert abs(point.x_m) < reach_past_middle, point
 

@@ -124,13 +124,38 @@ def test_the_assisting_participant_waits_for_a_hand_held_out():
 
 
 @pytest.mark.slow
-def test_the_assisting_participant_takes_only_a_ball_held_out_to_it():
-    """The other holds the ball for 4 s, then lets go: taken from its hand only if held out."""
-    kept_near = Script((4.0, (0.3, 0.5, 0.8)), (10.0, (0.3, 0.5, 0.0)))
-    t = _run(kept_near, NaiveParticipant(**ATTENTIVE, assist=True), 10.0, ball_start="seat_0")
-    grasp = _first_grasp(t, 1)
-    assert grasp is None or grasp > 4.3
-    held_out = Script((4.0, (0.8, 0.5, 0.8)), (10.0, (0.8, 0.5, 0.0)))
-    t = _run(held_out, NaiveParticipant(**ATTENTIVE, assist=True), 10.0, ball_start="seat_0")
-    grasp = _first_grasp(t, 1)
-    assert grasp is not None and grasp < 4.3
+def test_the_assisting_participant_takes_only_a_ball_brought_out_to_it():
+    """A ball kept at the other's body is not reached for; one brought out to me is."""
+
+    def reaches_for_it(script):
+        t = _run(script, NaiveParticipant(**ATTENTIVE, assist=True), 4.0, ball_start="seat_0")
+        return "take" in {info.get("mode") for info in t.infos(1)}
+
+    assert not reaches_for_it(Script((4.0, (0.3, 0.5, 0.8))))
+    assert reaches_for_it(Script((1.0, (0.3, 0.5, 0.8)), (4.0, (0.8, 0.5, 0.8))))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_a_clock_gets_no_game_from_the_assisting_participant(seed):
+    """An oblivious hand held out, closing and opening on a clock, reciprocates nothing."""
+    from cocreate_ma import games
+    from cocreate_ma.players.baselines import Clock
+
+    env = cocreate_ma.parallel_env(duration_s=90.0, ball_start="seat_1", world="afford")
+    try:
+        t = run_session(env, [Clock((0.7, 0.4), 3.0), NaiveParticipant(assist=True)], seed=seed)
+    finally:
+        env.close()
+    assert not [d for d in games.detect(t).detections if d.reciprocated]
+
+
+def test_a_random_player_in_the_relative_frame_aims_at_the_ball():
+    from cocreate_ma.players.baselines import RandomPlayer
+
+    player = RandomPlayer(relative=True)
+    player.reset(3)
+    o = observation(ball_reach=0.5, ball_height=0.0)
+    action = player.act(o).action
+    level = action_grid()[player._index]
+    assert action == pytest.approx(relative_posture(level, anchor(o, player.grip_reach)))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -335,5 +336,12 @@ def test_a_cell_runs_in_the_world_it_names(study_file):
     )
     from cocreate_ma.studies.plan import jobs
 
-    planned = {job.label: job.world for job in jobs(studies.load(study_file), RunOptions(seeds=1))}
-    assert planned == {"picker": "afford", "waiter": None}
+    planned = jobs(studies.load(study_file), RunOptions(seeds=1, duration_s=0.5))
+    assert {job.label: job.world for job in planned} == {"picker": "afford", "waiter": None}
+    from cocreate_ma.studies.job import run_job
+
+    out = study_file.parent / "picker_run"
+    job = next(j for j in planned if j.label == "picker")
+    run_job(dataclasses.replace(job, out_dir=str(out)))
+    sidecar = json.loads((out / "trajectory.json").read_text())
+    assert sidecar["env"]["world"]["reach_max_m"] == 1.3

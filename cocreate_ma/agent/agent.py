@@ -180,6 +180,7 @@ class CoCreationAgent:
         self._target = np.array([0.3, 0.5, 0.2])
         self._start = self._target.copy()
         self._decided_s = 0.0
+        self._holding = False
         self._dt_s = 0.05
         self._decision_info: dict[str, float] = {}
         self.action_history: list[int] = []
@@ -201,6 +202,7 @@ class CoCreationAgent:
         decided = self.t_s >= self._next_decision_s - 1e-9
         if decided:
             self._start = np.asarray(observation, dtype=float)[OWN_POSTURE].copy()
+            self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
             self._decided_s = self.t_s
             self._decide(np.asarray(observation, dtype=float))
             self._next_decision_s += self.config.decision_interval_s
@@ -212,7 +214,7 @@ class CoCreationAgent:
             info["excitement"] = self.excitement
         if self.config.relative_actions and self._action >= 0:
             # The aim is followed as it moves: the ball rolls, the hand comes.
-            at = anchor(np.asarray(observation, dtype=float), self.grip_reach)
+            at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
             self._target = relative_posture(self._grid[self._action], at)
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
         target = motion_path(self.config.motion, self._start, self._target, frac)

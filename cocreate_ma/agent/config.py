@@ -73,12 +73,14 @@ PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 
 #:
 #: - ``"paper"``: the paper's model as reproduced here, frozen: the reference
 #:   every extension is measured against.
-#: - ``"intent"``: the paper's model with two of its own proposals added, each
-#:   a field of its own that an ablation turns off (``docs/extension.md``):
+#: - ``"intent"``: the paper's model with three of its own proposals added,
+#:   each a field of its own that an ablation turns off (``docs/extension.md``):
 #:   actions relative to the thing they aim at (``relative_actions``; "the
 #:   rule definition should be revised to support intention", the
-#:   discussion), and habituation regulated by the partner's excitement
-#:   (``excitement_samples``; future work).
+#:   discussion), untried actions trusted a little (``trust_prior_count``;
+#:   phase 1, "the robot simply tries various actions"), and habituation
+#:   regulated by the partner's excitement (``excitement_samples``; future
+#:   work).
 MODELS: dict[str, dict[str, Any]] = {
     "paper": {},
     "intent": {"relative_actions": True, "excitement_samples": 20.0, "trust_prior_count": 0.02},

@@ -71,7 +71,8 @@ def reachable(x: np.ndarray, z: np.ndarray, seat: int, world: Mapping[str, float
     """Whether a ball at (x, z) is within grasping distance of ``seat``'s hand range.
 
     Heights count from the floor beneath the point (a valley floor of
-    ``floor_slope_deg``, if the world has one).
+    ``floor_slope_deg``, if the world has one). A ball on the floor counts
+    with the world's ``floor_touch_margin_m`` where it has one.
     """
     d, r0, r1 = world["seat_distance_m"], world["reach_min_m"], world["reach_max_m"]
     lo, hi = (-d + r0, -d + r1) if seat == 0 else (d - r1, d - r0)
@@ -79,7 +80,11 @@ def reachable(x: np.ndarray, z: np.ndarray, seat: int, world: Mapping[str, float
     z_lo, z_hi = world["ball_radius_m"], world["height_max_m"]
     dx = np.maximum(np.maximum(lo - x, x - hi), 0)
     dz = np.maximum(np.maximum(z_lo - z, z - z_hi), 0)
-    grasp = world["hand_radius_m"] + world["ball_radius_m"] + world["touch_margin_m"]
+    grasp: Any = world["hand_radius_m"] + world["ball_radius_m"] + world["touch_margin_m"]
+    lying_margin = world.get("floor_touch_margin_m")
+    if lying_margin is not None:  # a lying ball is taken from further (a speed test aside)
+        lying = z <= z_lo + 0.002
+        grasp = np.where(lying, grasp - world["touch_margin_m"] + lying_margin, grasp)
     return np.asarray(np.hypot(dx, dz) <= grasp)
 
 

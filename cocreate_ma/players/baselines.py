@@ -1,9 +1,10 @@
-"""Players that do not co-create: a random-action player and a still one.
+"""Players that do not co-create: a random-action player, a clock and a still one.
 
 They are the baselines of every study (the same seat filled by something
 that does not learn) and the partners the conformance checks of
 :mod:`cocreate_ma.testing` play against, so they live in the core package;
-:mod:`partners.baselines` names them for scenarios (``random``, ``still``).
+:mod:`partners.baselines` names them for scenarios (``random``, ``clock``,
+``still``).
 """
 
 from __future__ import annotations
@@ -11,6 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from cocreate_ma.players.contracts import Decision, Step
+from cocreate_ma.players.frames import anchor, relative_posture
+from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.observation import DEFAULT_GEOMETRY, INDEX, Geometry
 
 #: The co-creation agent's action levels per dimension (paper: 0.1 ... 0.9).
 LEVELS = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
@@ -20,19 +24,30 @@ class RandomPlayer:
     """Picks a uniformly random action of the agent's grid every ``interval_s``.
 
     The baseline for emergence: it acts on the same clock and the same 125
-    actions as the co-creation agent, but learns nothing.
+    actions as the co-creation agent, but learns nothing. With ``relative``
+    its actions are read in the frame of what they aim at, as the intent
+    model's are (:mod:`cocreate_ma.players.frames`): the baseline on the
+    same action set as that agent.
 
     Args:
         interval_s: Seconds between actions (the agent acts once a second).
+        relative: Read each action relative to the ball (or, holding it, to
+            the other's hand), followed as it moves.
     """
 
     info_fields: tuple[str, ...] = ("action_index",)
 
-    def __init__(self, interval_s: float = 1.0) -> None:
+    def __init__(self, interval_s: float = 1.0, relative: bool = False) -> None:
         if interval_s <= 0:
             raise ValueError(f"RandomPlayer: interval_s must be positive, got {interval_s}")
         self.interval_s = float(interval_s)
+        self.relative = bool(relative)
+        self.grip_reach = DEFAULT_GEOMETRY.grip_reach
         self.reset(None)
+
+    def use_world(self, config: WorldConfig) -> None:
+        """Take the world's grip distance (relative actions aim with it)."""
+        self.grip_reach = Geometry.of(config).grip_reach
 
     def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
         """Fresh randomness; the first action comes at the first step."""
@@ -41,6 +56,7 @@ class RandomPlayer:
         self._next_s = 0.0
         self._index = 0
         self._action = np.array([0.3, 0.5, 0.2])
+        self._holding = False
 
     def act(self, observation: np.ndarray) -> Decision:
         """A new random grid action each interval; the last one in between."""
@@ -48,11 +64,53 @@ class RandomPlayer:
             self._index = int(self.rng.integers(125))
             i, j, k = np.unravel_index(self._index, (5, 5, 5))
             self._action = LEVELS[[i, j, k]].astype(float)
+            self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
             self._next_s += self.interval_s
-        return Decision(self._action.copy(), {"action_index": float(self._index)})
+        action = self._action
+        if self.relative:
+            at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
+            action = relative_posture(action, at)
+        return Decision(action.copy(), {"action_index": float(self._index)})
 
     def observe(self, step: Step) -> None:
         """Advance the clock."""
+        self.t_s = step.t_s
+
+
+class Clock:
+    """An oblivious player: one posture, the hand closing and opening on a fixed period.
+
+    A stricter baseline than the random player for games a partner could
+    carry: it holds its hand out and "asks" and "lets go" like clockwork,
+    whatever happens.
+
+    Args:
+        posture: The (reach, height) held all session.
+        period_s: One closed half and one open half.
+    """
+
+    info_fields: tuple[str, ...] = ()
+
+    def __init__(self, posture: tuple[float, float] = (0.7, 0.4), period_s: float = 3.0) -> None:
+        if len(posture) != 2 or not all(0.0 <= float(v) <= 1.0 for v in posture):
+            raise ValueError(f"Clock: posture must be two numbers in [0, 1], got {posture}")
+        if not period_s > 0:
+            raise ValueError(f"Clock: period_s must be positive, got {period_s}")
+        self.posture = (float(posture[0]), float(posture[1]))
+        self.period_s = float(period_s)
+        self.t_s = 0.0
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Start the clock again (it uses no randomness)."""
+        self.t_s = 0.0
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """Closed in the first half of each period, open in the second."""
+        closed = (self.t_s % self.period_s) < self.period_s / 2
+        return Decision(np.array([*self.posture, 0.8 if closed else 0.1]))
+
+    def observe(self, step: Step) -> None:
+        """Keep the time."""
         self.t_s = step.t_s
 
 

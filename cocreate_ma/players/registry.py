@@ -50,6 +50,7 @@ ALIASES: dict[str, str] = {
     "cocreation_agent": "cocreate_ma.agent:CoCreationAgent",
     "no_habituation_agent": "partners.baselines:no_habituation_agent",
     "random": "partners.baselines:RandomPlayer",
+    "clock": "partners.baselines:Clock",
     "still": "partners.baselines:Still",
     "responsive_passer": "partners.passer:ResponsivePasser",
     "roller": "partners.roller:Roller",

@@ -39,7 +39,8 @@ def job_key(job: Job) -> str:
     fields = dataclasses.asdict(job)
     fields.pop("out_dir", None)
     fields.pop("decisions", None)
-    for name in ("detectors", "plugin_path"):  # a job without plugins keeps its old key
+    # A job without plugins or a world of its own keeps the key it had before them.
+    for name in ("detectors", "plugin_path", "world"):
         if not fields[name]:
             del fields[name]
     return json.dumps(fields, sort_keys=True, separators=(",", ":"))

@@ -46,6 +46,7 @@ class WorldConfig:
             (touching it and slower than :data:`LYING_SPEED_M_S`): a hand that
             closes near a lying ball scoops it up, as a person's does, while a
             ball in flight or rolling fast must be met by the hand itself.
+            None: ``touch_margin_m`` (see :attr:`lying_touch_margin_m`).
         restitution: Restitution of ball, floor and walls.
         lateral_friction: Friction of ball and floor.
         rolling_friction: Rolling friction of the ball: low enough that a ball at
@@ -71,7 +72,7 @@ class WorldConfig:
     hand_tau_s: float = 0.1
     grasp_rate_per_s: float = 3.0
     touch_margin_m: float = 0.04
-    floor_touch_margin_m: float = 0.04
+    floor_touch_margin_m: float | None = None
     restitution: float = 0.6
     lateral_friction: float = 0.6
     rolling_friction: float = 0.007
@@ -110,6 +111,12 @@ class WorldConfig:
             raise ValueError("hand_speed_limit_per_s and grasp_rate_per_s must be positive")
         if not 0.0 <= self.floor_slope_deg <= 20.0:
             raise ValueError(f"floor_slope_deg must be in [0, 20], got {self.floor_slope_deg}")
+
+    @property
+    def lying_touch_margin_m(self) -> float:
+        """The grasp slack for a lying ball: ``floor_touch_margin_m``, else ``touch_margin_m``."""
+        m = self.floor_touch_margin_m
+        return self.touch_margin_m if m is None else m
 
     @property
     def substeps(self) -> int:

@@ -251,8 +251,8 @@ class World:
         if self._holder < 0 and (closed[0] or closed[1]):
             cfg = self.config
             margin = cfg.touch_margin_m
-            if cfg.floor_touch_margin_m != margin and self._ball_lying(bx, bz):
-                margin = cfg.floor_touch_margin_m
+            if cfg.lying_touch_margin_m != margin and self._ball_lying(bx, bz):
+                margin = cfg.lying_touch_margin_m
             reach = cfg.hand_radius_m + cfg.ball_radius_m + margin
             # The nearer hand takes a ball that both could take.
             for seat in sorted((0, 1), key=lambda s: dist[s]):
