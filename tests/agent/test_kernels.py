@@ -156,3 +156,25 @@ def test_symv_sums_rows_in_order() -> None:
     assert np.max(np.abs(fx.symv(g, x) - g @ x)) < 1e-12
     with pytest.raises(ValueError, match="do not align"):
         fx.symv(g[:5], x)
+
+
+def test_loo_row_sums_element_by_element_and_in_order() -> None:
+    r, b, n = 7, 11, 301
+    q = RNG.uniform(0.0, 3.0, (r, n))
+    q[2, 5] = np.inf  # the scalar form's row
+    scale, pi0 = RNG.uniform(0.1, 1.0, r), RNG.uniform(0.0, 0.5, r)
+    a_mat, cols = RNG.uniform(size=(r, b)), RNG.integers(0, b, n)
+    w, u_at, log_marg = RNG.uniform(size=n), RNG.uniform(0.0, 2.0, n), RNG.normal(size=n)
+    w[:3] = 0.0
+    ck = 0.37
+    s_q, s_m = fx.loo_row_sums(q, scale, a_mat, cols, w, pi0, u_at, log_marg, ck)
+    for k in range(r):
+        pi = (scale[k] * a_mat[k, cols]) * w
+        v = ((scale[k] * q[k]) * ck + pi0[k] * u_at - ck * pi) / np.maximum(1.0 - pi, 1e-300)
+        lq = fx.log(np.maximum(v, 1e-300))
+        want_q = want_m = 0.0
+        for i in range(n):
+            want_q += float(pi[i] * lq[i])
+            want_m += float(pi[i] * log_marg[i])
+        assert s_q[k] == want_q and s_m[k] == want_m
+    assert s_q[2] == np.inf

@@ -43,6 +43,7 @@ from cocreate_ma.agent.kernels.products import (
     symv,
     weighted_row_sums,
 )
+from cocreate_ma.agent.kernels.rows import loo_row_sums
 
 __all__ = [
     "X",
@@ -52,6 +53,7 @@ __all__ = [
     "log1p",
     "logaddexp",
     "logsumexp",
+    "loo_row_sums",
     "matmul",
     "matvec",
     "packed_symv",

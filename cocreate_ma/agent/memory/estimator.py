@@ -18,7 +18,7 @@ import numpy as np
 from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import N_ACTIONS
 
-__all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise"]
+__all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise", "with_prior"]
 
 _TINY = 1e-300
 
@@ -122,7 +122,15 @@ def finish(
     # A zero weight meets a zero density only where the product must be 0.
     log_q = fx.log(np.maximum(q, _TINY))
     s_q = reduce(pi * log_q)
-    info = s_q - reduce(pi * log_marg)
+    return with_prior(s, pi0, qp, s_q, reduce(pi * log_marg))
+
+
+def with_prior(
+    s: Scales, pi0: np.ndarray, qp: np.ndarray, s_q: np.ndarray, s_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """I and H from the rows' sample sums ``Σ π log q``, ``Σ π log_marg`` and the prior's part."""
+    w0 = s.prior_weight
+    info = s_q - s_m
     entropy = -s_q
     if w0 > 0:
         qp *= s.ck
@@ -198,16 +206,15 @@ def dense_stats(
     log_count = m_rows + fx.log(total)
     ess = total**2 / fx.matvec(a_mat * a_mat, u_sq)
     pi0, scale = normalise(s, m_rows, log_count, total)
-    pi = (scale[:, None] * a_mat[:, cols]) * w[None, :]
     # SG = W @ G for the (block x slot) weights W: one pass over the Gram rows
     # of the samples used, no gathered copy of them.
     sg = fx.weighted_row_sums(cols, slots, w, gram, len(blocks))
     if len(slots) < gram.shape[1] or np.any(slots != np.arange(len(slots))):
         sg = sg[:, slots]
     sgp = fx.weighted_row_sums(cols, slots, w, pgram[:, : gram.shape[0]].T, len(blocks))
-    q = scale[:, None] * fx.matmul(a_mat, sg)
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
-    info, entropy = finish(
-        s, pi, pi0, pi0[:, None], q, qp, log_marg, u_at, lambda x: np.add.reduce(x, axis=1)
+    s_q, s_m = fx.loo_row_sums(
+        fx.matmul(a_mat, sg), scale, a_mat, cols, w, pi0, u_at, log_marg, s.ck
     )
+    info, entropy = with_prior(s, pi0, qp, s_q, s_m)
     return rows, info, entropy, ess, log_count

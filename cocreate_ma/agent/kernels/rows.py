@@ -1,0 +1,154 @@
+"""The joint estimator's per-row sums in one compiled pass, with the same bits on every CPU.
+
+For every row ``r`` (an action) and entry ``i`` (a sample) the joint memory's
+indices need the weight ``π_ri``, the leave-one-out conditional density
+``q_ri`` at the entry's response, ``log q_ri``, and two sums over the row.
+:func:`loo_row_sums` computes them element by element, without an (R, n)
+temporary per step: the operations of every element are the ones written
+out in ``_row`` (each rounded as IEEE 754 requires), and each row's sums run
+over ``i`` in ascending order, so the result does not depend on the vector
+width, the CPU or how many rows are computed in one call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cocreate_ma.agent.kernels.elementwise import _POW2, _bits, _float, _log1, _log_core
+from cocreate_ma.agent.kernels.jit import inline, jit
+
+__all__ = ["loo_row_sums"]
+
+_TINY = 1e-300
+_MANT = 0x000FFFFFFFFFFFFF
+_SQRT2_MANT = 0x6A09E667F3BCD
+_ONE_BITS = 0x3FF0000000000000
+_TWO52_BITS = 0x4330000000000000
+_TWO52 = 4503599627370496.0
+
+
+@inline
+def _log_normal(x: float) -> float:
+    # fdlibm's log for a positive normal x without branches (as _log_flat).
+    b = _bits(x)
+    mant = b & _MANT
+    up = int(mant > _SQRT2_MANT)
+    f = _float(mant | (_ONE_BITS - (up << 52))) - 1.0
+    k = _float(((b >> 52) & 0x7FF) + up + _TWO52_BITS) - (_TWO52 + 1023.0)
+    return _log_core(f, k)
+
+
+@jit
+def _row(
+    r: int,
+    q: np.ndarray,
+    scale: np.ndarray,
+    a_mat: np.ndarray,
+    cols: np.ndarray,
+    w: np.ndarray,
+    pi0: np.ndarray,
+    u_at: np.ndarray,
+    log_marg: np.ndarray,
+    ck: float,
+    pi_buf: np.ndarray,
+    lq_buf: np.ndarray,
+) -> tuple[float, float]:
+    # Short loops of one kind each, so that each vectorises.
+    sr, p0r = scale[r], pi0[r]
+    ar = a_mat[r]
+    qr = q[r]
+    n = len(w)
+    for i in range(n):
+        pi_buf[i] = (sr * ar[cols[i]]) * w[i]
+    for i in range(n):
+        pi = pi_buf[i]
+        v = ((sr * qr[i]) * ck + p0r * u_at[i] - ck * pi) / max(1.0 - pi, _TINY)
+        lq_buf[i] = max(v, _TINY)
+    special = 0
+    for i in range(n):
+        special += int(((_bits(lq_buf[i]) >> 52) & 0xFFF) >= 0x7FF)
+    if special:
+        # inf or NaN (max() already lifted zeros and negatives): the scalar
+        # form for those, as fx.log does.
+        for i in range(n):
+            v = lq_buf[i]
+            b = _bits(v)
+            lq_buf[i] = (
+                _log1(v, np.uint64(b), _POW2) if ((b >> 52) & 0xFFF) >= 0x7FF else _log_normal(v)
+            )
+    else:
+        for i in range(n):
+            lq_buf[i] = _log_normal(lq_buf[i])
+    s_q = 0.0
+    s_m = 0.0
+    for i in range(n):
+        s_q += pi_buf[i] * lq_buf[i]
+        s_m += pi_buf[i] * log_marg[i]
+    return s_q, s_m
+
+
+@jit
+def _rows(
+    q: np.ndarray,
+    scale: np.ndarray,
+    a_mat: np.ndarray,
+    cols: np.ndarray,
+    w: np.ndarray,
+    pi0: np.ndarray,
+    u_at: np.ndarray,
+    log_marg: np.ndarray,
+    ck: float,
+    out: np.ndarray,
+) -> None:
+    n = len(w)
+    pi_buf = np.empty(n)
+    lq_buf = np.empty(n)
+    for r in range(q.shape[0]):
+        out[0, r], out[1, r] = _row(
+            r, q, scale, a_mat, cols, w, pi0, u_at, log_marg, ck, pi_buf, lq_buf
+        )
+
+
+def loo_row_sums(
+    q: np.ndarray,
+    scale: np.ndarray,
+    a_mat: np.ndarray,
+    cols: np.ndarray,
+    w: np.ndarray,
+    pi0: np.ndarray,
+    u_at: np.ndarray,
+    log_marg: np.ndarray,
+    ck: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(Σ_i π_ri log q_ri, Σ_i π_ri log_marg_i)`` per row ``r``, each summed over ``i`` in order.
+
+    With ``π_ri = (scale_r · a_mat[r, cols_i]) · w_i``, ``q_ri`` is the
+    leave-one-out density ``((scale_r · q[r, i]) · ck + pi0_r · u_at_i - ck · π_ri)
+    / max(1 - π_ri, 1e-300)``, floored at 1e-300 (a zero weight meets a zero
+    density only where the product must be 0).
+
+    Args:
+        q: (R, n) unnormalised Gram products ``Σ_b a_mat[r, b] SG[b, i]``.
+        scale: (R,) each row's factor from shifted to normalised weights.
+        a_mat: (R, B) the rows' shifted action-kernel weights per block.
+        cols: (n,) block of every entry.
+        w: (n,) each entry's shifted context weight.
+        pi0: (R,) the prior's share per row.
+        u_at: (n,) the prior density at each entry's response.
+        log_marg: (n,) the leave-one-out log marginal at each entry's response.
+        ck: The response kernel's normaliser.
+    """
+    out = np.empty((2, q.shape[0]))
+    _rows(
+        np.ascontiguousarray(q, dtype=np.float64),
+        np.ascontiguousarray(scale, dtype=np.float64),
+        np.ascontiguousarray(a_mat, dtype=np.float64),
+        np.ascontiguousarray(cols, dtype=np.intp),
+        np.ascontiguousarray(w, dtype=np.float64),
+        np.ascontiguousarray(pi0, dtype=np.float64),
+        np.ascontiguousarray(u_at, dtype=np.float64),
+        np.ascontiguousarray(log_marg, dtype=np.float64),
+        float(ck),
+        out,
+    )
+    return out[0], out[1]
