@@ -113,6 +113,22 @@ def test_evaluate_action_equals_evaluate(kw: dict[str, Any]) -> None:
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 
 
+def test_joint_evaluate_action_is_bitwise_evaluates_row() -> None:
+    # Computed alone (no evaluate before it at that context) or read back
+    # from the last evaluate: the same bits, also after the samples change.
+    rng = np.random.default_rng(9)
+    cfg = MemoryConfig(capacity=100)
+    mem = _fill(cfg, rng.random((60, 6)), rng.integers(0, 10, 60), rng.random((60, 3)))
+    query = rng.random(6)
+    for step in range(3):
+        alone = [mem.evaluate_action(query, a) for a in (0, 3, 9, 50, 124)]
+        stats = mem.evaluate(query)
+        for a, got in zip((0, 3, 9, 50, 124), alone, strict=True):
+            want = (stats.info[a], stats.entropy[a], stats.ess[a])
+            assert got == want == mem.evaluate_action(query, a)
+        mem.add(query + 0.01 * step, 3, rng.random(3))
+
+
 def test_surprise_matches_explicit_conditional() -> None:
     rng = np.random.default_rng(3)
     c, r, a = rng.random((30, 2)), rng.random((30, 1)), rng.integers(0, 2, 30)

@@ -173,6 +173,7 @@ def dense_stats(
     pgram: np.ndarray,
     log_marg: np.ndarray,
     u_at: np.ndarray,
+    only: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rows, I, H, ess, log count with an action kernel, in O(N² + 125² N).
 
@@ -193,8 +194,13 @@ def dense_stats(
         pgram: (M, ≥ max slot + 1) prior-point Gram by slot.
         log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
+        only: Compute this action's row alone (in O(N² + 125 N)); every value
+            of a row is computed as for all rows, so its bits are the same.
     """
     m_b, blocks, big, rows, m_rows = _block_margins(ev, acts, log_ka)
+    if only is not None:
+        keep = rows == only
+        rows, m_rows = rows[keep], m_rows[keep]
     col = np.full(N_ACTIONS, -1, dtype=np.intp)
     col[blocks] = np.arange(len(blocks))
     cols = col[acts]

@@ -16,7 +16,7 @@ from cocreate_ma.agent import kernels as fx
 from cocreate_ma.agent.actions import action_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
-from cocreate_ma.agent.memory.estimator import dense_stats, flat_stats
+from cocreate_ma.agent.memory.estimator import dense_stats
 from cocreate_ma.agent.memory.store import KernelMemory
 
 __all__ = ["JointMemory"]
@@ -36,6 +36,9 @@ class JointMemory(KernelMemory, variant="joint"):
         # Grown on demand (see _reserve): a full-capacity Gram is large.
         self._gram = np.zeros((0, 0))
         self._pgram = np.zeros((len(self._prior_pts), 0))
+        # The last evaluate's context and (I, H, ess) of every action, until
+        # the samples change: evaluate_action at that context reads them.
+        self._memo: tuple[bytes, np.ndarray] | None = None
 
     def _reserve(self, hi: int) -> None:
         size = len(self._gram)
@@ -51,6 +54,7 @@ class JointMemory(KernelMemory, variant="joint"):
     # ------------------------------------------------------------------ hooks
 
     def _added(self, slot: int, prior_row: np.ndarray) -> None:
+        self._memo = None
         hi = self._hi
         self._reserve(hi)
         row = gram_rows(self._zr[:hi], self._zr[slot : slot + 1])[0]
@@ -60,15 +64,18 @@ class JointMemory(KernelMemory, variant="joint"):
         self._pgram[:, slot] = prior_row
 
     def _removed(self, slot: int) -> None:
+        self._memo = None
         self._gram[slot, :] = 0.0
         self._gram[:, slot] = 0.0
         self._pgram[:, slot] = 0.0
 
     def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
+        self._memo = None
         self._reserve(self._hi)
         self._gram[start:stop, : self._hi] = rows
 
     def _refill(self, prior_gram: np.ndarray) -> None:
+        self._memo = None
         hi, valid = self._hi, self._valid[: self._hi]
         self._reserve(hi)
         self._gram[:hi, :hi][:, ~valid] = 0.0
@@ -93,6 +100,27 @@ class JointMemory(KernelMemory, variant="joint"):
         Returns:
             The per-action estimates.
         """
+        stats = self._evaluate(context, None)
+        key = np.asarray(context, dtype=float).tobytes()
+        self._memo = (key, np.stack([stats.info, stats.entropy, stats.ess]))
+        return stats
+
+    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
+        """Return ``(I, H, ess)`` of one action at ``context``: bitwise :meth:`evaluate`'s.
+
+        After an :meth:`evaluate` at the same context, with no sample added,
+        removed or refitted since, its values are returned without a pass over
+        the Gram matrix; otherwise that action's row is computed in O(N²).
+        """
+        key = np.asarray(context, dtype=float).tobytes()
+        if self._memo is not None and self._memo[0] == key:
+            values = self._memo[1][:, action]
+        else:
+            stats = self._evaluate(context, action)
+            values = np.array([stats.info[action], stats.entropy[action], stats.ess[action]])
+        return float(values[0]), float(values[1]), float(values[2])
+
+    def _evaluate(self, context: np.ndarray, only: int | None) -> ActionStats:
         self._refresh_marginal()
         e = self._context_log_weights(context)
         info, entropy, ess, log_count = self._empty_stats()
@@ -108,28 +136,8 @@ class JointMemory(KernelMemory, variant="joint"):
                 self._pgram,
                 self._log_marg_loo[slots],
                 self._u_at[slots],
+                only,
             )
             for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
                 dst[rows] = src
         return self._stats(info, entropy, ess, log_count)
-
-    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
-        """Return ``(I, H, ess)`` of one action at ``context`` in O(N²), as :meth:`evaluate`."""
-        self._refresh_marginal()
-        e = self._context_log_weights(context)
-        slots, lw = self._conditional_weights(e, action)
-        if not lw.size or not np.any(lw > -np.inf):
-            info, entropy, _, _ = self._empty_stats()
-            return float(info[0]), float(entropy[0]), 0.0
-        hi = self._hi
-        gram, pgram = self._gram[:hi, :hi], self._pgram[:, :hi]
-        res = flat_stats(
-            self._scales(),
-            lw,
-            np.zeros(1, dtype=np.intp),
-            np.zeros(len(lw), dtype=np.intp),
-            self._log_marg_loo[slots],
-            self._u_at[slots],
-            lambda pi: (fx.symv(gram, pi), fx.matvec(pgram, pi)[None, :]),
-        )
-        return float(res[0][0]), float(res[1][0]), float(res[2][0])
