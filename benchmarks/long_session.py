@@ -15,9 +15,12 @@ first simulated minute and every ``--every``-th, with these columns:
 - ``gram_reads_this_min``: the reads of an N x N response Gram in it: each
   ``evaluate`` (a decision's pass) and ``evaluate_action`` (an
   observation's) of an agent's joint memory reads its Gram once;
+- ``gram_passes_this_min``: how many of those passed over the Gram (an
+  ``evaluate_action`` at the context of the memory's last ``evaluate``,
+  with no sample added since, reads that evaluate's values instead);
 - ``floor_s_this_min``: those reads at the memory floor: for each, the
   time numpy's ``G @ v`` takes over a float64 matrix of that memory's N,
-  timed at the start of the run (N = 500, 1 000, ..., 4 000) and
+  timed at the start of the run (N = 500, 1 000, ..., 5 000) and
   interpolated in N²;
 - ``rss_mib`` and ``peak_mib``: the process's resident memory (VmRSS) and
   its peak so far (VmHWM);
@@ -43,7 +46,7 @@ from cocreate_ma.agent import CoCreationAgent
 from cocreate_ma.session import SessionOptions, run_session
 
 #: Memory sizes at which the floor is timed (it is interpolated in N² between).
-FLOOR_SIZES = (500, 1000, 1500, 2000, 2500, 3000, 3500, 4000)
+FLOOR_SIZES = (500, 1000, 1500, 2000, 2500, 3000, 3500, 4000, 4500, 5000)
 
 
 def _status_mib(field: str) -> float:
@@ -87,6 +90,7 @@ class _Meter:
         self.table = table
         self.agent_cpu = 0.0
         self.reads = 0
+        self.passes = 0
         self.floor = 0.0
 
     def timed(self, func: Callable[..., Any]) -> Callable[..., Any]:
@@ -107,9 +111,16 @@ class _Meter:
 
         return wrapped
 
-    def take(self) -> tuple[float, int, float]:
-        out = (self.agent_cpu, self.reads, self.floor)
-        self.agent_cpu, self.reads, self.floor = 0.0, 0, 0.0
+    def passed(self, func: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapped(*args: Any, **kwargs: Any) -> Any:
+            self.passes += 1
+            return func(*args, **kwargs)
+
+        return wrapped
+
+    def take(self) -> tuple[float, int, int, float]:
+        out = (self.agent_cpu, self.reads, self.passes, self.floor)
+        self.agent_cpu, self.reads, self.passes, self.floor = 0.0, 0, 0, 0.0
         return out
 
 
@@ -127,6 +138,7 @@ def _counting_reset(agent: CoCreationAgent, meter: _Meter) -> Callable[..., None
             if memory.config.variant == "joint":  # the variant that reads a dense Gram
                 memory.evaluate = meter.counted(memory, memory.evaluate)  # type: ignore[method-assign]
                 memory.evaluate_action = meter.counted(memory, memory.evaluate_action)  # type: ignore[method-assign]
+                memory._evaluate = meter.passed(memory._evaluate)  # type: ignore[attr-defined]
 
     return wrapped
 
@@ -155,7 +167,7 @@ def main(argv: list[str] | None = None) -> None:
     last = [time.perf_counter(), time.process_time()]
     print(
         "sim_min  cpu_s_this_min  agent_cpu_s_this_min  gram_reads_this_min  floor_s_this_min"
-        "  rss_mib  peak_mib  wall_s_this_min  samples",
+        "  rss_mib  peak_mib  wall_s_this_min  gram_passes_this_min  samples",
         flush=True,
     )
 
@@ -165,7 +177,7 @@ def main(argv: list[str] | None = None) -> None:
             return
         now, cpu = time.perf_counter(), time.process_time()
         minute = calls[0] // per_minute
-        agent_cpu, reads, floor = meter.take()
+        agent_cpu, reads, passes, floor = meter.take()
         if minute == 1 or minute % args.every == 0:
             held = " ".join(
                 f"{s}:{rule.spec.name}={len(rule.memory)}"
@@ -175,7 +187,7 @@ def main(argv: list[str] | None = None) -> None:
             print(
                 f"{minute:7d}  {cpu - last[1]:14.2f}  {agent_cpu:20.2f}  {reads:19d}"
                 f"  {floor:16.3f}  {_status_mib('VmRSS'):7.1f}  {_status_mib('VmHWM'):8.1f}"
-                f"  {now - last[0]:15.2f}  {held}",
+                f"  {now - last[0]:15.2f}  {passes:20d}  {held}",
                 flush=True,
             )
         last[:] = [now, cpu]

@@ -18,7 +18,7 @@ def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
     assert row["N"] == 300 and row["max_abs_diff"] < 1e-9 and not row["naive_extrapolated"]
     assert row["compared"].startswith("pooled I, 125 actions")
     # The agent's default memory is timed too, up to its capacity.
-    assert row["agent_default"] == "joint" and row["default_capacity"] == 4000
+    assert row["agent_default"] == "joint" and row["default_capacity"] == 5000
     assert row["default_decision_ms"] is not None and math.isfinite(row["default_decision_ms"])
     # Its indices against a plain dense numpy evaluation, and its time over the memory floor.
     assert row["default_max_abs_diff"] < 1e-9

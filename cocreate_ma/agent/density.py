@@ -56,7 +56,7 @@ the :class:`Memory` protocol; ``MemoryConfig.variant`` names it and
   in the conditional and in ``p(c, a)`` alike, as the paper's kernels sit in
   the joint (c, a, r) space; an action near a contingent one inherits some of
   its I. It needs a dense Gram matrix of all samples: O(N² + 125² N) per
-  decision, ``capacity`` at most 4096.
+  decision, ``capacity`` at most 6000.
 
 Eviction: when ``capacity`` samples are held, adding one first drops the oldest.
 """

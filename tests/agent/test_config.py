@@ -38,7 +38,7 @@ def test_defaults_are_the_fast_preset_with_the_joint_memory() -> None:
     assert config.gamma == PRESETS["fast"]["gamma"] == 3.0
     assert config.memory == MEMORY_VARIANTS["joint"]
     assert (config.memory.action_bandwidth, config.memory.pool_info) == (0.1, False)
-    assert config.memory.capacity == 4000
+    assert config.memory.capacity == 5000
     pooled = AgentConfig.from_params({"memory": "pooled"}).memory
     assert config.memory == MemoryConfig() and config.memory.variant == "joint"
     assert pooled == MEMORY_VARIANTS["pooled"] and pooled.variant == "pooled"

@@ -502,7 +502,7 @@ def test_pooled_information_averages_neighbours_by_mass() -> None:
 
 def test_config_validation() -> None:
     # The variant is named; the defaults are the joint variant's, the agent's.
-    assert MemoryConfig() == MemoryConfig(variant="joint", capacity=4000, action_bandwidth=0.1)
+    assert MemoryConfig() == MemoryConfig(variant="joint", capacity=5000, action_bandwidth=0.1)
     joint = MemoryConfig(capacity=100)
     assert (joint.density_action_bandwidth, joint.pool_info) == (None, False)
     assert type(KernelMemory(joint)).__name__ == "JointMemory"
@@ -533,3 +533,22 @@ def test_config_validation() -> None:
         MemoryConfig(response_low=1.0, response_high=0.0)
     with pytest.raises(ValueError, match="action must be"):
         KernelMemory().add(np.zeros(6), 125, np.zeros(3))
+
+
+def test_joint_memory_pickles_its_written_gram_only() -> None:
+    import pickle
+
+    rng = np.random.default_rng(10)
+    mem = _fill(MemoryConfig(), rng.random((50, 6)), rng.integers(0, 9, 50), rng.random((50, 3)))
+    blob = pickle.dumps(mem)
+    assert len(blob) < 5_000_000  # not the 200 MB of a full-capacity Gram
+    copy = pickle.loads(blob)
+    query = rng.random(6)
+    for f in FIELDS:
+        np.testing.assert_array_equal(
+            getattr(copy.evaluate(query), f), getattr(mem.evaluate(query), f)
+        )
+    response = rng.random(3)
+    copy.add(query, 3, response)
+    mem.add(query, 3, response)
+    np.testing.assert_array_equal(copy.evaluate(query).info, mem.evaluate(query).info)

@@ -25,8 +25,9 @@ __all__ = [
 #: The memory variants by name; each is a back-end
 #: (:mod:`cocreate_ma.agent.memory.joint`, :mod:`cocreate_ma.agent.memory.pooled`).
 VARIANTS = ("joint", "pooled")
-#: Most samples the joint variant holds: its Gram matrix is dense, O(N²) memory.
-JOINT_MAX_CAPACITY = 4096
+#: Most samples the joint variant holds: its Gram matrix is dense, O(N²) memory
+#: (8 N² bytes: 288 MB at 6 000).
+JOINT_MAX_CAPACITY = 6000
 #: The joint variant's action kernel unless told otherwise.
 _JOINT_ACTION_BANDWIDTH = 0.1
 
@@ -37,7 +38,7 @@ class MemoryConfig:
 
     ``variant`` names the back-end. ``"joint"``, the default and the agent's:
     an action kernel of ``action_bandwidth`` in the conditional and the
-    density alike, at most 4096 samples. ``"pooled"``: an exact-match
+    density alike, at most 6000 samples. ``"pooled"``: an exact-match
     conditional, with ``density_action_bandwidth`` and ``pool_info`` its own
     settings (off by default; the pooled variant as the agent uses it,
     ``MEMORY_VARIANTS["pooled"]``, turns them on). A variant's own settings
@@ -82,7 +83,7 @@ class MemoryConfig:
     variant: str = "joint"
     context_dim: int = 6
     response_dim: int = 3
-    capacity: int = 4000
+    capacity: int = 5000
     response_low: float | tuple[float, ...] = 0.0
     response_high: float | tuple[float, ...] = 1.0
     prior_weight: float = 1.0
@@ -167,7 +168,8 @@ class MemoryConfig:
 #: boxes come from each rule). ``"joint"`` (the default, :class:`MemoryConfig`'s
 #: defaults, the paper's model): the action kernel of 0.1 posture units sits in
 #: the joint (c, a, r) space, in the conditional as in p(c, a), as the paper's
-#: kernels do; its dense Gram matrices limit it to 4000 samples. ``"pooled"``,
+#: kernels do; its dense Gram matrices limit it to 5000 samples (60 simulated
+#: minutes at 1.3 observations a second). ``"pooled"``,
 #: the fast variant: exact action match in the conditional p(r|c, a), the same
 #: action kernel on p(c, a) alone (behind trust), and each action's I pooled
 #: over its neighbours under that kernel; it decides in about a millisecond at

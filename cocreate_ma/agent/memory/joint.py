@@ -4,11 +4,13 @@ A Gaussian of ``action_bandwidth`` over the actions' grid postures weights
 every sample for every action, in the conditional p(r|c, a) as well as in
 p(c, a): an action near a contingent one inherits some of its I. The response
 Gram matrix of all samples is dense and cached (O(N²) memory, hence
-``capacity <= 4096``), and a decision uses the factorisation of
+``capacity <= 6000``), and a decision uses the factorisation of
 :func:`~cocreate_ma.agent.memory.estimator.dense_stats`: O(N² + 125² N).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +35,7 @@ class JointMemory(KernelMemory, variant="joint"):
         super().__init__(config)
         with np.errstate(divide="ignore"):
             self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
-        # Grown on demand (see _reserve): a full-capacity Gram is large.
+        # Allocated at the first sample (see _reserve).
         self._gram = np.zeros((0, 0))
         self._pgram = np.zeros((len(self._prior_pts), 0))
         # The last evaluate's context and (I, H, ess) of every action, until
@@ -41,15 +43,33 @@ class JointMemory(KernelMemory, variant="joint"):
         self._memo: tuple[bytes, np.ndarray] | None = None
 
     def _reserve(self, hi: int) -> None:
-        size = len(self._gram)
-        if hi <= size:
+        # The whole capacity at once, never grown by a copy: its pages are
+        # zero-filled on first write, so the resident size follows the samples
+        # held (rows written so far), and no old and new Gram coexist.
+        if hi <= len(self._gram):
             return
-        new = min(self.config.capacity, max(2 * size, hi, 64))
-        gram = np.zeros((new, new))
-        gram[:size, :size] = self._gram
-        pgram = np.zeros((len(self._prior_pts), new))
-        pgram[:, :size] = self._pgram
-        self._gram, self._pgram = gram, pgram
+        cap = self.config.capacity
+        self._gram = np.zeros((cap, cap))
+        self._pgram = np.zeros((len(self._prior_pts), cap))
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The state to pickle: the written part of the Gram matrices only."""
+        state = self.__dict__.copy()
+        hi = self._hi
+        state["_gram"] = self._gram[:hi, :hi].copy()
+        state["_pgram"] = self._pgram[:, :hi].copy()
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore a pickled state, the Gram matrices at full capacity again."""
+        gram, pgram = state.pop("_gram"), state.pop("_pgram")
+        self.__dict__.update(state)
+        self._gram, self._pgram = np.zeros((0, 0)), np.zeros((len(self._prior_pts), 0))
+        hi = len(gram)
+        if hi:
+            self._reserve(hi)
+            self._gram[:hi, :hi] = gram
+            self._pgram[:, :hi] = pgram
 
     # ------------------------------------------------------------------ hooks
 
@@ -65,8 +85,9 @@ class JointMemory(KernelMemory, variant="joint"):
 
     def _removed(self, slot: int) -> None:
         self._memo = None
-        self._gram[slot, :] = 0.0
-        self._gram[:, slot] = 0.0
+        hi = self._hi
+        self._gram[slot, :hi] = 0.0
+        self._gram[:hi, slot] = 0.0
         self._pgram[:, slot] = 0.0
 
     def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
