@@ -34,6 +34,20 @@ def action_index(posture: np.ndarray) -> int:
     return int(i[0] * N_LEVELS**2 + i[1] * N_LEVELS + i[2])
 
 
+def axis_kernel(bandwidth: float) -> np.ndarray:
+    """Return the (5, 5) kernel of one posture axis, ``K1[l, l']``, each column summing to 1.
+
+    The Gaussian of :func:`action_kernel` factorises over the grid's three
+    axes: ``action_kernel(h)[a, b]`` is, up to rounding,
+    ``K1[a1, b1] K1[a2, b2] K1[a3, b3]`` with ``K1 = axis_kernel(h)`` and
+    ``a = 25 a1 + 5 a2 + a3``.
+    """
+    lv = np.asarray(LEVELS)
+    k: np.ndarray = fx.exp(-0.5 * (lv[:, None] - lv[None, :]) ** 2 / (bandwidth * bandwidth))
+    k /= k.sum(axis=0, keepdims=True)
+    return k
+
+
 def action_kernel(bandwidth: float | None) -> np.ndarray:
     """Return the (125, 125) action kernel ``K[a, a']``, each column summing to 1.
 

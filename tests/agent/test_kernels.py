@@ -178,3 +178,31 @@ def test_loo_row_sums_element_by_element_and_in_order() -> None:
             want_m += float(pi[i] * log_marg[i])
         assert s_q[k] == want_q and s_m[k] == want_m
     assert s_q[2] == np.inf
+
+
+def test_grid_product_passes_axis_by_axis_in_order() -> None:
+    n = 300
+    x = RNG.normal(size=(125, n)) * 10.0 ** RNG.integers(-6, 6, (125, 1))
+    coefs = [RNG.uniform(size=(125, 5)) for _ in range(3)]
+    want = x
+    for coef, stride in zip(coefs, (1, 5, 25), strict=True):
+        nxt = np.empty_like(want)
+        for r in range(125):
+            base = r - ((r // stride) % 5) * stride
+            v = coef[r, 0] * want[base]
+            for d in range(1, 5):
+                v = v + coef[r, d] * want[base + d * stride]
+            nxt[r] = v
+        want = nxt
+    assert np.array_equal(fx.grid_product(*coefs, x), want)
+    # The axis kernel's product is the action kernel (up to rounding).
+    from cocreate_ma.agent.actions import action_kernel, axis_kernel
+
+    k1, k = axis_kernel(0.1), action_kernel(0.1)
+    full = np.einsum("ad,be,cf->abcdef", k1, k1, k1).reshape(125, 125)
+    assert np.max(np.abs(full / k - 1.0)) < 1e-13  # exp of up to -48: relative 48 eps
+    ones = np.ones((125, 5))
+    got = fx.grid_product(
+        k1[np.arange(125) % 5], k1[(np.arange(125) // 5) % 5], k1[np.arange(125) // 25] * ones, x
+    )
+    assert np.max(np.abs(got - k @ x)) < 1e-12 * np.max(np.abs(x))

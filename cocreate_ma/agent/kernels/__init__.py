@@ -17,7 +17,11 @@ package:
   (:mod:`~cocreate_ma.agent.kernels.elementwise`).
 * :func:`matmul`, :func:`matvec`, :func:`symv` and the other products sum
   over the inner index in ascending order, for every CPU, instead of calling
-  BLAS (:mod:`~cocreate_ma.agent.kernels.products`).
+  BLAS (:mod:`~cocreate_ma.agent.kernels.products`); :func:`grid_product`
+  applies a kernel that factorises over the action grid axis by axis, each
+  pass's five terms in order (:mod:`~cocreate_ma.agent.kernels.grid`).
+* :func:`loo_row_sums` is the joint estimator's element-wise work and its
+  ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -35,6 +39,7 @@ from cocreate_ma.agent.kernels.elementwise import (
     power,
     tanh,
 )
+from cocreate_ma.agent.kernels.grid import grid_product
 from cocreate_ma.agent.kernels.products import (
     batched_matvec,
     matmul,
@@ -49,6 +54,7 @@ __all__ = [
     "X",
     "batched_matvec",
     "exp",
+    "grid_product",
     "log",
     "log1p",
     "logaddexp",

@@ -41,7 +41,7 @@ def _log_normal(x: float) -> float:
 @jit
 def _row(
     r: int,
-    q: np.ndarray,
+    qr: np.ndarray,
     scale: np.ndarray,
     a_mat: np.ndarray,
     cols: np.ndarray,
@@ -56,7 +56,6 @@ def _row(
     # Short loops of one kind each, so that each vectorises.
     sr, p0r = scale[r], pi0[r]
     ar = a_mat[r]
-    qr = q[r]
     n = len(w)
     for i in range(n):
         pi_buf[i] = (sr * ar[cols[i]]) * w[i]
@@ -90,6 +89,7 @@ def _row(
 @jit
 def _rows(
     q: np.ndarray,
+    q_rows: np.ndarray,
     scale: np.ndarray,
     a_mat: np.ndarray,
     cols: np.ndarray,
@@ -103,9 +103,9 @@ def _rows(
     n = len(w)
     pi_buf = np.empty(n)
     lq_buf = np.empty(n)
-    for r in range(q.shape[0]):
+    for r in range(len(q_rows)):
         out[0, r], out[1, r] = _row(
-            r, q, scale, a_mat, cols, w, pi0, u_at, log_marg, ck, pi_buf, lq_buf
+            r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, log_marg, ck, pi_buf, lq_buf
         )
 
 
@@ -119,6 +119,7 @@ def loo_row_sums(
     u_at: np.ndarray,
     log_marg: np.ndarray,
     ck: float,
+    q_rows: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(Σ_i π_ri log q_ri, Σ_i π_ri log_marg_i)`` per row ``r``, each summed over ``i`` in order.
 
@@ -128,7 +129,7 @@ def loo_row_sums(
     density only where the product must be 0).
 
     Args:
-        q: (R, n) unnormalised Gram products ``Σ_b a_mat[r, b] SG[b, i]``.
+        q: (≥ R, n) unnormalised Gram products ``Σ_b a_mat[r, b] SG[b, i]``.
         scale: (R,) each row's factor from shifted to normalised weights.
         a_mat: (R, B) the rows' shifted action-kernel weights per block.
         cols: (n,) block of every entry.
@@ -137,10 +138,14 @@ def loo_row_sums(
         u_at: (n,) the prior density at each entry's response.
         log_marg: (n,) the leave-one-out log marginal at each entry's response.
         ck: The response kernel's normaliser.
+        q_rows: (R,) the row of ``q`` of each row (default: row ``r`` is ``q[r]``).
     """
-    out = np.empty((2, q.shape[0]))
+    if q_rows is None:
+        q_rows = np.arange(q.shape[0])
+    out = np.empty((2, len(q_rows)))
     _rows(
         np.ascontiguousarray(q, dtype=np.float64),
+        np.ascontiguousarray(q_rows, dtype=np.intp),
         np.ascontiguousarray(scale, dtype=np.float64),
         np.ascontiguousarray(a_mat, dtype=np.float64),
         np.ascontiguousarray(cols, dtype=np.intp),

@@ -163,6 +163,31 @@ def _block_margins(
     return m_b, blocks, big, rows, m_rows[rows]
 
 
+def _grid_coefficients(
+    axis_k: np.ndarray, m_b: np.ndarray, rows: np.ndarray, m_rows: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three passes' coefficients of ``Σ_b exp(log K[a, b] + m_b - m_a) SG[b]``.
+
+    With ``K = K1 ⊗ K1 ⊗ K1`` that is ``exp(M - m_a) Σ_b K[a, b] (exp(m_b - M)
+    SG[b])`` for the largest block maximum ``M``: the block factors go into the
+    first pass, the row factors into the last. A block more than ~700 below
+    ``M`` underflows to 0; its terms are below e^-600 of the row's largest
+    (``m_a ≥ M + min log K``), far below the sum's rounding.
+    """
+    finite = m_b > -np.inf
+    top = float(m_b[finite].max())
+    s_b = np.zeros(N_ACTIONS)
+    s_b[finite] = fx.exp(m_b[finite] - top)
+    t_a = np.zeros(N_ACTIONS)
+    t_a[rows] = fx.exp(top - m_rows)
+    r = np.arange(N_ACTIONS)
+    d = np.arange(5)
+    c3 = axis_k[(r % 5)[:, None], d] * s_b[(r - r % 5)[:, None] + d]
+    c2 = axis_k[((r // 5) % 5)[:, None], d]
+    c1 = axis_k[(r // 25)[:, None], d] * t_a[:, None]
+    return c3, c2, c1
+
+
 def dense_stats(
     s: Scales,
     ev: np.ndarray,
@@ -173,11 +198,13 @@ def dense_stats(
     pgram: np.ndarray,
     log_marg: np.ndarray,
     u_at: np.ndarray,
+    axis_k: np.ndarray,
     only: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rows, I, H, ess, log count with an action kernel, in O(N² + 125² N).
 
     The O(N²) part is one sparse-times-dense product over the Gram rows.
+    ``Σ_b A[a, b] SG[b, i]`` is taken axis by axis (:func:`_grid_coefficients`).
 
     The weight of sample j for action a factorises as ``K_a[a, a_j] · w_j``,
     so ``Σ_j π_aj G_ij = s_a Σ_b A[a, b] SG[b, i]`` with the per-block sums
@@ -194,6 +221,8 @@ def dense_stats(
         pgram: (M, ≥ max slot + 1) prior-point Gram by slot.
         log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
+        axis_k: (5, 5) the action kernel's factor per grid axis
+            (:func:`~cocreate_ma.agent.actions.axis_kernel`).
         only: Compute this action's row alone (in O(N² + 125 N)); every value
             of a row is computed as for all rows, so its bits are the same.
     """
@@ -214,13 +243,23 @@ def dense_stats(
     pi0, scale = normalise(s, m_rows, log_count, total)
     # SG = W @ G for the (block x slot) weights W: one pass over the Gram rows
     # of the samples used, no gathered copy of them.
-    sg = fx.weighted_row_sums(cols, slots, w, gram, len(blocks))
+    # SG by action (125 rows, empty blocks 0) for the product axis by axis.
+    sg = fx.weighted_row_sums(acts, slots, w, gram, N_ACTIONS)
     if len(slots) < gram.shape[1] or np.any(slots != np.arange(len(slots))):
         sg = sg[:, slots]
     sgp = fx.weighted_row_sums(cols, slots, w, pgram[:, : gram.shape[0]].T, len(blocks))
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
     s_q, s_m = fx.loo_row_sums(
-        fx.matmul(a_mat, sg), scale, a_mat, cols, w, pi0, u_at, log_marg, s.ck
+        fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows), sg),
+        scale,
+        a_mat,
+        cols,
+        w,
+        pi0,
+        u_at,
+        log_marg,
+        s.ck,
+        rows,
     )
     info, entropy = with_prior(s, pi0, qp, s_q, s_m)
     return rows, info, entropy, ess, log_count

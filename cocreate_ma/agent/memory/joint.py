@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import action_kernel
+from cocreate_ma.agent.actions import action_kernel, axis_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
 from cocreate_ma.agent.memory.estimator import dense_stats
@@ -35,6 +35,7 @@ class JointMemory(KernelMemory, variant="joint"):
         super().__init__(config)
         with np.errstate(divide="ignore"):
             self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
+        self._axis_k = axis_kernel(self.config.action_bandwidth)
         # Allocated at the first sample (see _reserve).
         self._gram = np.zeros((0, 0))
         self._pgram = np.zeros((len(self._prior_pts), 0))
@@ -157,6 +158,7 @@ class JointMemory(KernelMemory, variant="joint"):
                 self._pgram,
                 self._log_marg_loo[slots],
                 self._u_at[slots],
+                self._axis_k,
                 only,
             )
             for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
