@@ -3,7 +3,7 @@
 Two memory variants are timed on the same samples (see
 :data:`cocreate_ma.agent.memory.config.MEMORY_VARIANTS`): the agent's default,
 named in ``agent_default`` (today the joint variant, whose action kernel of 0.1
-sits in the conditional as in p(c, a); at most 4 000 samples), and the pooled
+sits in the conditional as in p(c, a); at most 5 000 samples), and the pooled
 variant (``MEMORY_VARIANTS["pooled"]``: exact action match in the conditional,
 the same action kernel on p(c, a) only and I pooled under it; prior weight 1,
 leave-one-out I, twice Scott's bandwidths; capacity raised to N where N
@@ -11,23 +11,23 @@ exceeds it). For each memory size N: two kernel memories (partner and ball
 rule types), each with N random samples (context dim 6, response dim 3,
 actions uniform over the 125), and a habit trace of N increments per memory.
 
-* ``default_decision_ms``: one *decision* with the agent's default memories,
-  for both memories I, trust, ruled, habit and motiv of all 125 actions, then
-  the argmax (median wall time); None where N exceeds that variant's capacity
-  (``default_capacity``). ``default_growth_exponent``: its local exponent k of
-  ``ms ∝ N^k`` from the previous N of the same run.
+* ``decision_ms``: one *decision* with the agent's default memories, for
+  both memories I, trust, ruled, habit and motiv of all 125 actions, then the
+  argmax (median wall time, one thread); None where N exceeds the default's
+  ``capacity``. ``growth_exponent``: its local exponent k of ``ms ∝ N^k``
+  from the previous N of the same run.
 * ``floor_ms``: the memory floor of that decision: for each of the two rule
   types, the median wall time of numpy's ``G @ v`` over one float64 N x N
   matrix (one read of a response Gram), timed in the same run, summed;
-  ``ratio_to_floor = default_decision_ms / floor_ms``.
-* ``default_max_abs_diff``: the largest |ΔI| over the 125 actions of both
-  default memories against :func:`dense_info`, a plain dense numpy
-  evaluation of the same sums (the Gram built anew from the responses, full
-  matrix products, no packing, blocking or caching).
-* ``decision_ms``: the same decision with the pooled variant (median wall
-  time over 80 contexts); ``decision_cpu_ms`` the median process CPU time of
-  the same calls (on a shared machine, wall time also counts the time the
-  process waits for a core).
+  ``ratio_to_floor = decision_ms / floor_ms``.
+* ``max_abs_diff``: the largest |ΔI| over the 125 actions of both default
+  memories against :func:`dense_info`, a plain dense numpy evaluation of the
+  same sums (the Gram built anew from the responses, full matrix products,
+  no packing, blocking or caching).
+* ``pooled_decision_ms``: the same decision with the pooled variant (median
+  wall time over 80 contexts); ``pooled_decision_cpu_ms`` the median process
+  CPU time of the same calls (on a shared machine, wall time also counts the
+  time the process waits for a core); ``pooled_growth_exponent`` its k.
 * ``update_ms``: adding one sample to one pooled memory; ``observe_ms``: what
   the agent does per observation of one rule type: the surprise and
   ``evaluate_action`` of the observed action, then the add (medians of 30).
@@ -40,11 +40,10 @@ actions uniform over the 125), and a habit trace of N increments per memory.
   ``NAIVE_FULL_MAX`` samples it runs on every 25th action of one memory (each
   action's own I, before pooling, which needs all 125) and is scaled to 2 x 125
   actions (``naive_extrapolated``).
-* ``speedup_vs_naive = naive_ms / decision_ms``; ``max_abs_diff``: the
-  largest |ΔI| between the pooled memory and the naive KDEs over what was
-  compared (``compared``). The joint variant is checked against the reference
-  estimator in ``tests/agent/test_density.py``.
-* ``growth_exponent``: the pooled variant's local exponent k.
+* ``speedup_vs_naive = naive_ms / pooled_decision_ms``;
+  ``pooled_max_abs_diff``: the largest |ΔI| between the pooled memory and the
+  naive KDEs over what was compared (``compared``). The joint variant is also
+  checked against the reference estimator in ``tests/agent/test_density.py``.
 
 The agent's products are its own single-threaded kernels
 (:mod:`cocreate_ma.agent.kernels`, no BLAS); scipy's reference runs on one
@@ -302,22 +301,22 @@ def run(n: int, seed: int = 0) -> dict[str, object]:
     diff = max(float(np.max(np.abs(f - v))) for f, v in zip(fast, naive, strict=True))
     return {
         "N": n,
-        "decision_ms": round(decision_ms, 4),
-        "decision_cpu_ms": round(decision_cpu, 4),
+        "decision_ms": None if default_ms is None else round(default_ms, 4),
+        "floor_ms": round(floor, 4),
+        "ratio_to_floor": None if default_ms is None else round(default_ms / floor, 3),
+        "max_abs_diff": default_diff,
+        "agent_default": next(k for k, v in MEMORY_VARIANTS.items() if v == agent_memory),
+        "capacity": agent_memory.capacity,
+        "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",
+        "pooled_decision_ms": round(decision_ms, 4),
+        "pooled_decision_cpu_ms": round(decision_cpu, 4),
         "update_ms": round(update_ms, 4),
         "observe_ms": round(observe_ms, 4),
         "naive_ms": round(naive_ms, 1),
         "speedup_vs_naive": round(naive_ms / decision_ms, 1),
-        "max_abs_diff": diff,
+        "pooled_max_abs_diff": diff,
         "compared": compared,
         "naive_extrapolated": not full,
-        "agent_default": next(k for k, v in MEMORY_VARIANTS.items() if v == agent_memory),
-        "default_decision_ms": None if default_ms is None else round(default_ms, 4),
-        "floor_ms": round(floor, 4),
-        "ratio_to_floor": None if default_ms is None else round(default_ms / floor, 3),
-        "default_max_abs_diff": default_diff,
-        "default_capacity": agent_memory.capacity,
-        "decision_includes": "2 memories x 125 actions: I, trust, ruled, habit, motiv, argmax",
     }
 
 
@@ -346,7 +345,7 @@ def main() -> None:
         for n in sizes:
             row = run(n)
             row["growth_exponent"] = growth_exponent(previous, row)
-            row["default_growth_exponent"] = growth_exponent(previous, row, "default_decision_ms")
+            row["pooled_growth_exponent"] = growth_exponent(previous, row, "pooled_decision_ms")
             print(json.dumps(row), flush=True)
             previous = row
 

@@ -11,18 +11,18 @@ from helpers import load_benchmark
 def test_decision_benchmark_runs_and_agrees_with_naive() -> None:
     bench = load_benchmark("decision")
     row = bench.run(300)
-    keys = ("N", "decision_ms", "update_ms", "observe_ms", "naive_ms", "speedup_vs_naive")
-    for key in (*keys, "max_abs_diff"):
+    keys = ("N", "pooled_decision_ms", "update_ms", "observe_ms", "naive_ms", "speedup_vs_naive")
+    for key in (*keys, "pooled_max_abs_diff"):
         assert key in row
-    # The default memory's pooled I of every action, both memories, against scipy.
-    assert row["N"] == 300 and row["max_abs_diff"] < 1e-9 and not row["naive_extrapolated"]
+    # The pooled I of every action, both memories, against scipy.
+    assert row["N"] == 300 and row["pooled_max_abs_diff"] < 1e-9 and not row["naive_extrapolated"]
     assert row["compared"].startswith("pooled I, 125 actions")
     # The agent's default memory is timed too, up to its capacity.
-    assert row["agent_default"] == "joint" and row["default_capacity"] == 5000
-    assert row["default_decision_ms"] is not None and math.isfinite(row["default_decision_ms"])
+    assert row["agent_default"] == "joint" and row["capacity"] == 5000
+    assert row["decision_ms"] is not None and math.isfinite(row["decision_ms"])
     # Its indices against a plain dense numpy evaluation, and its time over the memory floor.
-    assert row["default_max_abs_diff"] < 1e-9
-    ratio = row["default_decision_ms"] / row["floor_ms"]
+    assert row["max_abs_diff"] < 1e-9
+    ratio = row["decision_ms"] / row["floor_ms"]
     assert row["floor_ms"] > 0 and row["ratio_to_floor"] == pytest.approx(ratio, rel=0.01)
     assert bench.SIZES == (1000, 2000, 4000, 5000, 10_000, 20_000)
 
@@ -31,7 +31,7 @@ def test_decision_benchmark_extrapolates_above_the_naive_limit() -> None:
     bench = load_benchmark("decision")
     bench.NAIVE_FULL_MAX = 100  # the large-N path, on a small memory
     row = bench.run(150)
-    assert row["naive_extrapolated"] and row["max_abs_diff"] < 1e-9
+    assert row["naive_extrapolated"] and row["pooled_max_abs_diff"] < 1e-9
     assert row["compared"] == "own I, 5 actions, one memory"
 
 

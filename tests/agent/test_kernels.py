@@ -206,3 +206,24 @@ def test_grid_product_passes_axis_by_axis_in_order() -> None:
         k1[np.arange(125) % 5], k1[(np.arange(125) // 5) % 5], k1[np.arange(125) // 25] * ones, x
     )
     assert np.max(np.abs(got - k @ x)) < 1e-12 * np.max(np.abs(x))
+
+
+def test_tiled_block_sums_are_the_full_matrix_rows_summed_in_order() -> None:
+    n = 3 * fx.TILE + 17
+    g = RNG.normal(size=(n, n))
+    g = g + g.T
+    tiles = np.zeros((fx.n_tiles(n + 40), fx.TILE, fx.TILE))
+    fx.tiled_set_lines(tiles, np.arange(n), g)
+    assert np.array_equal(fx.tiled_to_dense(tiles, n), g)
+    labels, w = RNG.integers(0, 6, n), RNG.uniform(size=n)
+    labels[::7], w[::7] = 6, 0.0  # left out: the scratch row
+    want = np.zeros((6, n))
+    for j in range(n):
+        if labels[j] < 6:
+            want[labels[j]] = want[labels[j]] + w[j] * g[j]
+    assert np.array_equal(fx.tiled_block_sums(tiles, labels, w, 6), want)
+    # One line set again (a sample replaced): row and column together.
+    line = RNG.normal(size=n)
+    fx.tiled_set_lines(tiles, np.array([5]), line[None, :])
+    g[5, :], g[:, 5] = line, line
+    assert np.array_equal(fx.tiled_to_dense(tiles, n), g)

@@ -20,6 +20,9 @@ package:
   BLAS (:mod:`~cocreate_ma.agent.kernels.products`); :func:`grid_product`
   applies a kernel that factorises over the action grid axis by axis, each
   pass's five terms in order (:mod:`~cocreate_ma.agent.kernels.grid`).
+* :func:`tiled_block_sums` sums a symmetric matrix's rows by label from
+  its lower triangle's tiles, each output's terms in ascending order
+  (:mod:`~cocreate_ma.agent.kernels.tiles`).
 * :func:`loo_row_sums` is the joint estimator's element-wise work and its
   ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`).
 
@@ -49,8 +52,16 @@ from cocreate_ma.agent.kernels.products import (
     weighted_row_sums,
 )
 from cocreate_ma.agent.kernels.rows import loo_row_sums
+from cocreate_ma.agent.kernels.tiles import (
+    TILE,
+    n_tiles,
+    tiled_block_sums,
+    tiled_set_lines,
+    tiled_to_dense,
+)
 
 __all__ = [
+    "TILE",
     "X",
     "batched_matvec",
     "exp",
@@ -62,9 +73,13 @@ __all__ = [
     "loo_row_sums",
     "matmul",
     "matvec",
+    "n_tiles",
     "packed_symv",
     "power",
     "symv",
     "tanh",
+    "tiled_block_sums",
+    "tiled_set_lines",
+    "tiled_to_dense",
     "weighted_row_sums",
 ]

@@ -194,7 +194,7 @@ def dense_stats(
     slots: np.ndarray,
     acts: np.ndarray,
     log_ka: np.ndarray,
-    gram: np.ndarray,
+    gram_sums: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
     pgram: np.ndarray,
     log_marg: np.ndarray,
     u_at: np.ndarray,
@@ -214,10 +214,12 @@ def dense_stats(
     Args:
         s: The memory's constants.
         ev: (n,) log context weights of the valid samples.
-        slots: (n,) their slots (rows and columns of ``gram``).
+        slots: (n,) their slots (rows and columns of the Gram matrix).
         acts: (n,) their actions.
         log_ka: (125, 125) log action kernel.
-        gram: (≥ max slot + 1, ≥ max slot + 1) response Gram by slot.
+        gram_sums: Maps ``(acts, slots, w)`` to the block sums ``SG`` (125, n):
+            ``SG[b, k] = Σ_{j: acts_j = b} w_j G[slots_j, slots_k]``, the ``j``
+            in ascending order (one pass over the response Gram).
         pgram: (M, ≥ max slot + 1) prior-point Gram by slot.
         log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
@@ -241,13 +243,10 @@ def dense_stats(
     log_count = m_rows + fx.log(total)
     ess = total**2 / fx.matvec(a_mat * a_mat, u_sq)
     pi0, scale = normalise(s, m_rows, log_count, total)
-    # SG = W @ G for the (block x slot) weights W: one pass over the Gram rows
-    # of the samples used, no gathered copy of them.
-    # SG by action (125 rows, empty blocks 0) for the product axis by axis.
-    sg = fx.weighted_row_sums(acts, slots, w, gram, N_ACTIONS)
-    if len(slots) < gram.shape[1] or np.any(slots != np.arange(len(slots))):
-        sg = sg[:, slots]
-    sgp = fx.weighted_row_sums(cols, slots, w, pgram[:, : gram.shape[0]].T, len(blocks))
+    # SG = W @ G for the (block x slot) weights W, by action (125 rows, empty
+    # blocks 0) for the product axis by axis.
+    sg = gram_sums(acts, slots, w)
+    sgp = fx.weighted_row_sums(cols, slots, w, pgram.T, len(blocks))
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
     s_q, s_m = fx.loo_row_sums(
         fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows), sg),

@@ -3,9 +3,11 @@
 A Gaussian of ``action_bandwidth`` over the actions' grid postures weights
 every sample for every action, in the conditional p(r|c, a) as well as in
 p(c, a): an action near a contingent one inherits some of its I. The response
-Gram matrix of all samples is dense and cached (O(N²) memory, hence
-``capacity <= 6000``), and a decision uses the factorisation of
-:func:`~cocreate_ma.agent.memory.estimator.dense_stats`: O(N² + 125² N).
+Gram matrix of all samples is cached as the tiles of its lower triangle
+(:func:`~cocreate_ma.agent.kernels.tiled_block_sums`; O(N²) memory, 4 N²
+bytes, hence ``capacity <= 6000``), and a decision uses the factorisation of
+:func:`~cocreate_ma.agent.memory.estimator.dense_stats`: one pass over the
+tiles and O(3 · 5 · 125 N) for the action kernel.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import action_kernel, axis_kernel
+from cocreate_ma.agent.actions import N_ACTIONS, action_kernel, axis_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
 from cocreate_ma.agent.memory.estimator import dense_stats
@@ -36,8 +38,9 @@ class JointMemory(KernelMemory, variant="joint"):
         with np.errstate(divide="ignore"):
             self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
         self._axis_k = axis_kernel(self.config.action_bandwidth)
-        # Allocated at the first sample (see _reserve).
-        self._gram = np.zeros((0, 0))
+        # The response Gram as the lower triangle's tiles (fx.tiled_block_sums),
+        # allocated at the first sample (see _reserve).
+        self._tiles = np.zeros((0, fx.TILE, fx.TILE))
         self._pgram = np.zeros((len(self._prior_pts), 0))
         # The last evaluate's context and (I, H, ess) of every action, until
         # the samples change: evaluate_action at that context reads them.
@@ -46,31 +49,36 @@ class JointMemory(KernelMemory, variant="joint"):
     def _reserve(self, hi: int) -> None:
         # The whole capacity at once, never grown by a copy: its pages are
         # zero-filled on first write, so the resident size follows the samples
-        # held (rows written so far), and no old and new Gram coexist.
-        if hi <= len(self._gram):
+        # held (the tile rows written so far), and no old and new Gram coexist.
+        if fx.n_tiles(hi) <= len(self._tiles):
             return
         cap = self.config.capacity
-        self._gram = np.zeros((cap, cap))
+        self._tiles = np.zeros((fx.n_tiles(cap), fx.TILE, fx.TILE))
         self._pgram = np.zeros((len(self._prior_pts), cap))
 
     def __getstate__(self) -> dict[str, Any]:
         """The state to pickle: the written part of the Gram matrices only."""
         state = self.__dict__.copy()
         hi = self._hi
-        state["_gram"] = self._gram[:hi, :hi].copy()
+        state["_tiles"] = self._tiles[: fx.n_tiles(hi)].copy()
         state["_pgram"] = self._pgram[:, :hi].copy()
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         """Restore a pickled state, the Gram matrices at full capacity again."""
-        gram, pgram = state.pop("_gram"), state.pop("_pgram")
+        tiles, pgram = state.pop("_tiles"), state.pop("_pgram")
         self.__dict__.update(state)
-        self._gram, self._pgram = np.zeros((0, 0)), np.zeros((len(self._prior_pts), 0))
-        hi = len(gram)
+        self._tiles = np.zeros((0, fx.TILE, fx.TILE))
+        self._pgram = np.zeros((len(self._prior_pts), 0))
+        hi = self._hi
         if hi:
             self._reserve(hi)
-            self._gram[:hi, :hi] = gram
+            self._tiles[: len(tiles)] = tiles
             self._pgram[:, :hi] = pgram
+
+    def gram(self) -> np.ndarray:
+        """The cached response Gram matrix by slot, (hi, hi), as a dense copy."""
+        return fx.tiled_to_dense(self._tiles, self._hi)
 
     # ------------------------------------------------------------------ hooks
 
@@ -80,29 +88,37 @@ class JointMemory(KernelMemory, variant="joint"):
         self._reserve(hi)
         row = gram_rows(self._zr[:hi], self._zr[slot : slot + 1])[0]
         row[~self._valid[:hi]] = 0.0
-        self._gram[slot, :hi] = row
-        self._gram[:hi, slot] = row
+        fx.tiled_set_lines(self._tiles, np.array([slot]), row[None, :])
         self._pgram[:, slot] = prior_row
 
     def _removed(self, slot: int) -> None:
         self._memo = None
-        hi = self._hi
-        self._gram[slot, :hi] = 0.0
-        self._gram[:hi, slot] = 0.0
+        fx.tiled_set_lines(self._tiles, np.array([slot]), np.zeros((1, self._hi)))
         self._pgram[:, slot] = 0.0
 
     def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
         self._memo = None
         self._reserve(self._hi)
-        self._gram[start:stop, : self._hi] = rows
+        fx.tiled_set_lines(self._tiles, np.arange(start, stop), rows)
 
     def _refill(self, prior_gram: np.ndarray) -> None:
         self._memo = None
         hi, valid = self._hi, self._valid[: self._hi]
         self._reserve(hi)
-        self._gram[:hi, :hi][:, ~valid] = 0.0
-        self._gram[:hi, :hi][~valid, :] = 0.0
+        gone = np.flatnonzero(~valid)
+        if len(gone):
+            fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
         self._pgram[:, :hi] = prior_gram
+
+    def _gram_sums(self, acts: np.ndarray, slots: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Block sums over the valid samples ``slots`` (see ``dense_stats``)."""
+        hi = self._hi
+        labels = np.full(hi, N_ACTIONS, dtype=np.intp)
+        labels[slots] = acts
+        weights = np.zeros(hi)
+        weights[slots] = w
+        sg = fx.tiled_block_sums(self._tiles, labels, weights, N_ACTIONS)
+        return sg if len(slots) == hi else sg[:, slots]
 
     def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
         hi = self._hi
@@ -154,8 +170,8 @@ class JointMemory(KernelMemory, variant="joint"):
                 slots,
                 self._a[slots],
                 self._log_ka,
-                self._gram[:, : self._hi],
-                self._pgram,
+                self._gram_sums,
+                self._pgram[:, : self._hi],
                 self._log_marg_loo[slots],
                 self._u_at[slots],
                 self._axis_k,
