@@ -5,7 +5,7 @@ indices need the weight ``π_ri``, the leave-one-out conditional density
 ``q_ri`` at the entry's response, ``log q_ri``, and two sums over the row.
 :func:`loo_row_sums` computes them element by element, without an (R, n)
 temporary per step: the operations of every element are the ones written
-out in ``_row`` (each rounded as IEEE 754 requires), and each row's sums run
+out in ``_fill`` (each rounded as IEEE 754 requires), and each row's sums run
 over ``i`` in ascending order, so the result does not depend on the vector
 width, the CPU or how many rows are computed in one call.
 """
@@ -39,7 +39,7 @@ def _log_normal(x: float) -> float:
 
 
 @jit
-def _row(
+def _fill(
     r: int,
     qr: np.ndarray,
     scale: np.ndarray,
@@ -48,12 +48,12 @@ def _row(
     w: np.ndarray,
     pi0: np.ndarray,
     u_at: np.ndarray,
-    log_marg: np.ndarray,
     ck: float,
     pi_buf: np.ndarray,
     lq_buf: np.ndarray,
-) -> tuple[float, float]:
-    # Short loops of one kind each, so that each vectorises.
+) -> None:
+    # Row r's π and log q into the buffers; short loops of one kind each, so
+    # that each vectorises.
     sr, p0r = scale[r], pi0[r]
     ar = a_mat[r]
     n = len(w)
@@ -78,12 +78,6 @@ def _row(
     else:
         for i in range(n):
             lq_buf[i] = _log_normal(lq_buf[i])
-    s_q = 0.0
-    s_m = 0.0
-    for i in range(n):
-        s_q += pi_buf[i] * lq_buf[i]
-        s_m += pi_buf[i] * log_marg[i]
-    return s_q, s_m
 
 
 @jit
@@ -101,12 +95,38 @@ def _rows(
     out: np.ndarray,
 ) -> None:
     n = len(w)
-    pi_buf = np.empty(n)
-    lq_buf = np.empty(n)
-    for r in range(len(q_rows)):
-        out[0, r], out[1, r] = _row(
-            r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, log_marg, ck, pi_buf, lq_buf
-        )
+    n_rows = len(q_rows)
+    pi_buf = np.empty((4, n))
+    lq_buf = np.empty((4, n))
+    # Four rows at a time: eight ordered sums in flight instead of two.
+    for r0 in range(0, n_rows - n_rows % 4, 4):
+        for k in range(4):
+            r = r0 + k
+            _fill(r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[k], lq_buf[k])
+        p0, p1, p2, p3 = pi_buf[0], pi_buf[1], pi_buf[2], pi_buf[3]
+        l0, l1, l2, l3 = lq_buf[0], lq_buf[1], lq_buf[2], lq_buf[3]
+        q0 = q1 = q2 = q3 = 0.0
+        m0 = m1 = m2 = m3 = 0.0
+        for i in range(n):
+            lm = log_marg[i]
+            q0 += p0[i] * l0[i]
+            q1 += p1[i] * l1[i]
+            q2 += p2[i] * l2[i]
+            q3 += p3[i] * l3[i]
+            m0 += p0[i] * lm
+            m1 += p1[i] * lm
+            m2 += p2[i] * lm
+            m3 += p3[i] * lm
+        out[0, r0], out[0, r0 + 1], out[0, r0 + 2], out[0, r0 + 3] = q0, q1, q2, q3
+        out[1, r0], out[1, r0 + 1], out[1, r0 + 2], out[1, r0 + 3] = m0, m1, m2, m3
+    for r in range(n_rows - n_rows % 4, n_rows):
+        _fill(r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[0], lq_buf[0])
+        s_q = 0.0
+        s_m = 0.0
+        for i in range(n):
+            s_q += pi_buf[0, i] * lq_buf[0, i]
+            s_m += pi_buf[0, i] * log_marg[i]
+        out[0, r], out[1, r] = s_q, s_m
 
 
 def loo_row_sums(
