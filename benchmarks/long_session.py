@@ -20,10 +20,10 @@ first simulated minute and every ``--every``-th, with these columns:
   with no sample added since, reads that evaluate's values instead);
 - ``floor_s_this_min``: those reads at the memory floor: for each, the
   time numpy's ``G @ v`` takes over a float64 matrix of that memory's N,
-  timed at the start of the run (N = 500, 1 000, ..., 5 000) and
-  interpolated in N²;
+  timed at the start of the run (N = 500, 1 000, ..., 5 000; the least of
+  15 calls) and interpolated in N²;
 - ``rss_mib`` and ``peak_mib``: the process's resident memory (VmRSS) and
-  its peak so far (VmHWM);
+  its peak so far (VmHWM, reset after the floor's matrices are freed);
 - ``samples``: what each agent's memories hold (``seat:rule=N``).
 
 At the end: the trajectory's size on disk and the peak. Linux only (reads
@@ -33,6 +33,7 @@ At the end: the trajectory's size on disk and the peak. Linux only (reads
 from __future__ import annotations
 
 import argparse
+import contextlib
 import tempfile
 import time
 from collections.abc import Callable
@@ -56,8 +57,13 @@ def _status_mib(field: str) -> float:
     raise KeyError(field)
 
 
-def floor_table(sizes: tuple[int, ...] = FLOOR_SIZES, reps: int = 9) -> dict[int, float]:
-    """N -> median seconds of numpy's ``G @ v`` over one float64 N x N matrix."""
+def floor_table(sizes: tuple[int, ...] = FLOOR_SIZES, reps: int = 15) -> dict[int, float]:
+    """N -> least seconds of numpy's ``G @ v`` over one float64 N x N matrix, of ``reps``.
+
+    The least, not the median: on a shared machine the median carries the
+    other processes' load, which the agent's own time then does not have to
+    beat (the floor is the read alone).
+    """
     from threadpoolctl import threadpool_limits
 
     rng = np.random.default_rng(0)
@@ -71,8 +77,14 @@ def floor_table(sizes: tuple[int, ...] = FLOOR_SIZES, reps: int = 9) -> dict[int
                 t0 = time.perf_counter()
                 g @ v
                 times.append(time.perf_counter() - t0)
-            out[n] = float(np.median(times))
+            out[n] = float(np.min(times))
     return out
+
+
+def reset_peak() -> None:
+    """Reset VmHWM to the current RSS (``clear_refs`` 5), so freed matrices do not count."""
+    with contextlib.suppress(OSError):
+        Path("/proc/self/clear_refs").write_text("5")
 
 
 def floor_s(table: dict[int, float], n: int) -> float:
@@ -153,6 +165,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, help="run directory (default: a temporary one)")
     args = parser.parse_args(argv)
     meter = _Meter(floor_table())
+    reset_peak()
     spec = scenario.load(args.scenario)
     env = spec.make_env(duration_s=args.minutes * 60)
     players = spec.make_players()
