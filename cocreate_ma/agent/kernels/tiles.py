@@ -11,16 +11,27 @@ from the tiles in one pass: a tile ``(I, J)`` adds its rows to the columns of
 tile-column ``J`` (part 1) and, off the diagonal, its columns to the columns
 of tile-row ``I`` (part 2). Taking the tiles by ``I`` ascending, then ``J``
 ascending, every output's terms arrive in ascending ``j``, so the result is
-bitwise that of summing the full matrix's rows in order.
+bitwise that of summing the full matrix's rows in order. While a tile is
+summed, the pass asks the memory for a tile further on (a prefetch hint,
+which changes no value).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any, cast
+
 import numpy as np
+from llvmlite import ir  # type: ignore[import-untyped]
+from numba.core import cgutils as _cgutils
+from numba.core import types
+from numba.extending import intrinsic
 
 from cocreate_ma.agent.kernels.jit import jit
 
 __all__ = ["TILE", "n_tiles", "tiled_block_sums", "tiled_set_lines", "tiled_to_dense"]
+
+cgutils: Any = _cgutils  # numba's code-generation helpers carry no types
 
 #: Tile side: a tile (32 KiB) stays in a core's L1 cache while its columns are read.
 TILE = 64
@@ -60,9 +71,37 @@ def tiled_set_lines(gt: np.ndarray, idx: np.ndarray, rows: np.ndarray) -> None:
     )
 
 
+def _prefetch_intrinsic(
+    typingctx: object, arr: types.Type, idx: types.Type
+) -> tuple[object, object]:
+    """Hint the CPU to bring ``arr[idx]``'s cache line in (no effect on any value)."""
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = builder.bitcast(ptr, ir.IntType(8).as_pointer())
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p.type, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        # read, keep in all cache levels, data cache
+        builder.call(fn, [i8p, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, idx), codegen
+
+
+# Called from compiled code only.
+_prefetch: Callable[[np.ndarray, int], None] = cast(Any, intrinsic(_prefetch_intrinsic))
+#: Tiles ahead that a tile's pass asks the memory for (while its columns are summed).
+_AHEAD = 2
+
+
 @jit
 def _block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     out[:, :] = 0.0
+    flat = gt.reshape(-1)
+    size = flat.size
     nt = len(w) // TILE
     for ti in range(nt):
         i0 = ti * TILE
@@ -70,6 +109,9 @@ def _block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, out: np.ndarr
         for tj in range(ti + 1):
             j0 = tj * TILE
             t = gt[base + tj]
+            # The tile _AHEAD on, one of its rows per row or column of this one
+            # (the hardware's prefetcher alone leaves the loads waiting).
+            ahead = (base + tj + _AHEAD) * TILE * TILE
             # Part 1: the tile's rows (samples i0 + k) into columns j0 ... j0 + T.
             for k in range(TILE):
                 c = w[i0 + k]
@@ -77,11 +119,17 @@ def _block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, out: np.ndarr
                 tr = t[k]
                 for j in range(TILE):
                     o[j] = o[j] + c * tr[j]
+                if tj == ti and ahead + k * TILE < size:
+                    for q in range(0, TILE, 8):
+                        _prefetch(flat, ahead + k * TILE + q)
             if tj < ti:
                 # Part 2: its columns (samples j0 + j) into columns i0 ... i0 + T.
                 for j in range(TILE):
                     c = w[j0 + j]
                     o = out[labels[j0 + j], i0 : i0 + TILE]
+                    if ahead + j * TILE < size:
+                        for q in range(0, TILE, 8):
+                            _prefetch(flat, ahead + j * TILE + q)
                     for k in range(TILE):
                         o[k] = o[k] + c * t[k, j]
 
