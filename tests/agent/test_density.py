@@ -24,6 +24,8 @@ VARIANTS = (
     ("exact", EXACT, {}),
     ("pooled", POOLED, {"pool_bandwidth": 0.1}),
     ("joint", {"action_bandwidth": 0.15}, {"action_bandwidth": 0.15}),
+    # Far actions' shifts too far apart for the product axis by axis: the 125 x B one.
+    ("joint_narrow", {"action_bandwidth": 0.03}, {"action_bandwidth": 0.03}),
 )
 
 
@@ -80,6 +82,8 @@ def test_fast_agrees_with_reference(
     mem = _fill(cfg, c, a, r)
     # Pooling needs every action's I; the others are spot-checked.
     only = list(range(N_ACTIONS)) if variant == "pooled" else [0, 1, 2, 3, 4, 5, 6, 30, 124]
+    if variant == "joint_narrow":
+        only = only[:-1]  # the reference's unshifted weights underflow at action 124
     for query in rng.random((2, 2)):
         got = mem.evaluate(query)
         ref = reference_stats(

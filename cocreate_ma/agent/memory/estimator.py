@@ -163,19 +163,24 @@ def _block_margins(
     return m_b, blocks, big, rows, m_rows[rows]
 
 
+#: Widest range of the rows' shifts ``M - m_a`` that the product axis by axis takes.
+_GRID_RANGE = 600.0
+
+
 def _grid_coefficients(
-    axis_k: np.ndarray, m_b: np.ndarray, rows: np.ndarray, m_rows: np.ndarray
+    axis_k: np.ndarray, m_b: np.ndarray, rows: np.ndarray, m_rows: np.ndarray, top: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The three passes' coefficients of ``Σ_b exp(log K[a, b] + m_b - m_a) SG[b]``.
 
     With ``K = K1 ⊗ K1 ⊗ K1`` that is ``exp(M - m_a) Σ_b K[a, b] (exp(m_b - M)
-    SG[b])`` for the largest block maximum ``M``: the block factors go into the
-    first pass, the row factors into the last. A block more than ~700 below
-    ``M`` underflows to 0; its terms are below e^-600 of the row's largest
-    (``m_a ≥ M + min log K``), far below the sum's rounding.
+    SG[b])`` for the largest block maximum ``M`` (``top``): the block factors
+    go into the first pass, the row factors into the last. With every
+    ``M - m_a ≤`` :data:`_GRID_RANGE`, a row's largest term (its block ``b*``
+    has ``m_b* ≥ m_a``) stays a normal number, and a block that underflows
+    (``m_b < M - 708``) has terms below e^-108 of it, far below the sum's
+    rounding.
     """
     finite = m_b > -np.inf
-    top = float(m_b[finite].max())
     s_b = np.zeros(N_ACTIONS)
     s_b[finite] = fx.exp(m_b[finite] - top)
     t_a = np.zeros(N_ACTIONS)
@@ -229,6 +234,9 @@ def dense_stats(
             of a row is computed as for all rows, so its bits are the same.
     """
     m_b, blocks, big, rows, m_rows = _block_margins(ev, acts, log_ka)
+    # Decided on all rows, so that one row alone takes the same path.
+    top = float(m_b[blocks].max())
+    by_axis = len(rows) > 0 and top - float(m_rows.min()) <= _GRID_RANGE
     if only is not None:
         keep = rows == only
         rows, m_rows = rows[keep], m_rows[keep]
@@ -248,8 +256,14 @@ def dense_stats(
     sg = gram_sums(acts, slots, w)
     sgp = fx.weighted_row_sums(cols, slots, w, pgram.T, len(blocks))
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
+    if by_axis:
+        q = fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows, top), sg)
+        q_rows = rows
+    else:
+        # Shifts too far apart for one common scale: the 125 x B product.
+        q, q_rows = fx.matmul(a_mat, sg[blocks]), np.arange(len(rows))
     s_q, s_m = fx.loo_row_sums(
-        fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows), sg),
+        q,
         scale,
         a_mat,
         cols,
@@ -258,7 +272,7 @@ def dense_stats(
         u_at,
         log_marg,
         s.ck,
-        rows,
+        q_rows,
     )
     info, entropy = with_prior(s, pi0, qp, s_q, s_m)
     return rows, info, entropy, ess, log_count
