@@ -111,7 +111,8 @@ def _block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, out: np.ndarr
             t = gt[base + tj]
             # The tile _AHEAD on, one of its rows per row or column of this one
             # (the hardware's prefetcher alone leaves the loads waiting).
-            ahead = (base + tj + _AHEAD) * TILE * TILE
+            here = (base + tj) * TILE * TILE
+            ahead = here + _AHEAD * TILE * TILE
             # Part 1: the tile's rows (samples i0 + k) into columns j0 ... j0 + T.
             for k in range(TILE):
                 c = w[i0 + k]
@@ -130,8 +131,9 @@ def _block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, out: np.ndarr
                     if ahead + j * TILE < size:
                         for q in range(0, TILE, 8):
                             _prefetch(flat, ahead + j * TILE + q)
+                    # A constant stride, so that the column is read with gathers.
                     for k in range(TILE):
-                        o[k] = o[k] + c * t[k, j]
+                        o[k] = o[k] + c * flat[here + j + k * TILE]
 
 
 def tiled_block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, n_rows: int) -> np.ndarray:
