@@ -21,16 +21,27 @@ _TILE = 256
 
 
 @jit
-def _pass(coef: np.ndarray, src: np.ndarray, dst: np.ndarray, stride: int, w: int) -> None:
-    # dst[r] = ((((0 + c[r, 0] src[s0]) + c[r, 1] src[s1]) + ...) + c[r, 4] src[s4]) with
-    # s_k the row of r with its digit of this axis set to k.
+def _pass(
+    coef: np.ndarray,
+    src: np.ndarray,
+    s0: int,
+    dst: np.ndarray,
+    d0: int,
+    stride: int,
+    w: int,
+) -> None:
+    # dst[r, d0 + j] = ((((c[r, 0] src[s_0, s0 + j] + c[r, 1] src[s_1, s0 + j]) + ...)
+    # with s_k the row of r with its digit of this axis set to k.
     for r in range(125):
         digit = (r // stride) % 5
         base = r - digit * stride
         c0, c1, c2, c3, c4 = coef[r, 0], coef[r, 1], coef[r, 2], coef[r, 3], coef[r, 4]
-        x0, x1, x2 = src[base], src[base + stride], src[base + 2 * stride]
-        x3, x4 = src[base + 3 * stride], src[base + 4 * stride]
-        o = dst[r]
+        x0 = src[base, s0 : s0 + w]
+        x1 = src[base + stride, s0 : s0 + w]
+        x2 = src[base + 2 * stride, s0 : s0 + w]
+        x3 = src[base + 3 * stride, s0 : s0 + w]
+        x4 = src[base + 4 * stride, s0 : s0 + w]
+        o = dst[r, d0 : d0 + w]
         for j in range(w):
             v = c0 * x0[j]
             v = v + c1 * x1[j]
@@ -43,22 +54,16 @@ def _pass(coef: np.ndarray, src: np.ndarray, dst: np.ndarray, stride: int, w: in
 def _grid_product(
     c3: np.ndarray, c2: np.ndarray, c1: np.ndarray, x: np.ndarray, out: np.ndarray
 ) -> None:
+    # Tile by tile: the first pass reads x, the last writes out, the two
+    # buffers between them stay in cache.
     n = x.shape[1]
-    src = np.empty((125, _TILE))
     mid = np.empty((125, _TILE))
     last = np.empty((125, _TILE))
     for j0 in range(0, n, _TILE):
-        j1 = min(j0 + _TILE, n)
-        w = j1 - j0
-        for r in range(125):
-            for j in range(w):
-                src[r, j] = x[r, j0 + j]
-        _pass(c3, src, mid, 1, w)
-        _pass(c2, mid, last, 5, w)
-        _pass(c1, last, src, 25, w)
-        for r in range(125):
-            for j in range(w):
-                out[r, j0 + j] = src[r, j]
+        w = min(j0 + _TILE, n) - j0
+        _pass(c3, x, j0, mid, 0, 1, w)
+        _pass(c2, mid, 0, last, 0, 5, w)
+        _pass(c1, last, 0, out, j0, 25, w)
 
 
 def grid_product(c3: np.ndarray, c2: np.ndarray, c1: np.ndarray, x: np.ndarray) -> np.ndarray:
