@@ -225,7 +225,7 @@ def dense_stats(
         gram_sums: Maps ``(acts, slots, w)`` to the block sums ``SG`` (125, n):
             ``SG[b, k] = Σ_{j: acts_j = b} w_j G[slots_j, slots_k]``, the ``j``
             in ascending order (one pass over the response Gram).
-        pgram: (M, ≥ max slot + 1) prior-point Gram by slot.
+        pgram: (≥ max slot + 1, M) prior-point Gram by slot (a row per slot).
         log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
         axis_k: (5, 5) the action kernel's factor per grid axis
@@ -254,7 +254,7 @@ def dense_stats(
     # SG = W @ G for the (block x slot) weights W, by action (125 rows, empty
     # blocks 0) for the product axis by axis.
     sg = gram_sums(acts, slots, w)
-    sgp = fx.weighted_row_sums(cols, slots, w, pgram.T, len(blocks))
+    sgp = fx.weighted_row_sums(cols, slots, w, pgram, len(blocks))
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
     args = (scale, a_mat, cols, w, pi0, u_at, log_marg, s.ck)
     if by_axis:

@@ -41,7 +41,8 @@ class JointMemory(KernelMemory, variant="joint"):
         # The response Gram as the lower triangle's tiles (fx.tiled_block_sums),
         # allocated at the first sample (see _reserve).
         self._tiles = np.zeros((0, fx.TILE, fx.TILE))
-        self._pgram = np.zeros((len(self._prior_pts), 0))
+        # The prior-point Gram by sample (rows contiguous for the block sums).
+        self._pgram = np.zeros((0, len(self._prior_pts)))
         # The last evaluate's context and (I, H, ess) of every action, until
         # the samples change: evaluate_action at that context reads them.
         self._memo: tuple[bytes, np.ndarray] | None = None
@@ -54,14 +55,14 @@ class JointMemory(KernelMemory, variant="joint"):
             return
         cap = self.config.capacity
         self._tiles = np.zeros((fx.n_tiles(cap), fx.TILE, fx.TILE))
-        self._pgram = np.zeros((len(self._prior_pts), cap))
+        self._pgram = np.zeros((cap, len(self._prior_pts)))
 
     def __getstate__(self) -> dict[str, Any]:
         """The state to pickle: the written part of the Gram matrices only."""
         state = self.__dict__.copy()
         hi = self._hi
         state["_tiles"] = self._tiles[: fx.n_tiles(hi)].copy()
-        state["_pgram"] = self._pgram[:, :hi].copy()
+        state["_pgram"] = self._pgram[:hi].copy()
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -69,12 +70,12 @@ class JointMemory(KernelMemory, variant="joint"):
         tiles, pgram = state.pop("_tiles"), state.pop("_pgram")
         self.__dict__.update(state)
         self._tiles = np.zeros((0, fx.TILE, fx.TILE))
-        self._pgram = np.zeros((len(self._prior_pts), 0))
+        self._pgram = np.zeros((0, len(self._prior_pts)))
         hi = self._hi
         if hi:
             self._reserve(hi)
             self._tiles[: len(tiles)] = tiles
-            self._pgram[:, :hi] = pgram
+            self._pgram[:hi] = pgram
 
     def gram(self) -> np.ndarray:
         """The cached response Gram matrix by slot, (hi, hi), as a dense copy."""
@@ -89,12 +90,12 @@ class JointMemory(KernelMemory, variant="joint"):
         row = gram_rows(self._zr[:hi], self._zr[slot : slot + 1])[0]
         row[~self._valid[:hi]] = 0.0
         fx.tiled_set_lines(self._tiles, np.array([slot]), row[None, :])
-        self._pgram[:, slot] = prior_row
+        self._pgram[slot] = prior_row
 
     def _removed(self, slot: int) -> None:
         self._memo = None
         fx.tiled_set_lines(self._tiles, np.array([slot]), np.zeros((1, self._hi)))
-        self._pgram[:, slot] = 0.0
+        self._pgram[slot] = 0.0
 
     def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
         self._memo = None
@@ -108,7 +109,7 @@ class JointMemory(KernelMemory, variant="joint"):
         gone = np.flatnonzero(~valid)
         if len(gone):
             fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
-        self._pgram[:, :hi] = prior_gram
+        self._pgram[:hi] = prior_gram.T
 
     def _gram_sums(self, acts: np.ndarray, slots: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Block sums over the valid samples ``slots`` (see ``dense_stats``)."""
@@ -171,7 +172,7 @@ class JointMemory(KernelMemory, variant="joint"):
                 self._a[slots],
                 self._log_ka,
                 self._gram_sums,
-                self._pgram[:, : self._hi],
+                self._pgram[: self._hi],
                 self._log_marg_loo[slots],
                 self._u_at[slots],
                 self._axis_k,
