@@ -227,17 +227,3 @@ def test_tiled_block_sums_are_the_full_matrix_rows_summed_in_order() -> None:
     fx.tiled_set_lines(tiles, np.array([5]), line[None, :])
     g[5, :], g[:, 5] = line, line
     assert np.array_equal(fx.tiled_to_dense(tiles, n), g)
-
-
-def test_grid_loo_row_sums_are_the_two_calls_bitwise() -> None:
-    n = 600  # more than two column tiles and a part
-    sg = RNG.uniform(size=(125, n))
-    coefs = tuple(RNG.uniform(size=(125, 5)) for _ in range(3))
-    rows = np.array([0, 3, 7, 8, 9, 60, 124])
-    scale, pi0 = RNG.uniform(0.1, 1.0, 7), RNG.uniform(0.0, 0.5, 7)
-    a_mat, cols = RNG.uniform(size=(7, 11)), RNG.integers(0, 11, n)
-    w, u_at, log_marg = RNG.uniform(size=n), RNG.uniform(0.0, 2.0, n), RNG.normal(size=n)
-    args = (scale, a_mat, cols, w, pi0, u_at, log_marg, 0.37)
-    want = fx.loo_row_sums(fx.grid_product(*coefs, sg), *args, rows)
-    got = fx.grid_loo_row_sums(coefs, sg, rows, *args)
-    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])

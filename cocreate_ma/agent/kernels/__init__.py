@@ -24,8 +24,7 @@ package:
   its lower triangle's tiles, each output's terms in ascending order
   (:mod:`~cocreate_ma.agent.kernels.tiles`).
 * :func:`loo_row_sums` is the joint estimator's element-wise work and its
-  ordered row sums in one pass; :func:`grid_loo_row_sums` the same fed by
-  :func:`grid_product` tile by tile (:mod:`~cocreate_ma.agent.kernels.rows`).
+  ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -52,7 +51,7 @@ from cocreate_ma.agent.kernels.products import (
     symv,
     weighted_row_sums,
 )
-from cocreate_ma.agent.kernels.rows import grid_loo_row_sums, loo_row_sums
+from cocreate_ma.agent.kernels.rows import loo_row_sums
 from cocreate_ma.agent.kernels.tiles import (
     TILE,
     n_tiles,
@@ -66,7 +65,6 @@ __all__ = [
     "X",
     "batched_matvec",
     "exp",
-    "grid_loo_row_sums",
     "grid_product",
     "log",
     "log1p",

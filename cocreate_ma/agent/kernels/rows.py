@@ -15,10 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from cocreate_ma.agent.kernels.elementwise import _POW2, _bits, _float, _log1, _log_core
-from cocreate_ma.agent.kernels.grid import _TILE, _pass
 from cocreate_ma.agent.kernels.jit import inline, jit
 
-__all__ = ["grid_loo_row_sums", "loo_row_sums"]
+__all__ = ["loo_row_sums"]
 
 _TINY = 1e-300
 _MANT = 0x000FFFFFFFFFFFFF
@@ -43,8 +42,6 @@ def _log_normal(x: float) -> float:
 def _fill(
     r: int,
     qr: np.ndarray,
-    off: int,
-    m: int,
     scale: np.ndarray,
     a_mat: np.ndarray,
     cols: np.ndarray,
@@ -55,84 +52,32 @@ def _fill(
     pi_buf: np.ndarray,
     lq_buf: np.ndarray,
 ) -> None:
-    # Row r's π and log q of entries off ... off + m (qr[i] is entry off + i)
-    # into the buffers; short loops of one kind each, so that each vectorises.
+    # Row r's π and log q into the buffers; short loops of one kind each, so
+    # that each vectorises.
     sr, p0r = scale[r], pi0[r]
     ar = a_mat[r]
-    for i in range(m):
-        pi_buf[i] = (sr * ar[cols[off + i]]) * w[off + i]
-    for i in range(m):
+    n = len(w)
+    for i in range(n):
+        pi_buf[i] = (sr * ar[cols[i]]) * w[i]
+    for i in range(n):
         pi = pi_buf[i]
-        v = ((sr * qr[i]) * ck + p0r * u_at[off + i] - ck * pi) / max(1.0 - pi, _TINY)
+        v = ((sr * qr[i]) * ck + p0r * u_at[i] - ck * pi) / max(1.0 - pi, _TINY)
         lq_buf[i] = max(v, _TINY)
     special = 0
-    for i in range(m):
+    for i in range(n):
         special += int(((_bits(lq_buf[i]) >> 52) & 0xFFF) >= 0x7FF)
     if special:
         # inf or NaN (max() already lifted zeros and negatives): the scalar
         # form for those, as fx.log does.
-        for i in range(m):
+        for i in range(n):
             v = lq_buf[i]
             b = _bits(v)
             lq_buf[i] = (
                 _log1(v, np.uint64(b), _POW2) if ((b >> 52) & 0xFFF) >= 0x7FF else _log_normal(v)
             )
     else:
-        for i in range(m):
+        for i in range(n):
             lq_buf[i] = _log_normal(lq_buf[i])
-
-
-@jit
-def _segment(
-    q: np.ndarray,
-    q_rows: np.ndarray,
-    off: int,
-    m: int,
-    scale: np.ndarray,
-    a_mat: np.ndarray,
-    cols: np.ndarray,
-    w: np.ndarray,
-    pi0: np.ndarray,
-    u_at: np.ndarray,
-    log_marg: np.ndarray,
-    ck: float,
-    out: np.ndarray,
-    pi_buf: np.ndarray,
-    lq_buf: np.ndarray,
-) -> None:
-    # Adds entries off ... off + m (column i of q is entry off + i) to the
-    # running sums out[0], out[1], in order.
-    n_rows = len(q_rows)
-    # Four rows at a time: eight ordered sums in flight instead of two.
-    for r0 in range(0, n_rows - n_rows % 4, 4):
-        for k in range(4):
-            r = r0 + k
-            _fill(
-                r, q[q_rows[r]], off, m, scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[k], lq_buf[k]
-            )
-        p0, p1, p2, p3 = pi_buf[0], pi_buf[1], pi_buf[2], pi_buf[3]
-        l0, l1, l2, l3 = lq_buf[0], lq_buf[1], lq_buf[2], lq_buf[3]
-        q0, q1, q2, q3 = out[0, r0], out[0, r0 + 1], out[0, r0 + 2], out[0, r0 + 3]
-        m0, m1, m2, m3 = out[1, r0], out[1, r0 + 1], out[1, r0 + 2], out[1, r0 + 3]
-        for i in range(m):
-            lm = log_marg[off + i]
-            q0 += p0[i] * l0[i]
-            q1 += p1[i] * l1[i]
-            q2 += p2[i] * l2[i]
-            q3 += p3[i] * l3[i]
-            m0 += p0[i] * lm
-            m1 += p1[i] * lm
-            m2 += p2[i] * lm
-            m3 += p3[i] * lm
-        out[0, r0], out[0, r0 + 1], out[0, r0 + 2], out[0, r0 + 3] = q0, q1, q2, q3
-        out[1, r0], out[1, r0 + 1], out[1, r0 + 2], out[1, r0 + 3] = m0, m1, m2, m3
-    for r in range(n_rows - n_rows % 4, n_rows):
-        _fill(r, q[q_rows[r]], off, m, scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[0], lq_buf[0])
-        s_q, s_m = out[0, r], out[1, r]
-        for i in range(m):
-            s_q += pi_buf[0, i] * lq_buf[0, i]
-            s_m += pi_buf[0, i] * log_marg[off + i]
-        out[0, r], out[1, r] = s_q, s_m
 
 
 @jit
@@ -150,46 +95,38 @@ def _rows(
     out: np.ndarray,
 ) -> None:
     n = len(w)
-    out[:, :] = 0.0
+    n_rows = len(q_rows)
     pi_buf = np.empty((4, n))
     lq_buf = np.empty((4, n))
-    _segment(q, q_rows, 0, n, scale, a_mat, cols, w, pi0, u_at, log_marg, ck, out, pi_buf, lq_buf)
-
-
-@jit
-def _grid_rows(
-    c3: np.ndarray,
-    c2: np.ndarray,
-    c1: np.ndarray,
-    x: np.ndarray,
-    q_rows: np.ndarray,
-    scale: np.ndarray,
-    a_mat: np.ndarray,
-    cols: np.ndarray,
-    w: np.ndarray,
-    pi0: np.ndarray,
-    u_at: np.ndarray,
-    log_marg: np.ndarray,
-    ck: float,
-    out: np.ndarray,
-) -> None:
-    # grid_product's passes column tile by column tile, each tile's q summed
-    # at once: the (125, n) product is never written out.
-    n = x.shape[1]
-    out[:, :] = 0.0
-    mid = np.empty((125, _TILE))
-    last = np.empty((125, _TILE))
-    qt = np.empty((125, _TILE))
-    pi_buf = np.empty((4, _TILE))
-    lq_buf = np.empty((4, _TILE))
-    for j0 in range(0, n, _TILE):
-        m = min(j0 + _TILE, n) - j0
-        _pass(c3, x, j0, mid, 0, 1, m)
-        _pass(c2, mid, 0, last, 0, 5, m)
-        _pass(c1, last, 0, qt, 0, 25, m)
-        _segment(
-            qt, q_rows, j0, m, scale, a_mat, cols, w, pi0, u_at, log_marg, ck, out, pi_buf, lq_buf
-        )
+    # Four rows at a time: eight ordered sums in flight instead of two.
+    for r0 in range(0, n_rows - n_rows % 4, 4):
+        for k in range(4):
+            r = r0 + k
+            _fill(r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[k], lq_buf[k])
+        p0, p1, p2, p3 = pi_buf[0], pi_buf[1], pi_buf[2], pi_buf[3]
+        l0, l1, l2, l3 = lq_buf[0], lq_buf[1], lq_buf[2], lq_buf[3]
+        q0 = q1 = q2 = q3 = 0.0
+        m0 = m1 = m2 = m3 = 0.0
+        for i in range(n):
+            lm = log_marg[i]
+            q0 += p0[i] * l0[i]
+            q1 += p1[i] * l1[i]
+            q2 += p2[i] * l2[i]
+            q3 += p3[i] * l3[i]
+            m0 += p0[i] * lm
+            m1 += p1[i] * lm
+            m2 += p2[i] * lm
+            m3 += p3[i] * lm
+        out[0, r0], out[0, r0 + 1], out[0, r0 + 2], out[0, r0 + 3] = q0, q1, q2, q3
+        out[1, r0], out[1, r0 + 1], out[1, r0 + 2], out[1, r0 + 3] = m0, m1, m2, m3
+    for r in range(n_rows - n_rows % 4, n_rows):
+        _fill(r, q[q_rows[r]], scale, a_mat, cols, w, pi0, u_at, ck, pi_buf[0], lq_buf[0])
+        s_q = 0.0
+        s_m = 0.0
+        for i in range(n):
+            s_q += pi_buf[0, i] * lq_buf[0, i]
+            s_m += pi_buf[0, i] * log_marg[i]
+        out[0, r], out[1, r] = s_q, s_m
 
 
 def loo_row_sums(
@@ -228,49 +165,6 @@ def loo_row_sums(
     out = np.empty((2, len(q_rows)))
     _rows(
         np.ascontiguousarray(q, dtype=np.float64),
-        np.ascontiguousarray(q_rows, dtype=np.intp),
-        np.ascontiguousarray(scale, dtype=np.float64),
-        np.ascontiguousarray(a_mat, dtype=np.float64),
-        np.ascontiguousarray(cols, dtype=np.intp),
-        np.ascontiguousarray(w, dtype=np.float64),
-        np.ascontiguousarray(pi0, dtype=np.float64),
-        np.ascontiguousarray(u_at, dtype=np.float64),
-        np.ascontiguousarray(log_marg, dtype=np.float64),
-        float(ck),
-        out,
-    )
-    return out[0], out[1]
-
-
-def grid_loo_row_sums(
-    coefs: tuple[np.ndarray, np.ndarray, np.ndarray],
-    sg: np.ndarray,
-    q_rows: np.ndarray,
-    scale: np.ndarray,
-    a_mat: np.ndarray,
-    cols: np.ndarray,
-    w: np.ndarray,
-    pi0: np.ndarray,
-    u_at: np.ndarray,
-    log_marg: np.ndarray,
-    ck: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`loo_row_sums` of ``q = grid_product(*coefs, sg)``, bitwise, without ``q``.
-
-    The product is taken a column tile at a time and each tile's entries are
-    added to the rows' sums at once; every value and every sum is the one
-    the two calls give.
-    """
-    c3, c2, c1 = (np.ascontiguousarray(c, dtype=np.float64) for c in coefs)
-    x = np.ascontiguousarray(sg, dtype=np.float64)
-    if x.shape[0] != 125:
-        raise ValueError(f"grid_loo_row_sums: sg needs 125 rows, got {x.shape}")
-    out = np.empty((2, len(q_rows)))
-    _grid_rows(
-        c3,
-        c2,
-        c1,
-        x,
         np.ascontiguousarray(q_rows, dtype=np.intp),
         np.ascontiguousarray(scale, dtype=np.float64),
         np.ascontiguousarray(a_mat, dtype=np.float64),

@@ -256,13 +256,23 @@ def dense_stats(
     sg = gram_sums(acts, slots, w)
     sgp = fx.weighted_row_sums(cols, slots, w, pgram, len(blocks))
     qp = scale[:, None] * fx.matmul(a_mat, sgp)
-    args = (scale, a_mat, cols, w, pi0, u_at, log_marg, s.ck)
     if by_axis:
-        coefs = _grid_coefficients(axis_k, m_b, rows, m_rows, top)
-        s_q, s_m = fx.grid_loo_row_sums(coefs, sg, rows, *args)
+        q = fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows, top), sg)
+        q_rows = rows
     else:
         # Shifts too far apart for one common scale: the 125 x B product.
-        q = fx.matmul(a_mat, sg[blocks])
-        s_q, s_m = fx.loo_row_sums(q, *args, np.arange(len(rows)))
+        q, q_rows = fx.matmul(a_mat, sg[blocks]), np.arange(len(rows))
+    s_q, s_m = fx.loo_row_sums(
+        q,
+        scale,
+        a_mat,
+        cols,
+        w,
+        pi0,
+        u_at,
+        log_marg,
+        s.ck,
+        q_rows,
+    )
     info, entropy = with_prior(s, pi0, qp, s_q, s_m)
     return rows, info, entropy, ess, log_count
