@@ -221,7 +221,7 @@ def test_tiled_block_sums_are_the_full_matrix_rows_summed_in_order() -> None:
     for j in range(n):
         if labels[j] < 6:
             want[labels[j]] = want[labels[j]] + w[j] * g[j]
-    assert np.array_equal(fx.tiled_block_sums(tiles, labels, w, 6), want)
+    assert np.array_equal(fx.tiled_block_sums(tiles, labels, w, 6)[:, :n], want)
     # One line set again (a sample replaced): row and column together.
     line = RNG.normal(size=n)
     fx.tiled_set_lines(tiles, np.array([5]), line[None, :])

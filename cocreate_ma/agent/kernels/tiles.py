@@ -147,7 +147,9 @@ def tiled_block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, n_rows: 
         n_rows: Number of output rows.
 
     Returns:
-        (n_rows, n): the block sums.
+        (n_rows, n rounded up to whole tiles): the block sums; the columns
+        beyond ``n`` belong to no sample (left so that the rows stay
+        contiguous, without a copy).
     """
     n = len(w)
     pad = -n % TILE
@@ -155,7 +157,7 @@ def tiled_block_sums(gt: np.ndarray, labels: np.ndarray, w: np.ndarray, n_rows: 
     wp = np.concatenate([np.asarray(w, dtype=np.float64), np.zeros(pad)])
     out = np.empty((n_rows + 1, n + pad))
     _block_sums(gt, lab, wp, out)
-    return out[:n_rows, :n]
+    return out[:n_rows]
 
 
 def tiled_to_dense(gt: np.ndarray, n: int) -> np.ndarray:

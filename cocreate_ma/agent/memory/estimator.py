@@ -222,9 +222,10 @@ def dense_stats(
         slots: (n,) their slots (rows and columns of the Gram matrix).
         acts: (n,) their actions.
         log_ka: (125, 125) log action kernel.
-        gram_sums: Maps ``(acts, slots, w)`` to the block sums ``SG`` (125, n):
+        gram_sums: Maps ``(acts, slots, w)`` to the block sums ``SG`` (125, ≥ n):
             ``SG[b, k] = Σ_{j: acts_j = b} w_j G[slots_j, slots_k]``, the ``j``
-            in ascending order (one pass over the response Gram).
+            in ascending order (one pass over the response Gram); columns
+            beyond n are ignored.
         pgram: (≥ max slot + 1, M) prior-point Gram by slot (a row per slot).
         log_marg: (n,) the leave-one-out log marginal of the valid samples.
         u_at: (n,) prior density at their responses.
