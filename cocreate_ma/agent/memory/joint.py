@@ -77,10 +77,6 @@ class JointMemory(KernelMemory, variant="joint"):
             self._tiles[: len(tiles)] = tiles
             self._pgram[:hi] = pgram
 
-    def gram(self) -> np.ndarray:
-        """The cached response Gram matrix by slot, (hi, hi), as a dense copy."""
-        return fx.tiled_to_dense(self._tiles, self._hi)
-
     # ------------------------------------------------------------------ hooks
 
     def _added(self, slot: int, prior_row: np.ndarray) -> None:
