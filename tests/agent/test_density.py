@@ -24,6 +24,8 @@ VARIANTS = (
     ("exact", EXACT, {}),
     ("pooled", POOLED, {"pool_bandwidth": 0.1}),
     ("joint", {"action_bandwidth": 0.15}, {"action_bandwidth": 0.15}),
+    # Far actions' shifts too far apart for the product axis by axis: the 125 x B one.
+    ("joint_narrow", {"action_bandwidth": 0.03}, {"action_bandwidth": 0.03}),
 )
 
 
@@ -80,6 +82,8 @@ def test_fast_agrees_with_reference(
     mem = _fill(cfg, c, a, r)
     # Pooling needs every action's I; the others are spot-checked.
     only = list(range(N_ACTIONS)) if variant == "pooled" else [0, 1, 2, 3, 4, 5, 6, 30, 124]
+    if variant == "joint_narrow":
+        only = only[:-1]  # the reference's unshifted weights underflow at action 124
     for query in rng.random((2, 2)):
         got = mem.evaluate(query)
         ref = reference_stats(
@@ -111,6 +115,22 @@ def test_evaluate_action_equals_evaluate(kw: dict[str, Any]) -> None:
         got = mem.evaluate_action(query, a)
         want = (stats.info[a], stats.entropy[a], stats.ess[a])
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_joint_evaluate_action_is_bitwise_evaluates_row() -> None:
+    # Computed alone (no evaluate before it at that context) or read back
+    # from the last evaluate: the same bits, also after the samples change.
+    rng = np.random.default_rng(9)
+    cfg = MemoryConfig(capacity=100)
+    mem = _fill(cfg, rng.random((60, 6)), rng.integers(0, 10, 60), rng.random((60, 3)))
+    query = rng.random(6)
+    for step in range(3):
+        alone = [mem.evaluate_action(query, a) for a in (0, 3, 9, 50, 124)]
+        stats = mem.evaluate(query)
+        for a, got in zip((0, 3, 9, 50, 124), alone, strict=True):
+            want = (stats.info[a], stats.entropy[a], stats.ess[a])
+            assert got == want == mem.evaluate_action(query, a)
+        mem.add(query + 0.01 * step, 3, rng.random(3))
 
 
 def test_surprise_matches_explicit_conditional() -> None:
@@ -486,7 +506,7 @@ def test_pooled_information_averages_neighbours_by_mass() -> None:
 
 def test_config_validation() -> None:
     # The variant is named; the defaults are the joint variant's, the agent's.
-    assert MemoryConfig() == MemoryConfig(variant="joint", capacity=4000, action_bandwidth=0.1)
+    assert MemoryConfig() == MemoryConfig(variant="joint", capacity=5000, action_bandwidth=0.1)
     joint = MemoryConfig(capacity=100)
     assert (joint.density_action_bandwidth, joint.pool_info) == (None, False)
     assert type(KernelMemory(joint)).__name__ == "JointMemory"
@@ -517,3 +537,22 @@ def test_config_validation() -> None:
         MemoryConfig(response_low=1.0, response_high=0.0)
     with pytest.raises(ValueError, match="action must be"):
         KernelMemory().add(np.zeros(6), 125, np.zeros(3))
+
+
+def test_joint_memory_pickles_its_written_gram_only() -> None:
+    import pickle
+
+    rng = np.random.default_rng(10)
+    mem = _fill(MemoryConfig(), rng.random((50, 6)), rng.integers(0, 9, 50), rng.random((50, 3)))
+    blob = pickle.dumps(mem)
+    assert len(blob) < 5_000_000  # not the 200 MB of a full-capacity Gram
+    copy = pickle.loads(blob)
+    query = rng.random(6)
+    for f in FIELDS:
+        np.testing.assert_array_equal(
+            getattr(copy.evaluate(query), f), getattr(mem.evaluate(query), f)
+        )
+    response = rng.random(3)
+    copy.add(query, 3, response)
+    mem.add(query, 3, response)
+    np.testing.assert_array_equal(copy.evaluate(query).info, mem.evaluate(query).info)

@@ -156,3 +156,74 @@ def test_symv_sums_rows_in_order() -> None:
     assert np.max(np.abs(fx.symv(g, x) - g @ x)) < 1e-12
     with pytest.raises(ValueError, match="do not align"):
         fx.symv(g[:5], x)
+
+
+def test_loo_row_sums_element_by_element_and_in_order() -> None:
+    r, b, n = 7, 11, 301
+    q = RNG.uniform(0.0, 3.0, (r, n))
+    q[2, 5] = np.inf  # the scalar form's row
+    scale, pi0 = RNG.uniform(0.1, 1.0, r), RNG.uniform(0.0, 0.5, r)
+    a_mat, cols = RNG.uniform(size=(r, b)), RNG.integers(0, b, n)
+    w, u_at, log_marg = RNG.uniform(size=n), RNG.uniform(0.0, 2.0, n), RNG.normal(size=n)
+    w[:3] = 0.0
+    ck = 0.37
+    s_q, s_m = fx.loo_row_sums(q, scale, a_mat, cols, w, pi0, u_at, log_marg, ck)
+    for k in range(r):
+        pi = (scale[k] * a_mat[k, cols]) * w
+        v = ((scale[k] * q[k]) * ck + pi0[k] * u_at - ck * pi) / np.maximum(1.0 - pi, 1e-300)
+        lq = fx.log(np.maximum(v, 1e-300))
+        want_q = want_m = 0.0
+        for i in range(n):
+            want_q += float(pi[i] * lq[i])
+            want_m += float(pi[i] * log_marg[i])
+        assert s_q[k] == want_q and s_m[k] == want_m
+    assert s_q[2] == np.inf
+
+
+def test_grid_product_passes_axis_by_axis_in_order() -> None:
+    n = 300
+    x = RNG.normal(size=(125, n)) * 10.0 ** RNG.integers(-6, 6, (125, 1))
+    coefs = [RNG.uniform(size=(125, 5)) for _ in range(3)]
+    want = x
+    for coef, stride in zip(coefs, (1, 5, 25), strict=True):
+        nxt = np.empty_like(want)
+        for r in range(125):
+            base = r - ((r // stride) % 5) * stride
+            v = coef[r, 0] * want[base]
+            for d in range(1, 5):
+                v = v + coef[r, d] * want[base + d * stride]
+            nxt[r] = v
+        want = nxt
+    assert np.array_equal(fx.grid_product(*coefs, x), want)
+    # The axis kernel's product is the action kernel (up to rounding).
+    from cocreate_ma.agent.actions import action_kernel, axis_kernel
+
+    k1, k = axis_kernel(0.1), action_kernel(0.1)
+    full = np.einsum("ad,be,cf->abcdef", k1, k1, k1).reshape(125, 125)
+    assert np.max(np.abs(full / k - 1.0)) < 1e-13  # exp of up to -48: relative 48 eps
+    ones = np.ones((125, 5))
+    got = fx.grid_product(
+        k1[np.arange(125) % 5], k1[(np.arange(125) // 5) % 5], k1[np.arange(125) // 25] * ones, x
+    )
+    assert np.max(np.abs(got - k @ x)) < 1e-12 * np.max(np.abs(x))
+
+
+def test_tiled_block_sums_are_the_full_matrix_rows_summed_in_order() -> None:
+    n = 3 * fx.TILE + 17
+    g = RNG.normal(size=(n, n))
+    g = g + g.T
+    tiles = np.zeros((fx.n_tiles(n + 40), fx.TILE, fx.TILE))
+    fx.tiled_set_lines(tiles, np.arange(n), g)
+    assert np.array_equal(fx.tiled_to_dense(tiles, n), g)
+    labels, w = RNG.integers(0, 6, n), RNG.uniform(size=n)
+    labels[::7], w[::7] = 6, 0.0  # left out: the scratch row
+    want = np.zeros((6, n))
+    for j in range(n):
+        if labels[j] < 6:
+            want[labels[j]] = want[labels[j]] + w[j] * g[j]
+    assert np.array_equal(fx.tiled_block_sums(tiles, labels, w, 6)[:, :n], want)
+    # One line set again (a sample replaced): row and column together.
+    line = RNG.normal(size=n)
+    fx.tiled_set_lines(tiles, np.array([5]), line[None, :])
+    g[5, :], g[:, 5] = line, line
+    assert np.array_equal(fx.tiled_to_dense(tiles, n), g)

@@ -17,7 +17,14 @@ package:
   (:mod:`~cocreate_ma.agent.kernels.elementwise`).
 * :func:`matmul`, :func:`matvec`, :func:`symv` and the other products sum
   over the inner index in ascending order, for every CPU, instead of calling
-  BLAS (:mod:`~cocreate_ma.agent.kernels.products`).
+  BLAS (:mod:`~cocreate_ma.agent.kernels.products`); :func:`grid_product`
+  applies a kernel that factorises over the action grid axis by axis, each
+  pass's five terms in order (:mod:`~cocreate_ma.agent.kernels.grid`).
+* :func:`tiled_block_sums` sums a symmetric matrix's rows by label from
+  its lower triangle's tiles, each output's terms in ascending order
+  (:mod:`~cocreate_ma.agent.kernels.tiles`).
+* :func:`loo_row_sums` is the joint estimator's element-wise work and its
+  ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -35,6 +42,7 @@ from cocreate_ma.agent.kernels.elementwise import (
     power,
     tanh,
 )
+from cocreate_ma.agent.kernels.grid import grid_product
 from cocreate_ma.agent.kernels.products import (
     batched_matvec,
     matmul,
@@ -43,20 +51,35 @@ from cocreate_ma.agent.kernels.products import (
     symv,
     weighted_row_sums,
 )
+from cocreate_ma.agent.kernels.rows import loo_row_sums
+from cocreate_ma.agent.kernels.tiles import (
+    TILE,
+    n_tiles,
+    tiled_block_sums,
+    tiled_set_lines,
+    tiled_to_dense,
+)
 
 __all__ = [
+    "TILE",
     "X",
     "batched_matvec",
     "exp",
+    "grid_product",
     "log",
     "log1p",
     "logaddexp",
     "logsumexp",
+    "loo_row_sums",
     "matmul",
     "matvec",
+    "n_tiles",
     "packed_symv",
     "power",
     "symv",
     "tanh",
+    "tiled_block_sums",
+    "tiled_set_lines",
+    "tiled_to_dense",
     "weighted_row_sums",
 ]

@@ -3,20 +3,24 @@
 A Gaussian of ``action_bandwidth`` over the actions' grid postures weights
 every sample for every action, in the conditional p(r|c, a) as well as in
 p(c, a): an action near a contingent one inherits some of its I. The response
-Gram matrix of all samples is dense and cached (O(N²) memory, hence
-``capacity <= 4096``), and a decision uses the factorisation of
-:func:`~cocreate_ma.agent.memory.estimator.dense_stats`: O(N² + 125² N).
+Gram matrix of all samples is cached as the tiles of its lower triangle
+(:func:`~cocreate_ma.agent.kernels.tiled_block_sums`; O(N²) memory, 4 N²
+bytes, hence ``capacity <= 6000``), and a decision uses the factorisation of
+:func:`~cocreate_ma.agent.memory.estimator.dense_stats`: one pass over the
+tiles and O(3 · 5 · 125 N) for the action kernel.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import action_kernel
+from cocreate_ma.agent.actions import N_ACTIONS, action_kernel, axis_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
-from cocreate_ma.agent.memory.estimator import dense_stats, flat_stats
+from cocreate_ma.agent.memory.estimator import dense_stats
 from cocreate_ma.agent.memory.store import KernelMemory
 
 __all__ = ["JointMemory"]
@@ -33,47 +37,85 @@ class JointMemory(KernelMemory, variant="joint"):
         super().__init__(config)
         with np.errstate(divide="ignore"):
             self._log_ka = fx.log(action_kernel(self.config.action_bandwidth))
-        # Grown on demand (see _reserve): a full-capacity Gram is large.
-        self._gram = np.zeros((0, 0))
-        self._pgram = np.zeros((len(self._prior_pts), 0))
+        self._axis_k = axis_kernel(self.config.action_bandwidth)
+        # The response Gram as the lower triangle's tiles (fx.tiled_block_sums),
+        # allocated at the first sample (see _reserve).
+        self._tiles = np.zeros((0, fx.TILE, fx.TILE))
+        # The prior-point Gram by sample (rows contiguous for the block sums).
+        self._pgram = np.zeros((0, len(self._prior_pts)))
+        # The last evaluate's context and (I, H, ess) of every action, until
+        # the samples change: evaluate_action at that context reads them.
+        self._memo: tuple[bytes, np.ndarray] | None = None
 
     def _reserve(self, hi: int) -> None:
-        size = len(self._gram)
-        if hi <= size:
+        # The whole capacity at once, never grown by a copy: its pages are
+        # zero-filled on first write, so the resident size follows the samples
+        # held (the tile rows written so far), and no old and new Gram coexist.
+        if fx.n_tiles(hi) <= len(self._tiles):
             return
-        new = min(self.config.capacity, max(2 * size, hi, 64))
-        gram = np.zeros((new, new))
-        gram[:size, :size] = self._gram
-        pgram = np.zeros((len(self._prior_pts), new))
-        pgram[:, :size] = self._pgram
-        self._gram, self._pgram = gram, pgram
+        cap = self.config.capacity
+        self._tiles = np.zeros((fx.n_tiles(cap), fx.TILE, fx.TILE))
+        self._pgram = np.zeros((cap, len(self._prior_pts)))
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The state to pickle: the written part of the Gram matrices only."""
+        state = self.__dict__.copy()
+        hi = self._hi
+        state["_tiles"] = self._tiles[: fx.n_tiles(hi)].copy()
+        state["_pgram"] = self._pgram[:hi].copy()
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore a pickled state, the Gram matrices at full capacity again."""
+        tiles, pgram = state.pop("_tiles"), state.pop("_pgram")
+        self.__dict__.update(state)
+        self._tiles = np.zeros((0, fx.TILE, fx.TILE))
+        self._pgram = np.zeros((0, len(self._prior_pts)))
+        hi = self._hi
+        if hi:
+            self._reserve(hi)
+            self._tiles[: len(tiles)] = tiles
+            self._pgram[:hi] = pgram
 
     # ------------------------------------------------------------------ hooks
 
     def _added(self, slot: int, prior_row: np.ndarray) -> None:
+        self._memo = None
         hi = self._hi
         self._reserve(hi)
         row = gram_rows(self._zr[:hi], self._zr[slot : slot + 1])[0]
         row[~self._valid[:hi]] = 0.0
-        self._gram[slot, :hi] = row
-        self._gram[:hi, slot] = row
-        self._pgram[:, slot] = prior_row
+        fx.tiled_set_lines(self._tiles, np.array([slot]), row[None, :])
+        self._pgram[slot] = prior_row
 
     def _removed(self, slot: int) -> None:
-        self._gram[slot, :] = 0.0
-        self._gram[:, slot] = 0.0
-        self._pgram[:, slot] = 0.0
+        self._memo = None
+        fx.tiled_set_lines(self._tiles, np.array([slot]), np.zeros((1, self._hi)))
+        self._pgram[slot] = 0.0
 
     def _gram_chunk(self, start: int, stop: int, rows: np.ndarray) -> None:
+        self._memo = None
         self._reserve(self._hi)
-        self._gram[start:stop, : self._hi] = rows
+        fx.tiled_set_lines(self._tiles, np.arange(start, stop), rows)
 
     def _refill(self, prior_gram: np.ndarray) -> None:
+        self._memo = None
         hi, valid = self._hi, self._valid[: self._hi]
         self._reserve(hi)
-        self._gram[:hi, :hi][:, ~valid] = 0.0
-        self._gram[:hi, :hi][~valid, :] = 0.0
-        self._pgram[:, :hi] = prior_gram
+        gone = np.flatnonzero(~valid)
+        if len(gone):
+            fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
+        self._pgram[:hi] = prior_gram.T
+
+    def _gram_sums(self, acts: np.ndarray, slots: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Block sums over the valid samples ``slots`` (see ``dense_stats``)."""
+        hi = self._hi
+        labels = np.full(hi, N_ACTIONS, dtype=np.intp)
+        labels[slots] = acts
+        weights = np.zeros(hi)
+        weights[slots] = w
+        sg = fx.tiled_block_sums(self._tiles, labels, weights, N_ACTIONS)
+        return sg if len(slots) == hi else sg[:, slots]
 
     def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
         hi = self._hi
@@ -93,6 +135,27 @@ class JointMemory(KernelMemory, variant="joint"):
         Returns:
             The per-action estimates.
         """
+        stats = self._evaluate(context, None)
+        key = np.asarray(context, dtype=float).tobytes()
+        self._memo = (key, np.stack([stats.info, stats.entropy, stats.ess]))
+        return stats
+
+    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
+        """Return ``(I, H, ess)`` of one action at ``context``: bitwise :meth:`evaluate`'s.
+
+        After an :meth:`evaluate` at the same context, with no sample added,
+        removed or refitted since, its values are returned without a pass over
+        the Gram matrix; otherwise that action's row is computed in O(N²).
+        """
+        key = np.asarray(context, dtype=float).tobytes()
+        if self._memo is not None and self._memo[0] == key:
+            values = self._memo[1][:, action]
+        else:
+            stats = self._evaluate(context, action)
+            values = np.array([stats.info[action], stats.entropy[action], stats.ess[action]])
+        return float(values[0]), float(values[1]), float(values[2])
+
+    def _evaluate(self, context: np.ndarray, only: int | None) -> ActionStats:
         self._refresh_marginal()
         e = self._context_log_weights(context)
         info, entropy, ess, log_count = self._empty_stats()
@@ -104,32 +167,13 @@ class JointMemory(KernelMemory, variant="joint"):
                 slots,
                 self._a[slots],
                 self._log_ka,
-                self._gram[:, : self._hi],
-                self._pgram,
+                self._gram_sums,
+                self._pgram[: self._hi],
                 self._log_marg_loo[slots],
                 self._u_at[slots],
+                self._axis_k,
+                only,
             )
             for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
                 dst[rows] = src
         return self._stats(info, entropy, ess, log_count)
-
-    def evaluate_action(self, context: np.ndarray, action: int) -> tuple[float, float, float]:
-        """Return ``(I, H, ess)`` of one action at ``context`` in O(N²), as :meth:`evaluate`."""
-        self._refresh_marginal()
-        e = self._context_log_weights(context)
-        slots, lw = self._conditional_weights(e, action)
-        if not lw.size or not np.any(lw > -np.inf):
-            info, entropy, _, _ = self._empty_stats()
-            return float(info[0]), float(entropy[0]), 0.0
-        hi = self._hi
-        gram, pgram = self._gram[:hi, :hi], self._pgram[:, :hi]
-        res = flat_stats(
-            self._scales(),
-            lw,
-            np.zeros(1, dtype=np.intp),
-            np.zeros(len(lw), dtype=np.intp),
-            self._log_marg_loo[slots],
-            self._u_at[slots],
-            lambda pi: (fx.symv(gram, pi), fx.matvec(pgram, pi)[None, :]),
-        )
-        return float(res[0][0]), float(res[1][0]), float(res[2][0])
