@@ -143,6 +143,148 @@ def test_full_range_move_finishes_within_one_second(make_env):
     assert max(speeds) <= env.world.config.hand_speed_limit_per_s + 1e-6
 
 
+# ----------------------------------------------------------------- the contract
+# What the world must keep doing whatever its physics settings: a roll reaches
+# the other hand, a toss lands within its reach, a dropped ball can be taken,
+# and a closed hand takes a resting ball without pushing it away first.
+
+
+def reach_of(env, seat, x_m):
+    """The reach at which ``seat``'s hand holds a ball whose centre is at ``x_m``."""
+    cfg = env.world.config
+    sign = 1.0 if seat == 0 else -1.0
+    hand_x = x_m - sign * (cfg.hand_radius_m + cfg.ball_radius_m)
+    return float(np.clip(cfg.ego_reach_height(seat, np.array([hand_x, 0.0]))[0], 0.0, 1.0))
+
+
+def take(env, seat):
+    """Bring ``seat``'s hand over the resting ball, then down to it closed; the events."""
+    reach = reach_of(env, seat, float(env.state_now.ball_pos_m[0]))
+    idle = (0.3, 0.6, OPEN)
+    over, down = (reach, 0.3, OPEN), (reach, 0.0, CLOSED)
+    script = [(1.0, over, idle), (1.0, down, idle)]
+    return run_script(env, script if seat == 0 else mirror(script))
+
+
+def in_reach(env, seat, x_m):
+    """Whether a ball at ``x_m`` lies within ``seat``'s reach range."""
+    cfg = env.world.config
+    return 0.0 <= cfg.ego_reach_height(seat, np.array([x_m, 0.0]))[0] <= 1.0
+
+
+def settled(env, within_s=15.0):
+    """Let the free ball come to rest, both hands high and open; assert it does in time."""
+    still = 0
+    for _ in range(round(within_s * env.world.config.control_hz)):
+        run_script(env, [(0.05, (0.2, 0.6, OPEN), (0.2, 0.6, OPEN))])
+        still = still + 1 if np.linalg.norm(env.state_now.ball_vel_m_s) < 0.01 else 0
+        if still >= 10:  # half a second at rest
+            return
+    raise AssertionError(f"the ball did not come to rest within {within_s} s")
+
+
+def roll_script(catcher):
+    """Seat 0 rolls the ball along the floor; seat 1 waits low and closed, or high and open."""
+    wait = (0.5, 0.0, CLOSED) if catcher else (0.2, 0.6, OPEN)
+    return [
+        (0.8, (0.1, 0.0, CLOSED), wait),
+        (0.1, (0.9, 0.0, CLOSED), wait),
+        (0.3, (0.9, 0.0, OPEN), wait),
+        (2.0, (0.3, 0.5, OPEN), wait),
+    ]
+
+
+def test_a_roll_reaches_the_other_hand_and_is_caught(make_env):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    events = run_script(env, roll_script(catcher=True))
+    (release,) = kinds(events, "release")
+    (grasp,) = kinds(events, "grasp")[-1:]
+    assert release.seat == 0 and release.x_m < -0.1
+    assert grasp.seat == 1 and grasp.x_m > 0.05 and in_reach(env, 1, grasp.x_m)
+    rolled = [e for e in events if release.t_s <= e.t_s <= grasp.t_s]
+    assert kinds(rolled, "roll_start") and kinds(rolled, "cross")
+    assert not kinds(rolled, "bounce")  # along the floor
+    assert env.state_now.holder == 1
+
+
+def test_a_roll_nobody_catches_comes_to_rest_where_the_other_hand_takes_it(make_env):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    events = run_script(env, roll_script(catcher=False))
+    assert max(e.x_m for e in events if e.subject == "ball") > 0.3  # well across
+    settled(env)
+    assert in_reach(env, 1, float(env.state_now.ball_pos_m[0]))
+    take(env, 1)
+    assert env.state_now.holder == 1
+
+
+def toss_script():
+    """Seat 0 swings the ball up and forward and lets go on the way."""
+    idle = (0.3, 0.6, OPEN)
+    return [
+        (0.8, (0.2, 0.1, CLOSED), idle),
+        (0.25, (0.9, 1.0, CLOSED), idle),
+        (0.3, (0.9, 1.0, OPEN), idle),
+        (0.5, (0.3, 0.5, OPEN), idle),
+    ]
+
+
+def test_a_toss_lands_within_the_other_hands_reach(make_env):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    events = run_script(env, toss_script())
+    (release,) = kinds(events, "release")
+    assert release.vz_m_s > 0.3 and release.vx_m_s > 0.3  # up and forward
+    land = kinds(events, "land")[0]
+    assert land.x_m > 0.05 and in_reach(env, 1, land.x_m)
+    flight = [e for e in events if release.t_s <= e.t_s < land.t_s]
+    assert not kinds(flight, "grasp")
+    settled(env)
+    take(env, 1)
+    assert env.state_now.holder == 1
+
+
+@pytest.mark.parametrize("taker", [0, 1])
+def test_a_dropped_ball_can_be_taken(make_env, taker):
+    env = make_env(ball_start="seat_0")
+    env.reset(seed=0)
+    events = run_script(
+        env,
+        [(1.0, (0.7, 0.3, CLOSED), (0.3, 0.6, OPEN)), (0.6, (0.7, 0.3, OPEN), (0.3, 0.6, OPEN))],
+    )
+    assert kinds(events, "land")
+    settled(env)
+    assert env.state_now.holder == -1 and in_reach(env, taker, float(env.state_now.ball_pos_m[0]))
+    take(env, taker)
+    assert env.state_now.holder == taker
+
+
+@pytest.mark.xfail(
+    reason="the knife edge: a closed hand touches the ball before the grasp check", strict=True
+)
+@pytest.mark.parametrize("seat", [0, 1])
+def test_a_closed_hand_coming_down_on_a_resting_ball_takes_it_without_pushing_it(make_env, seat):
+    """From several heights and offsets: some met the ball between two control steps."""
+    env = make_env(ball_start="middle")
+    cfg = env.world.config
+    sign = 1.0 if seat == 0 else -1.0
+    idle = (0.2, 0.6, OPEN)
+    for start in (0.24, 0.27, 0.36, 0.47, 0.5):
+        for dx in (0.0, 0.03, -0.03, 0.06):
+            env.reset(seed=0)
+            x0 = float(env.state_now.ball_pos_m[0])
+            # Above the ball (dx toward the other seat), then straight down, closed.
+            reach = float(cfg.ego_reach_height(seat, np.array([x0 + sign * dx, 0.0]))[0])
+            script = [(1.0, (reach, start, CLOSED), idle), (1.0, (reach, 0.0, CLOSED), idle)]
+            events = run_script(env, script if seat == 0 else mirror(script))
+            (grasp,) = kinds(events, "grasp")
+            assert grasp.seat == seat
+            early = [e for e in events if e.kind == "roll_start" and e.t_s <= grasp.t_s]
+            assert not early, (start, dx)
+            assert abs(grasp.x_m - x0) < cfg.hand_radius_m + cfg.ball_radius_m
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
