@@ -107,7 +107,7 @@ def test_detector_without_a_start_state_emits_nothing_first(make_env):
 def test_a_ball_starting_in_the_middle_crosses_to_either_side_alike(make_env, direction):
     env = make_env(ball_start="middle")
     env.reset(seed=0)
-    env.world.client.resetJointState(env.world.bodies["ball"], 0, 0.0, targetVelocity=direction)
+    env.world.client.resetBaseVelocity(env.world.bodies["ball"], [direction, 0.0, 0.0])
     events = run_script(env, [(1.0, (0.1, 0.9, OPEN), (0.1, 0.9, OPEN))])
     crosses = kinds(events, "cross")
     assert [e.seat for e in crosses] == [0 if direction < 0 else 1]

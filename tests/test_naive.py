@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -112,9 +113,9 @@ def ball_options(participant, other, seconds=40.0, seed=4):
     return [o for _, o, _ in participant.options.uses if o in BALL_OPTIONS]
 
 
-def roll_share(participant):
+def roll_share(participant, seed=4):
     """Against a roller: it catches a roll and rolls it back, and ignores a ball held out."""
-    return ball_options(participant, Roller(lapse_rate_per_s=0.0))
+    return ball_options(participant, Roller(lapse_rate_per_s=0.0), seed=seed)
 
 
 @pytest.mark.parametrize(
@@ -136,6 +137,8 @@ def test_preference_moves_toward_what_the_other_answers_predictably(other, answe
 
 
 def test_boredom_makes_it_change():
+    """Over six sessions: one session holds only five to eight choices."""
+
     def longest_roll_run(used):
         best = run = 0
         for o in used:
@@ -143,12 +146,22 @@ def test_boredom_makes_it_change():
             best = max(best, run)
         return best
 
-    keen = roll_share(NaiveParticipant(**ATTENTIVE, roll_preference=0.8, boredom_rate=0.0))
-    bored = roll_share(
-        NaiveParticipant(**ATTENTIVE, roll_preference=0.8, boredom_rate=1.0, recovery_s=60.0)
-    )
-    assert longest_roll_run(bored) <= 3 < longest_roll_run(keen)
-    assert bored.count("roll") / len(bored) < keen.count("roll") / len(keen)
+    keen, bored = [], []
+    for seed in range(1, 7):
+        keen.append(
+            roll_share(NaiveParticipant(**ATTENTIVE, roll_preference=0.8, boredom_rate=0.0), seed)
+        )
+        bored.append(
+            roll_share(
+                NaiveParticipant(
+                    **ATTENTIVE, roll_preference=0.8, boredom_rate=1.0, recovery_s=60.0
+                ),
+                seed,
+            )
+        )
+    assert max(map(longest_roll_run, bored)) <= 3 < statistics.median(map(longest_roll_run, keen))
+    share = [sum(u.count("roll") for u in s) / sum(map(len, s)) for s in (bored, keen)]
+    assert share[0] < share[1]
 
 
 def test_parameters_are_validated():

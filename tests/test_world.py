@@ -260,9 +260,6 @@ def test_a_dropped_ball_can_be_taken(make_env, taker):
     assert env.state_now.holder == taker
 
 
-@pytest.mark.xfail(
-    reason="the knife edge: a closed hand touches the ball before the grasp check", strict=True
-)
 @pytest.mark.parametrize("seat", [0, 1])
 def test_a_closed_hand_coming_down_on_a_resting_ball_takes_it_without_pushing_it(make_env, seat):
     """From several heights and offsets: some met the ball between two control steps."""
@@ -277,12 +274,16 @@ def test_a_closed_hand_coming_down_on_a_resting_ball_takes_it_without_pushing_it
             # Above the ball (dx toward the other seat), then straight down, closed.
             reach = float(cfg.ego_reach_height(seat, np.array([x0 + sign * dx, 0.0]))[0])
             script = [(1.0, (reach, start, CLOSED), idle), (1.0, (reach, 0.0, CLOSED), idle)]
-            events = run_script(env, script if seat == 0 else mirror(script))
+            moved, events = 0.0, []
+            for seconds, a0, a1 in script if seat == 0 else mirror(script):
+                for _ in range(round(seconds * cfg.control_hz)):  # step by step
+                    events += run_script(env, [(1 / cfg.control_hz, a0, a1)])
+                    if env.state_now.holder < 0:
+                        moved = max(moved, abs(float(env.state_now.ball_pos_m[0]) - x0))
             (grasp,) = kinds(events, "grasp")
             assert grasp.seat == seat
-            early = [e for e in events if e.kind == "roll_start" and e.t_s <= grasp.t_s]
-            assert not early, (start, dx)
-            assert abs(grasp.x_m - x0) < cfg.hand_radius_m + cfg.ball_radius_m
+            assert not kinds(events, "roll_start"), (start, dx)
+            assert moved < 1e-3, (start, dx)
 
 
 @pytest.mark.parametrize(

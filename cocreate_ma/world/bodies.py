@@ -1,15 +1,17 @@
 """The world's bodies, built in a pybullet client: floor, walls, two hands and a ball.
 
-Planar motion without a planar joint: every moving body is a multibody whose
-fixed, massless base sits at the origin, with a prismatic x joint and a
-prismatic z joint chained from it (the ball adds a revolute joint about y, so
-it can really roll). The joint values *are* the world x and z, so
-:class:`~cocreate_ma.world.physics.World` reads a body's state with one
-``getJointStates`` call. The floor is flat or the valley of two slabs that
-meet in the middle (one static body either way); each seat's body is a wall.
-Hands collide with neither the floor nor the walls nor each other, only with
-the ball. Bodies are named ``"floor"``, ``"wall_0"``, ``"wall_1"``,
-``"hand_0"``, ``"hand_1"`` and ``"ball"``.
+The floor and the walls are static rigid bodies; the floor is flat or the
+valley of two slabs that meet in the middle (one static body either way);
+each seat's body is a wall. The ball is one rigid sphere (maximal
+coordinates, no joints): it moves in x-z and spins about y because nothing
+ever pushes it out of that plane (every shape it touches is symmetric about
+y = 0). A hand is kinematic: a massless fixed-base body whose base velocity
+:class:`~cocreate_ma.world.physics.World` sets every control step; pybullet
+moves it at that velocity, and it pushes the ball as an infinitely heavy body
+would. Hands collide with neither the floor nor the walls nor each other,
+only with the ball. Bodies are named ``"floor"``, ``"wall_0"``, ``"wall_1"``,
+``"hand_0"``, ``"hand_1"`` and ``"ball"``; every shape is the body's base
+(link -1).
 """
 
 from __future__ import annotations
@@ -51,7 +53,9 @@ def build_static(p: Any, cfg: WorldConfig) -> dict[str, int]:
         floor_vis = p.createVisualShape(
             pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=floor_rgba
         )
-        bodies["floor"] = p.createMultiBody(0, floor_col, floor_vis, [0, 0, -0.05])
+        bodies["floor"] = p.createMultiBody(
+            0, floor_col, floor_vis, [0, 0, -0.05], useMaximalCoordinates=True
+        )
     else:
         bodies["floor"] = _build_valley(p, cfg, half_len / 2, floor_rgba)
     wall_half = [0.05, 0.5, 0.75]
@@ -59,7 +63,9 @@ def build_static(p: Any, cfg: WorldConfig) -> dict[str, int]:
     wall_vis = p.createVisualShape(pybullet.GEOM_BOX, halfExtents=wall_half, rgbaColor=COLOUR_WALL)
     for seat, sign in ((0, -1.0), (1, 1.0)):
         x = sign * (cfg.seat_distance_m + wall_half[0])
-        bodies[f"wall_{seat}"] = p.createMultiBody(0, wall_col, wall_vis, [x, 0, 0.75])
+        bodies[f"wall_{seat}"] = p.createMultiBody(
+            0, wall_col, wall_vis, [x, 0, 0.75], useMaximalCoordinates=True
+        )
     for name in ("floor", "wall_0", "wall_1"):
         p.changeDynamics(
             bodies[name],
@@ -100,64 +106,43 @@ def _build_valley(p: Any, cfg: WorldConfig, half_len: float, rgba: list[float]) 
         visualFramePositions=positions,
         visualFrameOrientations=orientations,
     )
-    return int(p.createMultiBody(0, col, vis, [0, 0, 0]))
-
-
-def _planar_chain(p: Any, mass: float, col: int, vis: int, start: np.ndarray, spin: bool) -> int:
-    """Create a body moving in x-z: prismatic x, prismatic z (and revolute y)."""
-    n = 3 if spin else 2
-    # Intermediate links carry a token mass so the tree is well-posed; the
-    # last link carries the body.
-    masses = [1e-4] * (n - 1) + [mass]
-    cols = [-1] * (n - 1) + [col]
-    viss = [-1] * (n - 1) + [vis]
-    types = [pybullet.JOINT_PRISMATIC, pybullet.JOINT_PRISMATIC, pybullet.JOINT_REVOLUTE][:n]
-    axes = [[1, 0, 0], [0, 0, 1], [0, 1, 0]][:n]
-    body = p.createMultiBody(
-        baseMass=0,
-        basePosition=[0, 0, 0],
-        linkMasses=masses,
-        linkCollisionShapeIndices=cols,
-        linkVisualShapeIndices=viss,
-        linkPositions=[[0, 0, 0]] * n,
-        linkOrientations=[[0, 0, 0, 1]] * n,
-        linkInertialFramePositions=[[0, 0, 0]] * n,
-        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-        linkParentIndices=list(range(n)),
-        linkJointTypes=types,
-        linkJointAxis=axes,
-    )
-    for j in range(n):
-        # Default joint motors would hold the body still: disable them.
-        p.setJointMotorControl2(body, j, pybullet.VELOCITY_CONTROL, force=0)
-        p.changeDynamics(body, j, linearDamping=0, angularDamping=0, jointDamping=0)
-    p.resetJointState(body, 0, float(start[0]))
-    p.resetJointState(body, 1, float(start[1]))
-    return int(body)
+    return int(p.createMultiBody(0, col, vis, [0, 0, 0], useMaximalCoordinates=True))
 
 
 def build_hand(p: Any, cfg: WorldConfig, bodies: dict[str, int], seat: int, xz: np.ndarray) -> None:
-    """Build ``seat``'s hand at world ``xz`` into ``bodies`` (walls and floor, then hand 0)."""
+    """Build ``seat``'s kinematic hand at world ``xz`` into ``bodies`` (after the static ones)."""
     col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m)
     vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.hand_radius_m, rgbaColor=COLOUR_OPEN)
-    hand = _planar_chain(p, 1.0, col, vis, xz, spin=False)
+    hand = int(p.createMultiBody(0, col, vis, [float(xz[0]), 0.0, float(xz[1])]))
     bodies[f"hand_{seat}"] = hand
     for name in ("floor", "wall_0", "wall_1"):
-        p.setCollisionFilterPair(hand, bodies[name], 1, -1, 0)
+        p.setCollisionFilterPair(hand, bodies[name], -1, -1, 0)
     if seat == 1:
-        p.setCollisionFilterPair(bodies["hand_0"], hand, 1, 1, 0)
+        p.setCollisionFilterPair(bodies["hand_0"], hand, -1, -1, 0)
 
 
 def build_ball(p: Any, cfg: WorldConfig, xz: np.ndarray) -> int:
-    """Build the ball with its centre at world ``xz``; return its id."""
+    """Build the ball (a rigid sphere that never sleeps) with its centre at world ``xz``."""
     col = p.createCollisionShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m)
     vis = p.createVisualShape(pybullet.GEOM_SPHERE, radius=cfg.ball_radius_m, rgbaColor=COLOUR_BALL)
-    ball = _planar_chain(p, cfg.ball_mass_kg, col, vis, xz, spin=True)
+    ball = int(
+        p.createMultiBody(
+            cfg.ball_mass_kg,
+            col,
+            vis,
+            [float(xz[0]), 0.0, float(xz[1])],
+            useMaximalCoordinates=True,
+        )
+    )
     p.changeDynamics(
         ball,
-        2,
+        -1,
         restitution=cfg.restitution,
         lateralFriction=cfg.lateral_friction,
         rollingFriction=cfg.rolling_friction,
+        linearDamping=0.0,
+        angularDamping=0.0,
+        # A ball rolling slowly down the valley must not fall asleep on the way.
+        activationState=pybullet.ACTIVATION_STATE_DISABLE_SLEEPING,
     )
     return ball

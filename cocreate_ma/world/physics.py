@@ -2,7 +2,8 @@
 
 One :class:`World` owns one pybullet client in DIRECT mode; nothing else in
 the package calls pybullet but :mod:`cocreate_ma.world.bodies`, which builds
-the bodies in it. Bodies are looked up by name (``"floor"``, ``"wall_0"``,
+the bodies in it, and :mod:`cocreate_ma.world.client`, the client and its
+camera. Bodies are looked up by name (``"floor"``, ``"wall_0"``,
 ``"wall_1"``, ``"hand_0"``, ``"hand_1"``, ``"ball"``).
 
 Geometry (world frame, metres): x runs from seat 0 (left, body at
@@ -21,30 +22,38 @@ height 0 is where the centre of a ball resting there would be (one radius
 from the slope, ``rest_z``), and a ball at rest anywhere has height 0, so
 "height 0 = floor" holds on the slope too. A ball held low in front of a
 hand lies nearer the middle than the hand, where the floor is lower, so it
-is a few millimetres above the floor. The old flat world is
-``WorldConfig(floor_slope_deg=0, rolling_friction=0.014)``, bit for bit.
+is a few millimetres above the floor. ``WorldConfig(floor_slope_deg=0,
+rolling_friction=0.014)`` is a flat world.
 
-Planar motion without a planar joint: each moving body's prismatic x and z
-joints (:mod:`cocreate_ma.world.bodies`) *are* its world x and z, so reading
-state is one ``getJointStates`` call per body.
+Bodies (:mod:`cocreate_ma.world.bodies`): the ball is one rigid sphere, free
+in x-z and spinning about y (nothing pushes it out of the plane); the floor
+and walls are static. A hand is kinematic: at each control step its velocity
+is set to ``clip((target - current) / tau, +-speed_limit)`` (which finishes
+a full-range move well within one second, see :class:`WorldConfig`) and
+pybullet moves it at that velocity through the substeps; it pushes the ball
+as a body nothing can stop would. Two open hands that would both reach a
+free ball within the step stop where they touch it instead of crushing it
+(:func:`~cocreate_ma.world.reach.stop_at_a_pinched_ball`).
 
-Hands are driven by velocity motors: at each control step the commanded
-velocity is ``clip((target - current) / tau, +-speed_limit)``, which finishes
-a full-range move well within one second (see :class:`WorldConfig`). Grasp is
-a number in [0, 1] that ramps toward its target at ``grasp_rate_per_s``;
-above 0.5 the hand is closed. A closed hand touching the ball (centre
-distance at most ``hand_radius + ball_radius + touch_margin``) holds it: a
-point-to-point constraint pins the ball in front of the hand. Opening the
-hand removes the constraint, so the ball leaves with the hand's velocity.
-While the ball is held it does not collide with the hands (so the other hand
-can reach in to take it); a hand's collision with the ball comes back once
-the two no longer overlap. Grasp is checked at the control rate.
+Grasp is a number in [0, 1] that ramps toward its target at
+``grasp_rate_per_s``; above 0.5 the hand is closed. Grasp is checked at the
+control rate: a closed empty hand that came within reach of the ball (centre
+distance at most ``hand_radius + ball_radius + touch_margin``) at any time
+during the step just taken (both moving in straight lines,
+:func:`~cocreate_ma.world.reach.closest_approach`) holds it, the nearer hand
+if both did: a point-to-point constraint pins the ball in front of the hand.
+Opening the hand removes the constraint, so the ball leaves with the hand's
+velocity. A hand collides with the ball only while it is open and not
+closing (grasp and its target both at most 0.5) and the ball is free: a
+closed or closing hand never pushes a ball it would take, it takes it. So
+while the ball is held it collides with neither hand (the other hand can
+reach in to take it); an open hand's collision with a free ball comes back
+once the two no longer overlap.
 """
 
 from __future__ import annotations
 
 import contextlib
-import functools
 import math
 from typing import Any
 
@@ -59,27 +68,12 @@ from cocreate_ma.world.bodies import (
     build_hand,
     build_static,
 )
+from cocreate_ma.world.client import Client, side_view_image
 from cocreate_ma.world.config import WorldConfig
+from cocreate_ma.world.reach import closest_approach, stop_at_a_pinched_ball
 from cocreate_ma.world.state import WorldState
 
 __all__ = ["World", "WorldConfig"]
-
-
-class _Client:
-    """pybullet functions bound to one physics client.
-
-    Like ``pybullet_utils.bullet_client.BulletClient``, but each bound function
-    is made once and cached, because BulletClient builds a new partial on
-    every attribute access, which costs more than a physics step here.
-    """
-
-    def __init__(self) -> None:
-        self.id = int(pybullet.connect(pybullet.DIRECT))
-
-    def __getattr__(self, name: str) -> Any:
-        bound = functools.partial(getattr(pybullet, name), physicsClientId=self.id)
-        setattr(self, name, bound)
-        return bound
 
 
 class World:
@@ -95,7 +89,7 @@ class World:
 
     def __init__(self, config: WorldConfig | None = None) -> None:
         self.config = config or WorldConfig()
-        self._client: _Client | None = None
+        self._client: Client | None = None
         self._last: WorldState | None = None
         self.bodies: dict[str, int] = {}
         self._grasp = np.zeros(2)
@@ -108,6 +102,8 @@ class World:
         self._t_s = 0.0
         self._steps = 0
         self._step_start_x: tuple[float, float] | None = None
+        self._reach = 0.0
+        self._swept: tuple[float, ...] | None = None
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -121,10 +117,10 @@ class World:
         self.__dict__.update(state)
 
     @property
-    def client(self) -> _Client:
+    def client(self) -> Client:
         """The pybullet client; connects (DIRECT mode) on first use."""
         if self._client is None:
-            self._client = _Client()
+            self._client = Client()
         return self._client
 
     @property
@@ -172,6 +168,8 @@ class World:
         self._t_s = 0.0
         self._steps = 0
         self._last = None
+        self._reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+        self._swept = None
         self._step_start_x = None
         if ball_holder in (0, 1):
             start = cfg.grip_point(ball_holder, cfg.hand_xz(ball_holder, postures[ball_holder]))
@@ -187,6 +185,7 @@ class World:
             self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
             self._grasp_target[ball_holder] = self._grasp[ball_holder]
             self._attach(ball_holder)
+        self._update_collisions([math.inf, math.inf])  # a closed hand never collides
         self._update_colours()
         self.state()
 
@@ -198,7 +197,7 @@ class World:
         self._grasp_target = postures[:, 2].copy()
 
     def step(self) -> WorldState:
-        """Advance one control step: grasp logic, hand motors, physics substeps."""
+        """Advance one control step: grasp logic, hand velocities, physics substeps."""
         cfg, p = self.config, self.client
         dt = cfg.control_dt_s
         last = self.state() if self._last is None else self._last
@@ -215,6 +214,7 @@ class World:
         vmax = cfg.hand_speed_limit_per_s
         gain = 1.0 / max(cfg.hand_tau_s, dt)
         g = self._gradient
+        vels = []
         for seat in (0, 1):
             world_vel = [0.0, 0.0]
             for dim, scale in ((0, cfg.reach_range_m), (1, cfg.height_range_m)):
@@ -229,13 +229,12 @@ class World:
             # this step (exact across the valley's crease, unlike the local slope).
             x_now = hands[seat][0]
             world_vel[1] += (abs(x_now + world_vel[0] * dt) * g - abs(x_now) * g) / dt
-            p.setJointMotorControlArray(
-                self._hand_ids[seat],
-                [0, 1],
-                pybullet.VELOCITY_CONTROL,
-                targetVelocities=world_vel,
-                forces=[500.0, 500.0],
-            )
+            vels.append(world_vel)
+        if self._holder < 0 and all(self._ball_hand_collides):
+            touch = cfg.hand_radius_m + cfg.ball_radius_m
+            stop_at_a_pinched_ball(hands, ball, vels, touch, dt)
+        for seat in (0, 1):
+            p.resetBaseVelocity(self._hand_ids[seat], [vels[seat][0], 0.0, vels[seat][1]])
         step = p.stepSimulation
         for _ in range(cfg.substeps):
             step()
@@ -249,27 +248,41 @@ class World:
             self._detach()
         dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
         if self._holder < 0 and (closed[0] or closed[1]):
-            cfg = self.config
-            reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
+            # Nearest over the step just taken: a ball that passed through a
+            # closed hand's reach between two control steps is taken too.
+            near = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
+            if (w := self._swept) is not None:  # hand_0, hand_1, ball at the step's start
+                near = [
+                    closest_approach(
+                        (w[2 * s] - w[4], w[2 * s + 1] - w[5]),
+                        (hands[s][0] - bx, hands[s][1] - bz),
+                    )
+                    for s in (0, 1)
+                ]
             # The nearer hand takes a ball that both could take.
-            for seat in sorted((0, 1), key=lambda s: dist[s]):
-                if closed[seat] and dist[seat] <= reach:
+            for seat in sorted((0, 1), key=lambda s: near[s]):
+                if closed[seat] and near[seat] <= self._reach:
                     self._attach(seat)
                     break
-        if self._holder < 0 and not all(self._ball_hand_collides):
-            self._restore_collisions(dist)
+        self._update_collisions(dist)
         self._update_colours()
+        self._swept = (hands[0][0], hands[0][1], hands[1][0], hands[1][1], bx, bz)
 
     def _attach(self, seat: int) -> None:
         cfg, p = self.config, self.client
-        hand, ball = self.bodies[f"hand_{seat}"], self.bodies["ball"]
         sign = 1.0 if seat == 0 else -1.0
         offset = [sign * (cfg.hand_radius_m + cfg.ball_radius_m), 0.0, 0.0]
         for s in (0, 1):
-            p.setCollisionFilterPair(self.bodies[f"hand_{s}"], ball, 1, 2, 0)
-            self._ball_hand_collides[s] = False
+            self._set_collides(s, False)
         self._constraint = p.createConstraint(
-            hand, 1, ball, 2, pybullet.JOINT_POINT2POINT, [0, 0, 0], offset, [0, 0, 0]
+            self._hand_ids[seat],
+            -1,
+            self._ball_id,
+            -1,
+            pybullet.JOINT_POINT2POINT,
+            [0, 0, 0],
+            offset,
+            [0, 0, 0],
         )
         p.changeConstraint(self._constraint, maxForce=60.0)
         self._holder = seat
@@ -280,15 +293,22 @@ class World:
         self._constraint = -1
         self._holder = -1
 
-    def _restore_collisions(self, dist: list[float]) -> None:
+    def _update_collisions(self, dist: list[float]) -> None:
+        """An open hand collides with a free ball once the two no longer overlap; no other does."""
         cfg = self.config
         clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005
         for s in (0, 1):
-            if not self._ball_hand_collides[s] and dist[s] > clear:
-                self.client.setCollisionFilterPair(
-                    self.bodies[f"hand_{s}"], self.bodies["ball"], 1, 2, 1
-                )
-                self._ball_hand_collides[s] = True
+            # Open, and not closing: a closing hand never pushes a ball it would take.
+            wanted = self._holder < 0 and self._grasp[s] <= 0.5 and self._grasp_target[s] <= 0.5
+            if wanted and not self._ball_hand_collides[s] and dist[s] > clear:
+                self._set_collides(s, True)
+            elif not wanted:
+                self._set_collides(s, False)
+
+    def _set_collides(self, seat: int, on: bool) -> None:
+        if self._ball_hand_collides[seat] != on:
+            self.client.setCollisionFilterPair(self._hand_ids[seat], self._ball_id, -1, -1, int(on))
+            self._ball_hand_collides[seat] = on
 
     def _update_colours(self) -> None:
         for seat in (0, 1):
@@ -299,16 +319,20 @@ class World:
             else:
                 name, rgba = "open", COLOUR_OPEN
             if self._colour_state[seat] != name:
-                self.client.changeVisualShape(self.bodies[f"hand_{seat}"], 1, rgbaColor=rgba)
+                self.client.changeVisualShape(self._hand_ids[seat], -1, rgbaColor=rgba)
                 self._colour_state[seat] = name
 
     # ----------------------------------------------------------------- state
     def state(self) -> WorldState:
         """Read a snapshot of the world now (and keep it for the next step)."""
         cfg, p = self.config, self.client
-        (hx0, hvx0, *_), (hz0, hvz0, *_) = p.getJointStates(self._hand_ids[0], [0, 1])
-        (hx1, hvx1, *_), (hz1, hvz1, *_) = p.getJointStates(self._hand_ids[1], [0, 1])
-        (bx, bvx, *_), (bz, bvz, *_), (_, spin, *_) = p.getJointStates(self._ball_id, [0, 1, 2])
+        position, velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
+        (hx0, _, hz0), _ = position(self._hand_ids[0])
+        (hvx0, _, hvz0), _ = velocity(self._hand_ids[0])
+        (hx1, _, hz1), _ = position(self._hand_ids[1])
+        (hvx1, _, hvz1), _ = velocity(self._hand_ids[1])
+        (bx, _, bz), _ = position(self._ball_id)
+        (bvx, _, bvz), (_, spin, _) = velocity(self._ball_id)
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
         g, lift = self._gradient, self._rest_lift
         grasp = self._grasp.tolist()
@@ -352,23 +376,4 @@ class World:
     # ----------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:
         """Return an RGB side view (looking along +y), shape (height, width, 3), uint8."""
-        cfg, p = self.config, self.client
-        # A distant camera with a narrow field of view: close to an orthographic
-        # side view, so the walls show as walls and not as boxes in depth.
-        distance = 8.0
-        view = p.computeViewMatrix(
-            cameraEyePosition=[0, -distance, 0.5],
-            cameraTargetPosition=[0, 0, 0.5],
-            cameraUpVector=[0, 0, 1],
-        )
-        half_width = cfg.seat_distance_m + 0.15
-        vertical = 2 * math.atan(half_width / distance * height / width)
-        proj = p.computeProjectionMatrixFOV(
-            fov=math.degrees(vertical), aspect=width / height, nearVal=1.0, farVal=20.0
-        )
-        _, _, rgba, _, _ = p.getCameraImage(
-            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
-        )
-        img: np.ndarray = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
-        frame: np.ndarray = np.ascontiguousarray(img[:, :, :3])
-        return frame
+        return side_view_image(self.client, self.config, width, height)
