@@ -281,6 +281,11 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             raise ValueError(
                 f"unknown agent {agent!r} in actions (live agents: {self.agents}); value {value!r}"
             )
+        if type(value) is np.ndarray and value.shape == (3,) and value.dtype.kind == "f":
+            # The usual action, checked without converting it to another array first.
+            a, b, c = value.tolist()
+            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+                return [min(max(a, 0.0), 1.0), min(max(b, 0.0), 1.0), min(max(c, 0.0), 1.0)]
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError) as exc:

@@ -138,6 +138,7 @@ class TrajectoryWriter:
         self._rows_waiting: list[tuple[Any, ...]] = []  # not yet in a part (or in memory)
         self._done: list[pa.Table] = []  # rows for the final file, not yet written to it
         self._done_rows = 0
+        self._kept: list[pa.Table] = []  # every row so far: the trajectory close() returns
         self._final: pq.ParquetWriter | None = None
         self._last_part: float | None = None  # wall time of the last part
         self._json: list[tuple[dict[str, Any] | None, str]] = [(None, ""), (None, "")]
@@ -282,6 +283,7 @@ class TrajectoryWriter:
     def _keep(self, table: pa.Table) -> None:
         """Keep rows for the final file; write a row group when one is full."""
         self._done.append(table)
+        self._kept.append(table)
         self._done_rows += table.num_rows
         if self.directory is not None and self._done_rows >= self.row_group_rows:
             self._write_final()
@@ -332,7 +334,10 @@ class TrajectoryWriter:
         (self.directory / (DATA_FILE + ".tmp")).replace(data)
         self._write_meta({**meta, "status": "complete", "rows": self._rows})
         shutil.rmtree(self.directory / PARTS_DIR, ignore_errors=True)
-        return Trajectory(meta | {"status": "complete", "rows": self._rows}, read_table(data))
+        # The rows written, from memory: reading the file back costs several
+        # times what writing it did.
+        table = pa.concat_tables(self._kept) if self._kept else self.schema.empty_table()
+        return Trajectory(meta | {"status": "complete", "rows": self._rows}, table)
 
     def abort(self, reason: str, status: str = "aborted") -> None:
         """Keep what was recorded after a failure; mark the sidecar.

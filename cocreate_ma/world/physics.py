@@ -92,9 +92,10 @@ class World:
         self._client: Client | None = None
         self._last: WorldState | None = None
         self.bodies: dict[str, int] = {}
-        self._grasp = np.zeros(2)
-        self._grasp_target = np.zeros(2)
-        self._target = np.zeros((2, 2))
+        # Plain floats: the control step reads them one by one.
+        self._grasp = [0.0, 0.0]
+        self._grasp_target = [0.0, 0.0]
+        self._target = [[0.0, 0.0], [0.0, 0.0]]
         self._holder = -1
         self._constraint = -1
         self._ball_hand_collides = [True, True]
@@ -103,6 +104,7 @@ class World:
         self._steps = 0
         self._step_start_x: tuple[float, float] | None = None
         self._reach = 0.0
+        self._hand_vel = [[0.0, 0.0], [0.0, 0.0]]
         self._swept: tuple[float, ...] | None = None
 
     # ----------------------------------------------------------------- life cycle
@@ -158,9 +160,9 @@ class World:
         postures = np.clip(np.asarray(postures, dtype=float), 0.0, 1.0)
         for seat in (0, 1):
             build_hand(p, cfg, self.bodies, seat, cfg.hand_xz(seat, postures[seat, :2]))
-        self._grasp = postures[:, 2].copy()
-        self._grasp_target = self._grasp.copy()
-        self._target = postures[:, :2].copy()
+        self._grasp = postures[:, 2].tolist()
+        self._grasp_target = list(self._grasp)
+        self._target = postures[:, :2].tolist()
         self._holder = -1
         self._constraint = -1
         self._ball_hand_collides = [True, True]
@@ -170,6 +172,7 @@ class World:
         self._last = None
         self._reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
         self._swept = None
+        self._hand_vel = [[0.0, 0.0], [0.0, 0.0]]
         self._step_start_x = None
         if ball_holder in (0, 1):
             start = cfg.grip_point(ball_holder, cfg.hand_xz(ball_holder, postures[ball_holder]))
@@ -192,9 +195,9 @@ class World:
     # ----------------------------------------------------------------- control
     def set_targets(self, postures: np.ndarray) -> None:
         """Set both seats' target postures, shape (2, 3), values in [0, 1]."""
-        postures = np.asarray(postures, dtype=float)
-        self._target = postures[:, :2].copy()
-        self._grasp_target = postures[:, 2].copy()
+        (r0, h0, g0), (r1, h1, g1) = np.asarray(postures, dtype=float).tolist()
+        self._target = [[r0, h0], [r1, h1]]
+        self._grasp_target = [g0, g1]
 
     def step(self) -> WorldState:
         """Advance one control step: grasp logic, hand velocities, physics substeps."""
@@ -203,11 +206,11 @@ class World:
         last = self.state() if self._last is None else self._last
         hands = last.hand_pos_m.tolist()
         posture = last.posture.tolist()
-        target = self._target.tolist()
+        target = self._target
         self._step_start_x = (hands[0][0], hands[1][0])
         step_g = cfg.grasp_rate_per_s * dt
         for seat in (0, 1):
-            change = float(self._grasp_target[seat] - self._grasp[seat])
+            change = self._grasp_target[seat] - self._grasp[seat]
             self._grasp[seat] += min(max(change, -step_g), step_g)
         ball = last.ball_pos_m.tolist()
         self._update_grasp(hands, ball[0], ball[1])
@@ -235,6 +238,7 @@ class World:
             stop_at_a_pinched_ball(hands, ball, vels, touch, dt)
         for seat in (0, 1):
             p.resetBaseVelocity(self._hand_ids[seat], [vels[seat][0], 0.0, vels[seat][1]])
+        self._hand_vel = vels  # a kinematic hand keeps the velocity it is given
         step = p.stepSimulation
         for _ in range(cfg.substeps):
             step()
@@ -243,7 +247,7 @@ class World:
         return self.state()
 
     def _update_grasp(self, hands: list[list[float]], bx: float, bz: float) -> None:
-        closed = self._grasp > 0.5
+        closed = [g > 0.5 for g in self._grasp]
         if self._holder >= 0 and not closed[self._holder]:
             self._detach()
         dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
@@ -326,16 +330,15 @@ class World:
     def state(self) -> WorldState:
         """Read a snapshot of the world now (and keep it for the next step)."""
         cfg, p = self.config, self.client
-        position, velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
+        position = p.getBasePositionAndOrientation
         (hx0, _, hz0), _ = position(self._hand_ids[0])
-        (hvx0, _, hvz0), _ = velocity(self._hand_ids[0])
         (hx1, _, hz1), _ = position(self._hand_ids[1])
-        (hvx1, _, hvz1), _ = velocity(self._hand_ids[1])
+        (hvx0, hvz0), (hvx1, hvz1) = self._hand_vel
         (bx, _, bz), _ = position(self._ball_id)
-        (bvx, _, bvz), (_, spin, _) = velocity(self._ball_id)
+        (bvx, _, bvz), (_, spin, _) = p.getBaseVelocity(self._ball_id)
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
         g, lift = self._gradient, self._rest_lift
-        grasp = self._grasp.tolist()
+        grasp = self._grasp
         rise0, rise1 = self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)
         # One array holds every field (contiguous views into it): creating
         # arrays costs more here than the arithmetic.
