@@ -11,6 +11,7 @@ numeric columns by :func:`split_info`, and put back together by
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -58,6 +59,12 @@ def split_info(
     everything else (other keys, ints, strings, NaN) stays in the JSON, so
     :func:`info_of` gives back ``info`` exactly.
     """
+    found: list[Any] = list(map(info.get, fields)) if type(info) is dict else [None]
+    if set(map(type, found)) <= _FLOAT:  # the usual info: every declared value a float
+        total = sum(found, 0.0)  # finite only if every value is (or it overflows: slow path)
+        if total - total == 0.0:
+            declared = _declared(tuple(fields))
+            return {k: v for k, v in info.items() if k not in declared}, found
     rest = dict(info)
     values: list[float] = []
     for key in fields:
@@ -69,6 +76,14 @@ def split_info(
         else:
             values.append(_number(value))
     return rest, values
+
+
+_FLOAT = frozenset((float,))
+
+
+@functools.lru_cache(maxsize=64)
+def _declared(fields: tuple[str, ...]) -> frozenset[str]:
+    return frozenset(fields)
 
 
 def info_of(text: str, columns: Mapping[str, float]) -> dict[str, Any]:
