@@ -49,7 +49,10 @@ def build_static(p: Any, cfg: WorldConfig) -> dict[str, int]:
     half_len = cfg.seat_distance_m + 0.5
     floor_rgba = [0.85, 0.85, 0.8, 1]
     if cfg.floor_slope_deg == 0:
-        floor_col = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05])
+        # Drawn as a slab; it collides as the plane of the slab's top face.
+        floor_col = p.createCollisionShape(
+            pybullet.GEOM_PLANE, planeNormal=[0, 0, 1], collisionFramePosition=[0, 0, 0.05]
+        )
         floor_vis = p.createVisualShape(
             pybullet.GEOM_BOX, halfExtents=[half_len, 0.5, 0.05], rgbaColor=floor_rgba
         )
@@ -80,7 +83,11 @@ def _build_valley(p: Any, cfg: WorldConfig, half_len: float, rgba: list[float]) 
     """One static body: two slabs whose top faces meet in the middle (x = 0).
 
     A single base with a compound shape, so the floor is one body (link
-    -1) to collision filters and dynamics alike.
+    -1) to collision filters and dynamics alike. It is drawn as the two
+    slabs and collides as the two planes of their top faces: the solid below
+    a valley is the union of the half-spaces below its two planes, so the
+    planes are the valley exactly, and a sphere meets a plane for a fraction
+    of what it costs to meet a box.
     """
     theta = math.radians(cfg.floor_slope_deg)
     extents = [half_len, 0.5, 0.05]
@@ -94,10 +101,11 @@ def _build_valley(p: Any, cfg: WorldConfig, half_len: float, rgba: list[float]) 
         positions.append([float(centre[0]), 0.0, float(centre[1])])
         orientations.append(pybullet.getQuaternionFromEuler([0.0, -side * theta, 0.0]))
     col = p.createCollisionShapeArray(
-        shapeTypes=[pybullet.GEOM_BOX] * 2,
-        halfExtents=[extents] * 2,
-        collisionFramePositions=positions,
-        collisionFrameOrientations=orientations,
+        shapeTypes=[pybullet.GEOM_PLANE] * 2,
+        planeNormals=[
+            [math.sin(theta), 0.0, math.cos(theta)],
+            [-math.sin(theta), 0.0, math.cos(theta)],
+        ],
     )
     vis = p.createVisualShapeArray(
         shapeTypes=[pybullet.GEOM_BOX] * 2,

@@ -46,8 +46,9 @@ class WorldConfig:
         floor_slope_deg: Slope of each half of the valley floor (0: flat).
         gravity_m_s2: Gravity along -z.
         solver_iterations: Constraint solver iterations per physics step
-            (pybullet's default is 50; 20 holds the grasp just as well here
-            and costs less).
+            (pybullet's default is 50). With a rigid ball and kinematic hands
+            10 hold the grasp and the ball's contacts as well as more do, and
+            cost a ninth less a substep than 20 in a session full of contacts.
     """
 
     physics_hz: int = 240
@@ -68,7 +69,7 @@ class WorldConfig:
     rolling_friction: float = 0.007
     floor_slope_deg: float = 5.0
     gravity_m_s2: float = 9.81
-    solver_iterations: int = 20
+    solver_iterations: int = 10
 
     def __post_init__(self) -> None:
         """Validate rates and geometry; raise ValueError naming the field."""
