@@ -1,8 +1,9 @@
 """The world's bodies, built in a pybullet client: floor, walls, two hands and a ball.
 
 The floor and the walls are static rigid bodies; the floor is flat or the
-valley of two slabs that meet in the middle (one static body either way);
-each seat's body is a wall. The ball is one rigid sphere (maximal
+valley of two slabs that meet in the middle (one static body either way,
+drawn as the slabs and colliding as the planes of their top faces); each
+seat's body is a wall. The ball is one rigid sphere (maximal
 coordinates, no joints): it moves in x-z and spins about y because nothing
 ever pushes it out of that plane (every shape it touches is symmetric about
 y = 0). A hand is kinematic: a massless fixed-base body whose base velocity
