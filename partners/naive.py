@@ -33,16 +33,13 @@ Responses (after the human timing of :class:`~partners.human.HumanLikePartner`):
   ``fetch_after_s`` -> **fetch** it (people assist, paper phase 1);
 - I got the ball -> **hold** it for ``hold_s``, then return it with a
   ``ball`` option;
-- with ``assist``, the paper's phase 1 ("the partner waits for or assists
-  the robot's interpretable action"): the other holds its empty hand out
-  (reach above :data:`OUT_REACH`), closed and still, within my reach while
-  I hold the ball -> **assist**: bring the ball into that hand and let go
-  once it has hold; and I *wait*: I hold a ball I hand back out at
-  :data:`SHOW_AT` for the other to come and take (rather than bringing it
-  to the other's hand wherever that is), and I take a ball from the
-  other's hand only once the other has brought it toward me, by
-  :data:`OFFER_MOVE` since it got it and beyond :data:`OUT_REACH` (so I
-  neither take back a ball I just gave nor keep my hand around it);
+- with ``assist`` (paper phase 1: the partner "waits for or assists the
+  robot's interpretable action"): the other holds its empty hand out to me
+  (reach above :data:`OUT_REACH`), closed and still, while I hold the ball
+  -> **assist**: bring the ball into that hand. And I *wait*: a ball I hand
+  back I hold out at :data:`SHOW_AT` for the other to take, and I take
+  one from the other's hand only once it was brought toward me (by
+  :data:`OFFER_MOVE` since the other got it, beyond :data:`OUT_REACH`);
 - the other's arm goes out (reach above :data:`OUT_REACH`) or in (below
   :data:`IN_REACH`) -> with probability ``responsiveness``, answer with an
   ``arm`` option for :data:`ARM_HOLD_S` (or until its next move).
@@ -276,7 +273,8 @@ class NaiveParticipant(HumanLikePartner):
             self._watch_answer(self.memory["plan"], view)
         for key in ("held", "plan", "plan_t", "next_s"):
             self.memory.pop(key, None)
-        offered = not self.assist or self._brought_to_me(view)
+        got_at = self.memory.get("other_got_at", view.other_reach)  # brought toward me since?
+        offered = not self.assist or view.other_reach > max(OUT_REACH, got_at + OFFER_MOVE)
         if view.other_holds > 0.5 and offered and within_reach(view, *grip_target(view)):
             return "take"
         if ball_is_free(view):
@@ -342,11 +340,6 @@ class NaiveParticipant(HumanLikePartner):
             return None
         self.memory["other_arm"] = now
         return now if before is not None else None
-
-    def _brought_to_me(self, view: View) -> bool:
-        """The other holds the ball out to me, having moved it toward me since it got it."""
-        got_at = self.memory.get("other_got_at", view.other_reach)
-        return view.other_reach > max(OUT_REACH, got_at + OFFER_MOVE)
 
     def _proposal_due(self) -> bool:
         return bool(self.rng.random() < 1.0 - fx.exp(-self.proposal_rate_per_s * self._dt_s))

@@ -297,6 +297,7 @@ def test_every_unknown_key_of_a_table_is_reported(tmp_path):
     assert any("seedd: unknown key; did you mean 'seed'?" in x for x in lines), lines
 
 
+@pytest.mark.slow
 def test_a_named_world_and_its_overrides_reach_the_env(tmp_path):
     path = tmp_path / "w.toml"
     path.write_text(HEAD + '[env]\nworld = "afford"\nrestitution = 0.5\n' + SEATS)

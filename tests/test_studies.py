@@ -327,6 +327,7 @@ def test_distinct_actions_are_counted_by_session_time(tmp_path):
     assert set(by_s) == {"30"} and 15 <= by_s["30"] <= result.actions[0]["distinct"]
 
 
+@pytest.mark.slow
 def test_a_cell_runs_in_the_world_it_names(study_file):
     study_file.write_text(
         STUDY.replace(

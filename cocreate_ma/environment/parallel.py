@@ -142,14 +142,13 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         unknown = set(world_kwargs) - set(WorldConfig.__dataclass_fields__)
         if unknown:
             raise TypeError(f"unknown argument(s) {sorted(unknown)} for CoCreationEnv")
-        if isinstance(world, WorldConfig):
-            config = world
-        elif world is None or isinstance(world, str):
-            config = world_preset(world or "default", **world_kwargs)
-        else:
-            raise TypeError(
-                f"world must be a WorldConfig or a world's name, got {type(world).__name__}"
-            )
+        if not (world is None or isinstance(world, WorldConfig | str)):
+            raise TypeError(f"world must be a WorldConfig or a name, got {type(world).__name__}")
+        config = (
+            world
+            if isinstance(world, WorldConfig)
+            else world_preset(world or "default", **world_kwargs)
+        )
         _check_world(config)
         if max_cycles is None:
             if not (math.isfinite(duration_s) and duration_s * config.control_hz >= 0.5):
