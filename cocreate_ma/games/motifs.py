@@ -119,6 +119,13 @@ def _canonical(window: Sequence[tuple[float, str, int | None]]) -> tuple[str, ..
     return tuple(out)
 
 
+def _token(kind: str, seat: int | None, labels: str) -> str:
+    """One token as :func:`_canonical` writes it, seat ``s`` labelled ``labels[s]``."""
+    if seat is None:
+        return kind
+    return f"{kind}{labels[seat]}" if kind == "cross>" else f"{labels[seat]}:{kind}"
+
+
 def _primitive(motif: tuple[str, ...]) -> bool:
     n = len(motif)
     return not any(n % p == 0 and motif == motif[:p] * (n // p) for p in range(1, n))
@@ -129,8 +136,16 @@ def _count(
 ) -> dict[tuple[str, ...], list[tuple[int, int]]]:
     """Non-overlapping occurrences (start, end index) of each canonical n-gram."""
     found: dict[tuple[str, ...], list[tuple[int, int]]] = {}
+    # _canonical of each window, from two labellings made once: the window's
+    # first seated token decides which seat is A (the same tuples, faster).
+    as_a = [_token(kind, seat, "AB") for _, kind, seat in stream]  # seat 0 is A
+    as_b = [_token(kind, seat, "BA") for _, kind, seat in stream]  # seat 1 is A
+    first = [-1] * (len(stream) + 1)  # the seat of the first seated token at or after i
+    for i in range(len(stream) - 1, -1, -1):
+        seat = stream[i][2]
+        first[i] = first[i + 1] if seat is None else seat
     for i in range(len(stream) - n + 1):
-        motif = _canonical(stream[i : i + n])
+        motif = tuple((as_b if first[i] == 1 else as_a)[i : i + n])
         spots = found.setdefault(motif, [])
         if not spots or spots[-1][1] <= i:
             spots.append((i, i + n))
