@@ -135,7 +135,13 @@ def _count(
     stream: Sequence[tuple[float, str, int | None]], n: int
 ) -> dict[tuple[str, ...], list[tuple[int, int]]]:
     """Non-overlapping occurrences (start, end index) of each canonical n-gram."""
-    found: dict[tuple[str, ...], list[tuple[int, int]]] = {}
+    return _counts(stream, (n,))[n]
+
+
+def _counts(
+    stream: Sequence[tuple[float, str, int | None]], lengths: Sequence[int]
+) -> dict[int, dict[tuple[str, ...], list[tuple[int, int]]]]:
+    """:func:`_count` for each of ``lengths``, the tokens labelled once for all."""
     # _canonical of each window, from two labellings made once: the window's
     # first seated token decides which seat is A (the same tuples, faster).
     as_a = [_token(kind, seat, "AB") for _, kind, seat in stream]  # seat 0 is A
@@ -144,12 +150,16 @@ def _count(
     for i in range(len(stream) - 1, -1, -1):
         seat = stream[i][2]
         first[i] = first[i + 1] if seat is None else seat
-    for i in range(len(stream) - n + 1):
-        motif = tuple((as_b if first[i] == 1 else as_a)[i : i + n])
-        spots = found.setdefault(motif, [])
-        if not spots or spots[-1][1] <= i:
-            spots.append((i, i + n))
-    return found
+    labels = [as_b if first[i] == 1 else as_a for i in range(len(stream))]
+    out: dict[int, dict[tuple[str, ...], list[tuple[int, int]]]] = {}
+    for n in lengths:
+        found: dict[tuple[str, ...], list[tuple[int, int]]] = {}
+        for i in range(len(stream) - n + 1):
+            spots = found.setdefault(tuple(labels[i][i : i + n]), [])
+            if not spots or spots[-1][1] <= i:
+                spots.append((i, i + n))
+        out[n] = found
+    return out
 
 
 def _contains(big: tuple[str, ...], small: tuple[str, ...]) -> bool:
@@ -175,9 +185,11 @@ def discover(
     end_s = float(trajectory.column("t_s")[-1]) if len(trajectory) else 0.0
     shuffles = [_shifted(stream, rng, end_s) for _ in range(n_null)]
     kept: list[Candidate] = []
+    all_counts = _counts(stream, lengths)
+    all_nulls = [_counts(s, lengths) for s in shuffles]
     for n in lengths:
-        counts = _count(stream, n)
-        nulls = [_count(s, n) for s in shuffles]
+        counts = all_counts[n]
+        nulls = [c[n] for c in all_nulls]
         for motif, spots in counts.items():
             handlers = {t[0] for t in motif if t.endswith((":grasp", ":release"))}
             if len(spots) < min_count or handlers != {"A", "B"} or not _primitive(motif):
