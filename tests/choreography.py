@@ -245,3 +245,13 @@ def in_world(script: Sequence[Segment], world: str) -> list[Segment]:
         return (min(max(new_reach, 0.0), 1.0), min(max(new_height, 0.0), 1.0), grasp)
 
     return [(s, moved(a), moved(b)) for s, a, b in script]
+
+
+#: Each bundled game's script (as a function of its cycles) and where the ball starts.
+GAMES = {
+    "passing": (passing, "seat_0"),
+    "rolling": (rolling, "seat_0"),
+    "drop_take": (drop_take, "seat_0"),
+    "feint": (feint, "seat_0"),
+    "complementary": (complementary, "middle"),
+}

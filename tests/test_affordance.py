@@ -17,13 +17,7 @@ from cocreate_ma.world.config import WORLD_PRESETS, WorldConfig, world_preset
 
 pytestmark = pytest.mark.slow
 
-GAMES = {
-    "passing": (ch.passing, "seat_0"),
-    "rolling": (ch.rolling, "seat_0"),
-    "drop_take": (ch.drop_take, "seat_0"),
-    "feint": (ch.feint, "seat_0"),
-    "complementary": (ch.complementary, "middle"),
-}
+GAMES = ch.GAMES
 
 
 def test_the_paper_world_is_the_default_config():

@@ -13,13 +13,7 @@ from cocreate_ma.testing import check_detector, mirror_trajectory
 
 pytestmark = pytest.mark.slow
 
-GAMES = {
-    "passing": (ch.passing, "seat_0"),
-    "rolling": (ch.rolling, "seat_0"),
-    "drop_take": (ch.drop_take, "seat_0"),
-    "feint": (ch.feint, "seat_0"),
-    "complementary": (ch.complementary, "middle"),
-}
+GAMES = ch.GAMES
 
 
 def found(trajectory, game=None):

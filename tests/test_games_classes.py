@@ -138,13 +138,7 @@ def test_complementary_pairs_that_change_form_or_pace_are_not_one_game():
 
 
 # ------------------------------------------------ 4. the chance baseline
-SHIFT_GAMES = {
-    "passing": (ch.passing, "seat_0"),
-    "rolling": (ch.rolling, "seat_0"),
-    "drop_take": (ch.drop_take, "seat_0"),
-    "feint": (ch.feint, "seat_0"),
-    "complementary": (ch.complementary, "middle"),
-}
+SHIFT_GAMES = ch.GAMES
 
 
 @pytest.mark.parametrize("game", SHIFT_GAMES)

@@ -21,14 +21,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cocreate_ma.agent.actions import LEVELS
 from cocreate_ma.world.config import WorldConfig, world_preset
 
 if TYPE_CHECKING:
     from cocreate_ma.world.physics import World
 
-#: The agent's grid levels (the same as :data:`cocreate_ma.agent.actions.LEVELS`,
-#: which this stage may not import).
-LEVELS: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.9)
 #: Where every hand starts (the env's reset posture, without its jitter).
 START = (0.3, 0.5)
 #: Grasp of a closed hand (the agent's fourth level).

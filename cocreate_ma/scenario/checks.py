@@ -86,7 +86,7 @@ def _typed_fields(source: str, prefix: str, table: Mapping[str, Any], cls: type)
 
 def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
     """The env table; every key is checked, and all its errors are raised together."""
-    from cocreate_ma.world.config import WORLD_PRESETS, WorldConfig, world_preset
+    from cocreate_ma.world.config import WorldConfig, unknown_world, world_preset
 
     errors: list[ScenarioError] = []
 
@@ -116,11 +116,7 @@ def _env(source: str, table: Mapping[str, Any]) -> dict[str, Any]:
         reason = f"must be a world's name, got {type(name).__name__} {name!r}"
         errors.append(ScenarioError(source, "env.world", reason))
         name = "default"
-    elif name != "default" and name not in WORLD_PRESETS:
-        reason = (
-            f"{name!r} is not a named world{did_you_mean(name, WORLD_PRESETS)}"
-            f" (named worlds: {', '.join(WORLD_PRESETS)})"
-        )
+    elif reason := unknown_world(name):
         errors.append(ScenarioError(source, "env.world", reason))
         name = "default"
     elif "world" in table:

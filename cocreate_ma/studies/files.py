@@ -23,7 +23,7 @@ from cocreate_ma.studies.definition import Analysis, Cell, Study, frozen
 from cocreate_ma.studies.job import SeatOverride
 from cocreate_ma.studies.table import MEASURES
 from cocreate_ma.suggest import did_you_mean
-from cocreate_ma.world.config import WORLD_PRESETS
+from cocreate_ma.world.config import unknown_world
 
 __all__ = ["StudyFileError", "available", "find", "is_study_file", "load", "parse"]
 
@@ -284,12 +284,8 @@ def _duration(value: float) -> str:
 
 def _world(c: _Checker, key: str, value: Any) -> str | None:
     name: str | None = c.typed(key, value, str, None)
-    if name is not None and name not in WORLD_PRESETS:
-        c.fail(
-            key,
-            f"{name!r} is not a named world{did_you_mean(name, WORLD_PRESETS)}"
-            f" (named worlds: {', '.join(WORLD_PRESETS)})",
-        )
+    if name is not None and (reason := unknown_world(name)):
+        c.fail(key, reason)
         return None
     return name
 

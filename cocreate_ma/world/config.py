@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from cocreate_ma.suggest import did_you_mean
+
 #: Physics steps per control step at most: beyond it one step takes seconds.
 MAX_SUBSTEPS = 500
 #: A ball on the floor slower than this (m/s) is lying there (see
@@ -208,6 +210,14 @@ WORLD_PRESETS: dict[str, dict[str, Any]] = {
 DEFAULT_WORLD = "paper"
 
 
+def unknown_world(name: str) -> str:
+    """Why ``name`` names no world (with the nearest and the known ones), or "" if it does."""
+    if name == "default" or name in WORLD_PRESETS:
+        return ""
+    nearest = did_you_mean(name, WORLD_PRESETS)
+    return f"{name!r} is not a named world{nearest} (named worlds: {', '.join(WORLD_PRESETS)})"
+
+
 def world_preset(name: str = "default", **overrides: Any) -> WorldConfig:
     """The named world of :data:`WORLD_PRESETS`, with ``overrides`` of its fields.
 
@@ -219,8 +229,8 @@ def world_preset(name: str = "default", **overrides: Any) -> WorldConfig:
         ValueError: An unknown name (naming the known ones), or a field the
             world's own checks refuse.
     """
+    if reason := unknown_world(name):
+        raise ValueError(reason)
     if name == "default":
         name = DEFAULT_WORLD
-    if name not in WORLD_PRESETS:
-        raise ValueError(f"unknown world {name!r} (named worlds: {', '.join(WORLD_PRESETS)})")
     return WorldConfig(**(WORLD_PRESETS[name] | overrides))
