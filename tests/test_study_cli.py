@@ -268,8 +268,10 @@ def test_a_study_on_dask_killed_and_resumed_equals_the_pool(full, tmp_path):
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
         kept = file.read_text().count("\n")
-        if process.returncode == 130:  # interrupted before the last session
+        if process.returncode == 130 and kept < 4:  # interrupted before the last session
             assert "continue with --resume" in err and 1 <= kept < 4
+        elif process.returncode == 130:  # after the last session, while it reported
+            assert "what was recorded so far is kept" in err
         else:  # it had just finished: nothing to resume, which must work too
             assert process.returncode == 0 and kept == 4, err
         assert subprocess.run([*argv, "--resume", "--quiet"], capture_output=True).returncode == 0
