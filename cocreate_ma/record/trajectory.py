@@ -221,6 +221,9 @@ class Trajectory:
     def __init__(self, meta: Mapping[str, Any], table: pa.Table) -> None:
         self.meta = dict(meta)
         self.table = table
+        # Every detector reads the events; parsing them once per table saves a
+        # sixth of a detection pass. Keyed by the table, which arrow never mutates.
+        self._events: tuple[pa.Table, tuple[Event, ...]] | None = None
 
     def __len__(self) -> int:
         return int(self.table.num_rows)
@@ -290,11 +293,13 @@ class Trajectory:
 
     @property
     def events(self) -> list[Event]:
-        """Every event of the session, in time order."""
-        out: list[Event] = []
-        for row in self.table.column("events").to_pylist():
-            out.extend(Event(**e) for e in row)
-        return out
+        """Every event of the session, in time order (a new list each time)."""
+        if self._events is None or self._events[0] is not self.table:
+            parsed = tuple(
+                Event(**e) for row in self.table.column("events").to_pylist() for e in row
+            )
+            self._events = (self.table, parsed)
+        return list(self._events[1])
 
     def event_table(self, *, arrow: bool = False) -> Any:
         """Every event as one flat table: one row per event, in time order.
