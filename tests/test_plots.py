@@ -136,3 +136,17 @@ def test_study_paper_writes_its_report_from_its_directory(tmp_path, capsys):
     assert [r["cell"] for r in analysis["rows"]] == ["2 fast", "3 slow", "1 expert", "4 long"]
     (contrast,) = [a for a in analysis["analyses"] if a["kind"] == "contrast"]
     assert contrast["games"]["any"]["reference"] == [4, 5, 1, 5]
+
+
+def test_a_reports_representatives_are_recorded_and_drawn_on_the_pool(tmp_path):
+    # Two seeds a cell: the representative is recorded again, on a worker, with its figures.
+    out = tmp_path / "paper"
+    argv = ["study", "paper", "--seeds", "2", "--cells", "2 fast", "--duration", "4"]
+    assert cli.main([*argv, "--workers", "2", "--quiet", "--out", str(out)]) == 0
+    analysis = json.loads((out / "analysis.json").read_text())
+    where = out / analysis["representatives"]["2 fast"]["dir"]
+    assert (where / "trajectory.parquet").exists() and (where / "decisions.parquet").exists()
+    report = (out / "report.md").read_text()
+    drawn = [line.split("(")[1].rstrip(")") for line in report.splitlines() if "![" in line]
+    assert any(p.startswith(analysis["representatives"]["2 fast"]["dir"]) for p in drawn)
+    assert all(_valid(out / p) for p in drawn)

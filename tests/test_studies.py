@@ -346,3 +346,12 @@ def test_a_cell_runs_in_the_world_it_names(study_file):
     run_job(dataclasses.replace(job, out_dir=str(out)))
     sidecar = json.loads((out / "trajectory.json").read_text())
     assert sidecar["env"]["world"]["reach_max_m"] == 1.3
+
+
+def test_map_local_keeps_the_order_and_raises_the_first_error():
+    from cocreate_ma.studies.pool import map_local
+
+    assert map_local(abs, [-3, 1, -2], workers=2) == [3, 1, 2]
+    assert map_local(abs, [-4], workers=2) == [4]  # one item: in this process
+    with pytest.raises(ValueError, match="invalid literal"):
+        map_local(int, ["1", "x", "2"], workers=2)

@@ -20,9 +20,9 @@ from cocreate_ma.reports.plots import plot_run, save
 from cocreate_ma.reports.plots import study as study_plots
 from cocreate_ma.studies import analyses, table
 from cocreate_ma.studies.definition import Study
-from cocreate_ma.studies.job import Job
+from cocreate_ma.studies.job import Job, run_job
 from cocreate_ma.studies.plan import session_dir
-from cocreate_ma.studies.pool import run_jobs
+from cocreate_ma.studies.pool import map_local, run_jobs
 from cocreate_ma.studies.result import SessionResult
 
 __all__ = ["analyse", "representative", "write_report", "write_tables"]
@@ -129,34 +129,62 @@ def _representatives(
     workers: int | None,
     scheduler: str | None,
 ) -> dict[str, list[str]]:
-    reruns = []
     by_label = {j.label: j for j in jobs}
+    length = {(r.label, r.seed): r.sim_s for r in results}
+    tasks: list[_Task] = []
     for label, rep in numbers["representatives"].items():
         where = out / session_dir(label, rep["seed"])
         rep["dir"] = str(where.relative_to(out))
-        if not (where / "trajectory.parquet").exists() and label in by_label:
-            base = by_label[label]
-            reruns.append(
-                dataclasses.replace(base, seed=rep["seed"], out_dir=str(where), decisions=True)
-            )
-    if reruns:
-        run_jobs(reruns, workers=workers, scheduler=scheduler)
-    figures = {}
-    for label, rep in numbers["representatives"].items():
-        where = out / rep["dir"]
+        rerun = None
         if not (where / "trajectory.parquet").exists():
+            if label not in by_label:
+                continue
+            base = by_label[label]
+            rerun = dataclasses.replace(base, seed=rep["seed"], out_dir=str(where), decisions=True)
+        tasks.append((label, rerun, str(where), _figure_times(results, label, rep["seed"])))
+    if scheduler is not None:  # the sessions on the cluster, the drawing here
+        run_jobs([t[1] for t in tasks if t[1] is not None], scheduler=scheduler)
+        tasks = [(label, None, where, at) for label, _, where, at in tasks]
+    # Each cell's session and figures on a worker of its own, the longest first,
+    # so that a 14-minute session's figures do not end the report alone.
+    seeds = {label: rep["seed"] for label, rep in numbers["representatives"].items()}
+    order = sorted(
+        range(len(tasks)), key=lambda i: -length.get((tasks[i][0], seeds[tasks[i][0]]), 0.0)
+    )
+    drawn = dict(zip(order, map_local(_draw, [tasks[i] for i in order], workers), strict=True))
+    figures = {}
+    for i, (label, *_) in enumerate(tasks):
+        paths = drawn[i]
+        if paths is None:
             continue
-        at = _figure_times(results, label, rep["seed"])
-        if not (where / "decisions.parquet").exists():  # a player without snapshots
-            at = []
-        try:
-            paths = plot_run(where, where / "figures", at_s=at)
-        except ValueError:  # no decision by one of the times
-            paths = plot_run(where, where / "figures")
         figures[f"Representative session: {label}"] = [
-            str(p.relative_to(out)) for p in paths if p.suffix == ".png" and "seat1" not in p.name
+            str(Path(p).relative_to(out))
+            for p in paths
+            if p.endswith(".png") and "seat1" not in Path(p).name
         ]
     return figures
+
+
+#: A representative's drawing: its cell, the job that records it (None if it
+#: is recorded already), its directory and the action-space figure's times.
+_Task = tuple[str, Job | None, str, list[float]]
+
+
+def _draw(task: _Task) -> list[str] | None:
+    """Record a representative session if it is not yet, then draw its figures."""
+    _, rerun, directory, at = task
+    if rerun is not None:
+        run_job(rerun)
+    where = Path(directory)
+    if not (where / "trajectory.parquet").exists():
+        return None
+    if not (where / "decisions.parquet").exists():  # a player without snapshots
+        at = []
+    try:
+        paths = plot_run(where, where / "figures", at_s=at)
+    except ValueError:  # no decision by one of the times
+        paths = plot_run(where, where / "figures")
+    return [str(p) for p in paths]
 
 
 def _figure_times(results: Sequence[SessionResult], label: str, seed: int) -> list[float]:

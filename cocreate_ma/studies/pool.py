@@ -21,14 +21,16 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
-from typing import Any
+from typing import Any, TypeVar
 
 from cocreate_ma.studies.job import Job, run_job, run_job_safe
 from cocreate_ma.studies.result import SessionFailure, SessionResult
 
-__all__ = ["run_jobs"]
+__all__ = ["map_local", "run_jobs"]
 
 Outcome = SessionResult | SessionFailure
+T = TypeVar("T")
+R = TypeVar("R")
 
 
 def _worker_init() -> None:
@@ -85,6 +87,29 @@ def run_jobs(
         else:
             _run_pool(jobs, workers, task, arrived, keep_going)
     return [r for r in results if r is not None]
+
+
+def map_local(func: Callable[[T], R], items: Sequence[T], workers: int | None = None) -> list[R]:
+    """``[func(x) for x in items]`` on local worker processes, in order.
+
+    For the work around a sweep that is not a session (a report's figures):
+    the same spawned workers as the sweep's, stopped at once on an interrupt.
+    ``func`` must be a module-level function. With one worker or one item it
+    runs in this process; the first exception propagates.
+    """
+    workers = min(workers or os.cpu_count() or 1, len(items))
+    if workers <= 1:
+        return [func(x) for x in items]
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
+    )
+    try:
+        out = [f.result() for f in [pool.submit(func, x) for x in items]]
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+    return out
 
 
 def _run_pool(
