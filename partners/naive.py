@@ -39,7 +39,7 @@ Responses (after the human timing of :class:`~partners.human.HumanLikePartner`):
   -> **assist**: bring the ball into that hand. And I *wait*: a ball I hand
   back I hold out at :data:`SHOW_AT` for the other to take, and I take
   one from the other's hand only once it was brought toward me (by
-  :data:`OFFER_MOVE` since the other got it, beyond :data:`OUT_REACH`);
+  :data:`OFFER_MOVE` from its nearest since it got it, beyond :data:`OUT_REACH`);
 - the other's arm goes out (reach above :data:`OUT_REACH`) or in (below
   :data:`IN_REACH`) -> with probability ``responsiveness``, answer with an
   ``arm`` option for :data:`ARM_HOLD_S` (or until its next move).
@@ -262,10 +262,10 @@ class NaiveParticipant(HumanLikePartner):
     def choose(self, view: View) -> str:
         """Take, catch or fetch the ball; return or propose with it; answer the arm."""
         self.options.see(self.t_s, view.other_reach, view.other_holds > 0.5, self.learning_rate)
-        if view.other_holds > 0.5:  # where the other's hand was when it got the ball
-            self.memory.setdefault("other_got_at", view.other_reach)
+        if view.other_holds > 0.5:  # its hand's nearest to its body since it got the ball
+            self.memory["other_min"] = min(view.other_reach, self.memory.get("other_min", 9.0))
         else:
-            self.memory.pop("other_got_at", None)
+            self.memory.pop("other_min", None)
         arm_move = self._other_arm_move(view)
         if view.i_hold > 0.5:
             return self._with_ball(view)
@@ -273,8 +273,8 @@ class NaiveParticipant(HumanLikePartner):
             self._watch_answer(self.memory["plan"], view)
         for key in ("held", "plan", "plan_t", "next_s"):
             self.memory.pop(key, None)
-        got_at = self.memory.get("other_got_at", view.other_reach)  # brought toward me since?
-        offered = not self.assist or view.other_reach > max(OUT_REACH, got_at + OFFER_MOVE)
+        nearest = self.memory.get("other_min", view.other_reach)  # brought toward me since?
+        offered = not self.assist or view.other_reach > max(OUT_REACH, nearest + OFFER_MOVE)
         if view.other_holds > 0.5 and offered and within_reach(view, *grip_target(view)):
             return "take"
         if ball_is_free(view):

@@ -159,3 +159,20 @@ def test_a_random_player_in_the_relative_frame_aims_at_the_ball():
     action = player.act(o).action
     level = action_grid()[player._index]
     assert action == pytest.approx(relative_posture(level, anchor(o, player.grip_reach)))
+
+
+@pytest.mark.slow
+def test_a_ball_got_with_the_hand_out_is_offered_by_drawing_it_in_and_out_again():
+    """Where the other got the ball is no bar: from its hand's nearest since, out is an offer."""
+
+    def takes_after(script, seconds):
+        participant = NaiveParticipant(**ATTENTIVE, assist=True, patience_s=8.0)
+        t = _run(script, participant, seconds)
+        got = _first_grasp(t, 0)
+        assert got is not None and got < 5.0  # assisted into the hand held out
+        infos, t_s = t.infos(1), t.column("t_s")
+        return [s for s, i in zip(t_s, infos, strict=True) if s > got and i.get("mode") == "take"]
+
+    out = (0.8, 0.5, 0.8)
+    assert not takes_after(Script((12.0, out)), 12.0)
+    assert takes_after(Script((6.0, out), (8.0, (0.3, 0.5, 0.8)), (12.0, out)), 12.0)
