@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from cocreate_ma.players.baselines import Clock, RandomPlayer, Still
+from cocreate_ma.players.baselines import CeilingPasser, Clock, RandomPlayer, Still
 
-__all__ = ["Clock", "RandomPlayer", "Still", "no_habituation_agent"]
+__all__ = ["CeilingPasser", "Clock", "RandomPlayer", "Still", "no_habituation_agent"]
 
 
 def no_habituation_agent(preset: str = "fast", **params: Any) -> Any:

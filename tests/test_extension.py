@@ -176,3 +176,60 @@ def test_a_ball_got_with_the_hand_out_is_offered_by_drawing_it_in_and_out_again(
     out = (0.8, 0.5, 0.8)
     assert not takes_after(Script((12.0, out)), 12.0)
     assert takes_after(Script((6.0, out), (8.0, (0.3, 0.5, 0.8)), (12.0, out)), 12.0)
+
+
+def test_a_gripped_ball_is_let_go_only_with_the_hand_over():
+    from cocreate_ma.players.baselines import RandomPlayer
+    from cocreate_ma.players.frames import other_has_hold
+
+    gripped = observation(
+        i_hold=1.0, other_grasp=0.9, other_hand_reach=0.6, ball_reach=0.55, other_height=0.4
+    )
+    gripped[INDEX["ball_height"]] = 0.45
+    assert other_has_hold(gripped)
+    loose = gripped.copy()
+    loose[INDEX["other_grasp"]] = 0.2
+    assert not other_has_hold(loose)
+    grasps = []
+    for hand_over in (False, True):
+        player = RandomPlayer(hand_over=hand_over)
+        player.reset(3)
+        player._next_s = 1e9  # keep the start posture, closed on nothing: grasp 0.2
+        player._action = np.array([0.5, 0.5, 0.9])
+        grasps.append(player.act(gripped).action[2])
+    assert grasps == [0.9, 0.1]
+
+
+class _Giver(CoCreationAgent):
+    """The intent agent that always chooses give (closed, at the other's hand)."""
+
+    def _decide(self, observation):
+        super()._decide(observation)
+        self._action = 3 * 25 + 1 * 5 + 3
+        self._target = self._grid[self._action].copy()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("hand_over", [False, True])
+def test_the_intent_agent_hands_the_ball_over_to_a_grip(hand_over):
+    """Holding the ball out to the participant, closed: it gets it only from a hand that yields."""
+    giver = _Giver(model="intent", hand_over=hand_over)
+    t = _run(giver, NaiveParticipant(**ATTENTIVE, assist=True), 8.0, ball_start="seat_0")
+    assert (1 in set(t.column("holder").tolist())) == hand_over
+
+
+@pytest.mark.slow
+def test_the_ceiling_passes_with_the_participant_and_plays_nothing_alone():
+    from cocreate_ma import games
+    from cocreate_ma.players.baselines import CeilingPasser, Still
+
+    def reciprocated(other):
+        env = cocreate_ma.parallel_env(duration_s=60.0, ball_start="seat_0", world="afford")
+        try:
+            t = run_session(env, [CeilingPasser(), other], seed=2)
+        finally:
+            env.close()
+        return {d.game for d in games.detect(t).detections if d.reciprocated}
+
+    assert "passing" in reciprocated(NaiveParticipant(assist=True))
+    assert not reciprocated(Still())

@@ -73,17 +73,23 @@ PRESETS: dict[str, dict[str, Any]] = {"fast": {"gamma": 3.0}, "slow": {"gamma": 
 #:
 #: - ``"paper"``: the paper's model as reproduced here, frozen: the reference
 #:   every extension is measured against.
-#: - ``"intent"``: the paper's model with three of its own proposals added,
-#:   each a field of its own that an ablation turns off (``docs/extension.md``):
-#:   actions relative to the thing they aim at (``relative_actions``; "the
-#:   rule definition should be revised to support intention", the
-#:   discussion), untried actions trusted a little (``trust_prior_count``;
-#:   phase 1, "the robot simply tries various actions"), and habituation
-#:   regulated by the partner's excitement (``excitement_samples``; future
-#:   work).
+#: - ``"intent"``: the paper's model with four additions drawn from its own
+#:   text, each a field of its own that an ablation turns off
+#:   (``docs/extension.md``): actions relative to the thing they aim at
+#:   (``relative_actions``; "the rule definition should be revised to support
+#:   intention", the discussion), a ball let go into the other's grip
+#:   (``hand_over``; the same), untried actions trusted a little
+#:   (``trust_prior_count``; phase 1, "the robot simply tries various
+#:   actions"), and habituation regulated by the partner's excitement
+#:   (``excitement_samples``; future work).
 MODELS: dict[str, dict[str, Any]] = {
     "paper": {},
-    "intent": {"relative_actions": True, "excitement_samples": 20.0, "trust_prior_count": 0.02},
+    "intent": {
+        "relative_actions": True,
+        "hand_over": True,
+        "excitement_samples": 20.0,
+        "trust_prior_count": 0.02,
+    },
 }
 
 
@@ -132,6 +138,12 @@ class AgentConfig:
             as the anchor moves (:func:`~cocreate_ma.agent.actions.relative_posture`),
             so one action means "take the ball" or "give it" wherever the
             ball and the hands are.
+        hand_over: False (the paper's model): the hand's grasp is the
+            action's. True: the extension *hand-over*: while the other's
+            closed hand has hold of the ball I hold
+            (:func:`~cocreate_ma.players.frames.other_has_hold`), the hand
+            opens, as a person handing a ball over lets go when it is
+            gripped, so a give needs no second, timed decision to release.
         trust_prior_count: 0 (the paper's model): ``trust = (count / N)^β``.
             Positive: the extension *exploration beyond trust's domain*:
             every action carries this pseudo-count in trust
@@ -157,6 +169,7 @@ class AgentConfig:
     habit_bandwidth_scale: float = 1.0
     excitement_samples: float = 0.0
     relative_actions: bool = False
+    hand_over: bool = False
     trust_prior_count: float = 0.0
     rules: tuple[RuleSpec, ...] = (PARTNER_RULE, BALL_RULE)
     memory: MemoryConfig = field(default_factory=lambda: MEMORY_VARIANTS[DEFAULT_MEMORY])

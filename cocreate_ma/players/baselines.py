@@ -1,10 +1,10 @@
-"""Players that do not co-create: a random-action player, a clock and a still one.
+"""Players that do not co-create: a random-action player, a clock, a still one, a ceiling.
 
 They are the baselines of every study (the same seat filled by something
 that does not learn) and the partners the conformance checks of
 :mod:`cocreate_ma.testing` play against, so they live in the core package;
 :mod:`partners.baselines` names them for scenarios (``random``, ``clock``,
-``still``).
+``still``, ``ceiling_passer``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from cocreate_ma.players.contracts import Decision, Step
-from cocreate_ma.players.frames import anchor, relative_posture
+from cocreate_ma.players.frames import LET_GO_GRASP, anchor, other_has_hold, relative_posture
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.observation import DEFAULT_GEOMETRY, INDEX, Geometry
 
@@ -33,15 +33,20 @@ class RandomPlayer:
         interval_s: Seconds between actions (the agent acts once a second).
         relative: Read each action relative to the ball (or, holding it, to
             the other's hand), followed as it moves.
+        hand_over: Let go of the ball while the other's closed hand has hold
+            of it, as the intent model does (its ``hand_over``).
     """
 
     info_fields: tuple[str, ...] = ("action_index",)
 
-    def __init__(self, interval_s: float = 1.0, relative: bool = False) -> None:
+    def __init__(
+        self, interval_s: float = 1.0, relative: bool = False, hand_over: bool = False
+    ) -> None:
         if interval_s <= 0:
             raise ValueError(f"RandomPlayer: interval_s must be positive, got {interval_s}")
         self.interval_s = float(interval_s)
         self.relative = bool(relative)
+        self.hand_over = bool(hand_over)
         self.grip_reach = DEFAULT_GEOMETRY.grip_reach
         self.reset(None)
 
@@ -66,11 +71,13 @@ class RandomPlayer:
             self._action = LEVELS[[i, j, k]].astype(float)
             self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
             self._next_s += self.interval_s
-        action = self._action
+        action = self._action.copy()
         if self.relative:
             at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
             action = relative_posture(action, at)
-        return Decision(action.copy(), {"action_index": float(self._index)})
+        if self.hand_over and other_has_hold(np.asarray(observation, dtype=float)):
+            action[2] = LET_GO_GRASP
+        return Decision(action, {"action_index": float(self._index)})
 
     def observe(self, step: Step) -> None:
         """Advance the clock."""
@@ -137,3 +144,51 @@ class Still:
 
     def observe(self, step: Step) -> None:
         """A still partner ignores what happens."""
+
+
+class CeilingPasser(RandomPlayer):
+    """A seat that already knows how to pass: the ceiling, not a baseline of chance.
+
+    It acts once a second, as the agent does, on four of the intent model's
+    125 grid actions read in the same relative frame
+    (:mod:`cocreate_ma.players.frames`), chosen from what it sees:
+
+    - without the ball: **take** it (reach 0.7, height 0.3, grasp 0.7: at the ball);
+    - with a ball just got: **draw it in** (reach 0.1, grasp 0.9) for one decision;
+    - then: **give** it (reach 0.7: at the other's hand, closed);
+    - once the other's closed hand is at the ball: **let go** (grasp 0.1).
+
+    So it measures what the world and a partner afford a learner that has
+    found passing's rule: what the co-creation agent could reach by
+    learning. It needs the other to take and to return the ball; alone it
+    only carries the ball back and forth.
+    """
+
+    #: Grid indices (25 reach + 5 height + grasp level): take and give are one
+    #: action, aimed at the ball without it and at the other's hand with it.
+    TAKE, DRAW_IN, GIVE, LET_GO = 83, 9, 83, 80
+
+    def __init__(self) -> None:
+        super().__init__(relative=True)
+
+    def reset(self, seed: int | np.random.SeedSequence | None = None) -> None:
+        """Start without a ball in mind (it uses no randomness)."""
+        super().reset(seed)
+        self._drawn_in = False
+
+    def act(self, observation: np.ndarray) -> Decision:
+        """The next of take, draw in, give and let go, each interval; followed in between."""
+        o = np.asarray(observation, dtype=float)
+        if self.t_s >= self._next_s - 1e-9:
+            self._holding = bool(o[INDEX["i_hold"]] > 0.5)
+            if not self._holding:
+                self._index, self._drawn_in = self.TAKE, False
+            elif not self._drawn_in:
+                self._index, self._drawn_in = self.DRAW_IN, True
+            else:
+                self._index = self.LET_GO if other_has_hold(o) else self.GIVE
+            i, j, k = np.unravel_index(self._index, (5, 5, 5))
+            self._action = LEVELS[[i, j, k]].astype(float)
+            self._next_s += self.interval_s
+        at = anchor(o, self.grip_reach, self._holding)
+        return Decision(relative_posture(self._action, at), {"action_index": float(self._index)})

@@ -14,12 +14,21 @@ import numpy as np
 
 from cocreate_ma.world.observation import INDEX
 
-__all__ = ["ANCHOR_HEIGHT_LEVEL", "ANCHOR_REACH_LEVEL", "anchor", "relative_posture"]
+__all__ = [
+    "ANCHOR_HEIGHT_LEVEL",
+    "ANCHOR_REACH_LEVEL",
+    "LET_GO_GRASP",
+    "anchor",
+    "other_has_hold",
+    "relative_posture",
+]
 
 #: The relative frame's reach level that puts the hand at its anchor.
 ANCHOR_REACH_LEVEL: Final[float] = 0.7
 #: The relative frame's height level at the anchor's height.
 ANCHOR_HEIGHT_LEVEL: Final[float] = 0.3
+#: The grasp a hand handing the ball over opens to (the grid's lowest level).
+LET_GO_GRASP: Final[float] = 0.1
 
 
 def anchor(
@@ -73,3 +82,18 @@ def relative_posture(levels: np.ndarray, at: tuple[float, float]) -> np.ndarray:
     reach = at[0] * levels[0] / ANCHOR_REACH_LEVEL
     height = at[1] + (levels[1] - ANCHOR_HEIGHT_LEVEL)
     return np.array([min(max(reach, 0.0), 1.0), min(max(height, 0.0), 1.0), levels[2]])
+
+
+def other_has_hold(observation: np.ndarray) -> bool:
+    """The other's closed hand is at the ball I hold: it would hold it if I let go.
+
+    The naive participant's own test before it lets go of a ball it offers
+    (``partners.human.other_has_hold_of``), on the ego-centric observation.
+    """
+    o = observation
+    return bool(
+        o[INDEX["i_hold"]] > 0.5
+        and o[INDEX["other_grasp"]] > 0.5
+        and abs(o[INDEX["other_hand_reach"]] - o[INDEX["ball_reach"]]) < 0.13
+        and abs(o[INDEX["other_height"]] - o[INDEX["ball_height"]]) < 0.15
+    )

@@ -52,6 +52,7 @@ ALIASES: dict[str, str] = {
     "random": "partners.baselines:RandomPlayer",
     "clock": "partners.baselines:Clock",
     "still": "partners.baselines:Still",
+    "ceiling_passer": "partners.baselines:CeilingPasser",
     "responsive_passer": "partners.passer:ResponsivePasser",
     "roller": "partners.roller:Roller",
     "picker": "partners.picker:Picker",
