@@ -191,13 +191,13 @@ def test_a_gripped_ball_is_let_go_only_with_the_hand_over():
     loose[INDEX["other_grasp"]] = 0.2
     assert not other_has_hold(loose)
     grasps = []
-    for hand_over in (False, True):
+    for hand_over, reach in ((False, 0.7), (True, 0.7), (True, 0.5)):
         player = RandomPlayer(hand_over=hand_over)
         player.reset(3)
-        player._next_s = 1e9  # keep the start posture, closed on nothing: grasp 0.2
-        player._action = np.array([0.5, 0.5, 0.9])
+        player._next_s = 1e9  # no new decision: it decided holding the ball, closed
+        player._action, player._holding = np.array([reach, 0.5, 0.9]), True
         grasps.append(player.act(gripped).action[2])
-    assert grasps == [0.9, 0.1]
+    assert grasps == [0.9, 0.1, 0.9]  # only a hand held out gives
 
 
 class _Giver(CoCreationAgent):

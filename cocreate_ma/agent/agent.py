@@ -67,7 +67,7 @@ from cocreate_ma.agent.indices import (
     trust_with_prior,
 )
 from cocreate_ma.players.contracts import Decision, Step
-from cocreate_ma.players.frames import LET_GO_GRASP, other_has_hold
+from cocreate_ma.players.frames import LET_GO_GRASP, hands_over
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.observation import DEFAULT_GEOMETRY, FIELDS, INDEX, OWN_POSTURE, Geometry
 
@@ -217,10 +217,12 @@ class CoCreationAgent:
             # The aim is followed as it moves: the ball rolls, the hand comes.
             at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
             self._target = relative_posture(self._grid[self._action], at)
+        obs = np.asarray(observation, dtype=float)
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
         target = np.clip(motion_path(self.config.motion, self._start, self._target, frac), 0, 1)
-        if self.config.hand_over and other_has_hold(np.asarray(observation, dtype=float)):
-            target[2] = LET_GO_GRASP  # gripped: let go, whatever the action's grasp
+        a = self._action
+        if self.config.hand_over and a >= 0 and hands_over(self._grid[a], self._holding, obs):
+            target[2] = LET_GO_GRASP
         return Decision(target, info)
 
     def _decide(self, observation: np.ndarray) -> None:

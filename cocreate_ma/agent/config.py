@@ -139,11 +139,12 @@ class AgentConfig:
             so one action means "take the ball" or "give it" wherever the
             ball and the hands are.
         hand_over: False (the paper's model): the hand's grasp is the
-            action's. True: the extension *hand-over*: while the other's
-            closed hand has hold of the ball I hold
-            (:func:`~cocreate_ma.players.frames.other_has_hold`), the hand
-            opens, as a person handing a ball over lets go when it is
-            gripped, so a give needs no second, timed decision to release.
+            action's. True: the extension *hand-over*: a hand that decided,
+            holding the ball, an action held out and closed opens while the
+            other's closed hand has hold of the ball
+            (:func:`~cocreate_ma.players.frames.hands_over`), as a person
+            handing a ball over lets go when it is gripped, so a give needs
+            no second, timed decision to release.
         trust_prior_count: 0 (the paper's model): ``trust = (count / N)^β``.
             Positive: the extension *exploration beyond trust's domain*:
             every action carries this pseudo-count in trust

@@ -12,7 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from cocreate_ma.players.contracts import Decision, Step
-from cocreate_ma.players.frames import LET_GO_GRASP, anchor, other_has_hold, relative_posture
+from cocreate_ma.players.frames import (
+    LET_GO_GRASP,
+    anchor,
+    hands_over,
+    other_has_hold,
+    relative_posture,
+)
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.observation import DEFAULT_GEOMETRY, INDEX, Geometry
 
@@ -75,7 +81,7 @@ class RandomPlayer:
         if self.relative:
             at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
             action = relative_posture(action, at)
-        if self.hand_over and other_has_hold(np.asarray(observation, dtype=float)):
+        if self.hand_over and hands_over(self._action, self._holding, observation):
             action[2] = LET_GO_GRASP
         return Decision(action, {"action_index": float(self._index)})
 

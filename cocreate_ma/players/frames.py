@@ -19,6 +19,7 @@ __all__ = [
     "ANCHOR_REACH_LEVEL",
     "LET_GO_GRASP",
     "anchor",
+    "hands_over",
     "other_has_hold",
     "relative_posture",
 ]
@@ -97,3 +98,21 @@ def other_has_hold(observation: np.ndarray) -> bool:
         and abs(o[INDEX["other_hand_reach"]] - o[INDEX["ball_reach"]]) < 0.13
         and abs(o[INDEX["other_height"]] - o[INDEX["ball_height"]]) < 0.15
     )
+
+
+def hands_over(levels: np.ndarray, holding: bool, observation: np.ndarray) -> bool:
+    """Whether a hand with the ball lets go now: it gives, and the other has hold.
+
+    It gives if it decided holding the ball an action held out and closed
+    (reach level at least :data:`ANCHOR_REACH_LEVEL`: in the relative frame
+    at or beyond the other's hand; grasp above 0.5), as a person handing a
+    ball over lets go when it is gripped. A ball just taken is not given back
+    before the next decision, and one kept near the body is kept.
+
+    Args:
+        levels: (3,) the grid action decided (before any frame).
+        holding: Whether the decision was taken holding the ball.
+        observation: The seat's observation now.
+    """
+    gives = holding and levels[0] >= ANCHOR_REACH_LEVEL - 1e-9 and levels[2] > 0.5
+    return bool(gives and other_has_hold(observation))
