@@ -86,6 +86,54 @@ def _matmul(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
                     o[j] = o[j] + c * bp[j]
 
 
+#: Below this many columns of b, :func:`matmul` runs along a's columns instead.
+_NARROW = 64
+
+
+@jit
+def _matmul_narrow(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    # The same sums as _matmul, in the same order, for a b of few columns
+    # (the prior points): vectorised along the rows of a (a's transpose read
+    # row by row), four columns of b per pass, where _matmul's rows of b are
+    # too short to fill the vectors.
+    m, k = a.shape
+    n = b.shape[1]
+    at = np.empty((k, m))
+    for i in range(m):
+        for p in range(k):
+            at[p, i] = a[i, p]
+    acc = np.empty((4, m))
+    s0, s1, s2, s3 = acc[0], acc[1], acc[2], acc[3]
+    n4 = n - n % 4
+    for j in range(0, n4, 4):
+        for i in range(m):
+            s0[i] = 0.0
+            s1[i] = 0.0
+            s2[i] = 0.0
+            s3[i] = 0.0
+        for p in range(k):
+            ap = at[p]
+            b0, b1, b2, b3 = b[p, j], b[p, j + 1], b[p, j + 2], b[p, j + 3]
+            for i in range(m):
+                x = ap[i]
+                s0[i] = s0[i] + x * b0
+                s1[i] = s1[i] + x * b1
+                s2[i] = s2[i] + x * b2
+                s3[i] = s3[i] + x * b3
+        for i in range(m):
+            out[i, j], out[i, j + 1], out[i, j + 2], out[i, j + 3] = s0[i], s1[i], s2[i], s3[i]
+    for j in range(n4, n):
+        for i in range(m):
+            s0[i] = 0.0
+        for p in range(k):
+            ap = at[p]
+            bj = b[p, j]
+            for i in range(m):
+                s0[i] = s0[i] + ap[i] * bj
+        for i in range(m):
+            out[i, j] = s0[i]
+
+
 @jit
 def _row_sums(
     rows: np.ndarray, src: np.ndarray, w: np.ndarray, g: np.ndarray, out: np.ndarray
@@ -141,7 +189,11 @@ def _matvec(a: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
 
 
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a @ b`` for 2-D ``a`` and 1-D or 2-D ``b``, summed over the inner index in order."""
+    """``a @ b`` for 2-D ``a`` and 1-D or 2-D ``b``, summed over the inner index in order.
+
+    A ``b`` of fewer than 64 columns is taken a column at a time along the
+    rows of ``a`` (the same sums in the same order, so the same bits).
+    """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     if b.ndim == 1:
@@ -149,7 +201,8 @@ def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     if a.shape[1] != b.shape[0]:
         raise ValueError(f"matmul: shapes {a.shape} and {b.shape} do not align")
     out = np.empty((a.shape[0], b.shape[1]))
-    _matmul(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
+    kernel = _matmul_narrow if b.shape[1] < _NARROW else _matmul
+    kernel(np.ascontiguousarray(a), np.ascontiguousarray(b), out)
     return out
 
 
