@@ -24,7 +24,9 @@ package:
   its lower triangle's tiles, each output's terms in ascending order
   (:mod:`~cocreate_ma.agent.kernels.tiles`).
 * :func:`loo_row_sums` is the joint estimator's element-wise work and its
-  ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`).
+  ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`);
+  :func:`joint_pass` is the joint estimator's whole pass for one context,
+  these kernels' steps in one compiled call (:mod:`~cocreate_ma.agent.kernels.joint`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -43,6 +45,7 @@ from cocreate_ma.agent.kernels.elementwise import (
     tanh,
 )
 from cocreate_ma.agent.kernels.grid import grid_product
+from cocreate_ma.agent.kernels.joint import joint_pass
 from cocreate_ma.agent.kernels.products import (
     batched_matvec,
     matmul,
@@ -66,6 +69,7 @@ __all__ = [
     "batched_matvec",
     "exp",
     "grid_product",
+    "joint_pass",
     "log",
     "log1p",
     "logaddexp",

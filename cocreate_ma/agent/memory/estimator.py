@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import N_ACTIONS
 
 __all__ = ["Scales", "dense_stats", "finish", "flat_stats", "normalise", "with_prior"]
 
@@ -145,135 +144,53 @@ def with_prior(
     return info, entropy
 
 
-def _block_margins(
-    ev: np.ndarray, acts: np.ndarray, log_ka: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per-block maxima and the action kernel rows shifted by each row's maximum.
-
-    Returns ``(m_b, blocks, big, rows, m_rows)``: ``m_b`` (125,) the largest log
-    weight per block, ``blocks`` the non-empty ones, ``big`` (125, B) ``log K_a +
-    m_b``, ``rows`` the actions with a finite maximum ``m_rows``.
-    """
-    m_b = np.full(N_ACTIONS, -np.inf)
-    np.maximum.at(m_b, acts, ev)
-    blocks = np.flatnonzero(m_b > -np.inf)
-    big = log_ka[:, blocks] + m_b[blocks]
-    m_rows = np.maximum.reduce(big, axis=1, initial=-np.inf)
-    rows = np.flatnonzero(m_rows > -np.inf)
-    return m_b, blocks, big, rows, m_rows[rows]
-
-
-#: Widest range of the rows' shifts ``M - m_a`` that the product axis by axis takes.
-_GRID_RANGE = 600.0
-
-
-def _grid_coefficients(
-    axis_k: np.ndarray, m_b: np.ndarray, rows: np.ndarray, m_rows: np.ndarray, top: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The three passes' coefficients of ``Σ_b exp(log K[a, b] + m_b - m_a) SG[b]``.
-
-    With ``K = K1 ⊗ K1 ⊗ K1`` that is ``exp(M - m_a) Σ_b K[a, b] (exp(m_b - M)
-    SG[b])`` for the largest block maximum ``M`` (``top``): the block factors
-    go into the first pass, the row factors into the last. With every
-    ``M - m_a ≤`` :data:`_GRID_RANGE`, a row's largest term (its block ``b*``
-    has ``m_b* ≥ m_a``) stays a normal number, and a block that underflows
-    (``m_b < M - 708``) has terms below e^-108 of it, far below the sum's
-    rounding.
-    """
-    finite = m_b > -np.inf
-    s_b = np.zeros(N_ACTIONS)
-    s_b[finite] = fx.exp(m_b[finite] - top)
-    t_a = np.zeros(N_ACTIONS)
-    t_a[rows] = fx.exp(top - m_rows)
-    r = np.arange(N_ACTIONS)
-    d = np.arange(5)
-    c3 = axis_k[(r % 5)[:, None], d] * s_b[(r - r % 5)[:, None] + d]
-    c2 = axis_k[((r // 5) % 5)[:, None], d]
-    c1 = axis_k[(r // 25)[:, None], d] * t_a[:, None]
-    return c3, c2, c1
-
-
 def dense_stats(
     s: Scales,
-    ev: np.ndarray,
+    e: np.ndarray,
     slots: np.ndarray,
-    acts: np.ndarray,
+    a: np.ndarray,
     log_ka: np.ndarray,
-    gram_sums: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    tiles: np.ndarray,
+    hi: int,
     pgram: np.ndarray,
     log_marg: np.ndarray,
     u_at: np.ndarray,
     axis_k: np.ndarray,
     only: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Rows, I, H, ess, log count with an action kernel, in O(N² + 125² N).
-
-    The O(N²) part is one sparse-times-dense product over the Gram rows.
-    ``Σ_b A[a, b] SG[b, i]`` is taken axis by axis (:func:`_grid_coefficients`).
+    """Rows, I, H, ess, log count with an action kernel, in O(N² + 125 · 15 N).
 
     The weight of sample j for action a factorises as ``K_a[a, a_j] · w_j``,
     so ``Σ_j π_aj G_ij = s_a Σ_b A[a, b] SG[b, i]`` with the per-block sums
-    ``SG[b, i] = Σ_{j in b} w_j G_ij``. Shifts per block (``w_j ≤ 1``) and per
-    row (``A ≤ 1``) keep every weight in the log domain's range.
+    ``SG[b, i] = Σ_{j in b} w_j G_ij`` (one pass over the tiled response Gram,
+    each ``j`` in ascending order). Shifts per block (``w_j ≤ 1``) and per row
+    (``A ≤ 1``) keep every weight in the log domain's range. ``Σ_b A[a, b]
+    SG[b, i]`` is taken axis by axis (``K = K1 ⊗ K1 ⊗ K1``: ``exp(M - m_a)
+    Σ_b K[a, b] (exp(m_b - M) SG[b])`` for the largest block maximum ``M``)
+    where every row's ``M - m_a`` is at most 600, so that a row's largest
+    term stays a normal number; otherwise as the 125 x B product. All of it
+    up to the prior's part is one compiled pass,
+    :func:`~cocreate_ma.agent.kernels.joint.joint_pass`.
 
     Args:
         s: The memory's constants.
-        ev: (n,) log context weights of the valid samples.
-        slots: (n,) their slots (rows and columns of the Gram matrix).
-        acts: (n,) their actions.
+        e: (≥ hi,) log context weights by slot.
+        slots: (n,) the valid slots (rows and columns of the Gram matrix), ascending.
+        a: (≥ hi,) actions by slot.
         log_ka: (125, 125) log action kernel.
-        gram_sums: Maps ``(acts, slots, w)`` to the block sums ``SG`` (125, ≥ n):
-            ``SG[b, k] = Σ_{j: acts_j = b} w_j G[slots_j, slots_k]``, the ``j``
-            in ascending order (one pass over the response Gram); columns
-            beyond n are ignored.
-        pgram: (≥ max slot + 1, M) prior-point Gram by slot (a row per slot).
-        log_marg: (n,) the leave-one-out log marginal of the valid samples.
-        u_at: (n,) prior density at their responses.
+        tiles: The response Gram as its lower triangle's tiles
+            (:func:`~cocreate_ma.agent.kernels.tiled_block_sums`).
+        hi: Slots in use.
+        pgram: (hi, M) prior-point Gram by slot (a row per slot).
+        log_marg: (≥ hi,) the leave-one-out log marginal by slot.
+        u_at: (≥ hi,) prior density at each slot's response.
         axis_k: (5, 5) the action kernel's factor per grid axis
             (:func:`~cocreate_ma.agent.actions.axis_kernel`).
         only: Compute this action's row alone (in O(N² + 125 N)); every value
             of a row is computed as for all rows, so its bits are the same.
     """
-    m_b, blocks, big, rows, m_rows = _block_margins(ev, acts, log_ka)
-    # Decided on all rows, so that one row alone takes the same path.
-    top = float(m_b[blocks].max())
-    by_axis = len(rows) > 0 and top - float(m_rows.min()) <= _GRID_RANGE
-    if only is not None:
-        keep = rows == only
-        rows, m_rows = rows[keep], m_rows[keep]
-    col = np.full(N_ACTIONS, -1, dtype=np.intp)
-    col[blocks] = np.arange(len(blocks))
-    cols = col[acts]
-    w = fx.exp(ev - m_b[acts])
-    a_mat = fx.exp(big[rows] - m_rows[:, None])
-    u_sum = np.bincount(cols, weights=w, minlength=len(blocks))
-    u_sq = np.bincount(cols, weights=w * w, minlength=len(blocks))
-    total = fx.matvec(a_mat, u_sum)
-    log_count = m_rows + fx.log(total)
-    ess = total**2 / fx.matvec(a_mat * a_mat, u_sq)
-    pi0, scale = normalise(s, m_rows, log_count, total)
-    # SG = W @ G for the (block x slot) weights W, by action (125 rows, empty
-    # blocks 0) for the product axis by axis.
-    sg = gram_sums(acts, slots, w)
-    sgp = fx.weighted_row_sums(cols, slots, w, pgram, len(blocks))
-    qp = scale[:, None] * fx.matmul(a_mat, sgp)
-    if by_axis:
-        q = fx.grid_product(*_grid_coefficients(axis_k, m_b, rows, m_rows, top), sg)
-        q_rows = rows
-    else:
-        # Shifts too far apart for one common scale: the 125 x B product.
-        q, q_rows = fx.matmul(a_mat, sg[blocks]), np.arange(len(rows))
-    s_q, s_m = fx.loo_row_sums(
-        q,
-        scale,
-        a_mat,
-        cols,
-        w,
-        pi0,
-        u_at,
-        log_marg,
-        s.ck,
-        q_rows,
+    rows, log_count, ess, pi0, qp, s_q, s_m = fx.joint_pass(
+        e, a, slots, log_ka, tiles, hi, pgram, log_marg, u_at, axis_k, only, s.ck, s.prior_weight
     )
     info, entropy = with_prior(s, pi0, qp, s_q, s_m)
     return rows, info, entropy, ess, log_count

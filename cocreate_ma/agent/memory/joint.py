@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import N_ACTIONS, action_kernel, axis_kernel
+from cocreate_ma.agent.actions import action_kernel, axis_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
 from cocreate_ma.agent.memory.estimator import dense_stats
@@ -107,16 +107,6 @@ class JointMemory(KernelMemory, variant="joint"):
             fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
         self._pgram[:hi] = prior_gram.T
 
-    def _gram_sums(self, acts: np.ndarray, slots: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """Block sums over the valid samples ``slots`` (see ``dense_stats``)."""
-        hi = self._hi
-        labels = np.full(hi, N_ACTIONS, dtype=np.intp)
-        labels[slots] = acts
-        weights = np.zeros(hi)
-        weights[slots] = w
-        sg = fx.tiled_block_sums(self._tiles, labels, weights, N_ACTIONS)
-        return sg if len(slots) == hi else sg[:, slots]
-
     def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
         hi = self._hi
         return np.arange(hi), self._log_ka[action, self._a[:hi]] + e[:hi]
@@ -160,17 +150,18 @@ class JointMemory(KernelMemory, variant="joint"):
         e = self._context_log_weights(context)
         info, entropy, ess, log_count = self._empty_stats()
         if self._n:
-            slots = np.flatnonzero(self._valid[: self._hi])
+            hi = self._hi
             rows, *parts = dense_stats(
                 self._scales(),
-                e[slots],
-                slots,
-                self._a[slots],
+                e,
+                np.flatnonzero(self._valid[:hi]),
+                self._a,
                 self._log_ka,
-                self._gram_sums,
-                self._pgram[: self._hi],
-                self._log_marg_loo[slots],
-                self._u_at[slots],
+                self._tiles,
+                hi,
+                self._pgram[:hi],
+                self._log_marg_loo,
+                self._u_at,
                 self._axis_k,
                 only,
             )
