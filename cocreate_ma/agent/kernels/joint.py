@@ -42,9 +42,10 @@ GRID_RANGE = 600.0
 
 
 @inline
-def _max(acc: float, x: float) -> float:
-    # numpy's maximum: the first unless it is smaller (a NaN stays, or comes in).
-    return acc if (acc >= x or acc != acc) else x
+def _max(a: float, b: float) -> float:
+    # numpy's maximum: a NaN in either wins, and of two equal values the
+    # second (max(-0.0, 0.0) is 0.0, max(0.0, -0.0) is -0.0).
+    return a if (a > b or a != a) else b
 
 
 @jit
@@ -58,9 +59,70 @@ def _matmul_any(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+@inline
+def _pairwise_block(a: np.ndarray, lo: int, n: int) -> float:
+    # numpy's pairwise sum of a[lo : lo + n] for n <= 128: eight partial sums.
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        r0, r1 = r0 + a[lo + i], r1 + a[lo + i + 1]
+        r2, r3 = r2 + a[lo + i + 2], r3 + a[lo + i + 3]
+        r4, r5 = r4 + a[lo + i + 4], r5 + a[lo + i + 5]
+        r6, r7 = r6 + a[lo + i + 6], r7 + a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return float(res)
+
+
+@jit
+def _pairwise_sum(a: np.ndarray, n: int) -> float:
+    # numpy's pairwise sum of a[:n] (what np.add.reduce runs along a contiguous
+    # axis): blocks of at most 128, above that the two halves (the first a
+    # multiple of 8) summed apart and added. The halves' tree is walked with
+    # a stack (a recursive function does not load from numba's cache).
+    if n <= 128:
+        return _pairwise_block(a, 0, n)
+    los, ns = np.empty(128, np.intp), np.empty(128, np.intp)
+    opened = np.zeros(128, np.bool_)
+    vals = np.empty(128)
+    top, nv = 0, 0
+    los[0], ns[0] = 0, n
+    while top >= 0:
+        lo, m = los[top], ns[top]
+        if m <= 128:
+            vals[nv] = _pairwise_block(a, lo, m)
+            nv += 1
+            top -= 1
+        elif opened[top]:
+            vals[nv - 2] = vals[nv - 2] + vals[nv - 1]
+            nv -= 1
+            top -= 1
+        else:
+            opened[top] = True
+            m2 = m // 2
+            m2 -= m2 % 8
+            # The second half below the first on the stack: the first is summed first.
+            los[top + 1], ns[top + 1], opened[top + 1] = lo + m2, m - m2, False
+            los[top + 2], ns[top + 2], opened[top + 2] = lo, m2, False
+            top += 2
+    return float(vals[0])
+
+
 @jit
 def _pass(
-    e: np.ndarray,
+    z: np.ndarray,
+    zz: float,
+    zc: np.ndarray,
+    zc_sq: np.ndarray,
     a: np.ndarray,
     slots: np.ndarray,
     log_ka: np.ndarray,
@@ -71,16 +133,23 @@ def _pass(
     u_at_all: np.ndarray,
     axis_k: np.ndarray,
     only: int,
-    ck: float,
-    w0: float,
+    consts: np.ndarray,
+    out: np.ndarray,
     pow2: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> None:
+    ck, w0, u_box, mean_log_pmarg, h_k = consts[0], consts[1], consts[2], consts[3], consts[4]
     n = len(slots)
     ev, acts = np.empty(n), np.empty(n, np.intp)
     lm, ua = np.empty(n), np.empty(n)
+    dc = len(z)
     for i in range(n):
         s = slots[i]
-        ev[i], acts[i], lm[i], ua[i] = e[s], a[s], log_marg_all[s], u_at_all[s]
+        # The context log weight (store._context_log_weights): |z_s|² - 2 z_s·z + |z|².
+        dot = 0.0
+        for p in range(dc):
+            dot += zc[s, p] * z[p]
+        ev[i] = _max(zc_sq[s] - 2.0 * dot + zz, 0.0) * -0.5
+        acts[i], lm[i], ua[i] = a[s], log_marg_all[s], u_at_all[s]
     # The largest log weight per block, the non-empty blocks, each row's shift.
     m_b = np.full(_A, -math.inf)
     for i in range(n):
@@ -109,7 +178,7 @@ def _pass(
         low = m_all[rows_all[0]]
         for k in range(len(rows_all)):
             v = m_all[rows_all[k]]
-            low = low if (low <= v or low != low) else v
+            low = low if (low < v or low != low) else v  # numpy's minimum, as _max
         by_axis = top - low <= GRID_RANGE
     rows = rows_all if only < 0 else rows_all[rows_all == only]
     nr = len(rows)
@@ -205,13 +274,35 @@ def _pass(
         q_rows = np.arange(nr)
     sums = np.empty((2, nr))
     _rows(q, q_rows, scale, a_mat, cols, w, pi0, ua, lm, ck, sums)
-    return rows, log_count, ess, pi0, qp, sums
+    # The prior's part (estimator.with_prior) and the rows into out's columns.
+    info = sums[0] - sums[1]
+    entropy = -sums[0]
+    if w0 > 0:
+        m = qp.shape[1]
+        for i in range(nr):
+            qp[i] = qp[i] * ck + pi0[i] * u_box
+        log_qp = np.empty((nr, m))
+        _log_flat(qp.reshape(-1), log_qp.reshape(-1), pow2)
+        mean_log_qp = np.empty(nr)
+        for i in range(nr):
+            mean_log_qp[i] = (0.0 + _pairwise_sum(log_qp[i], m)) / m
+        info += pi0 * (mean_log_qp - mean_log_pmarg)
+        entropy -= pi0 * mean_log_qp
+    neg_log_u = -_log1(u_box, np.uint64(_bits(u_box)), pow2)
+    for i in range(nr):
+        r = rows[i]
+        out[0, r] = info[i]
+        out[1, r] = _max(entropy[i], h_k + pi0[i] * (neg_log_u - h_k))
+        out[2, r] = ess[i]
+        out[3, r] = log_count[i]
 
 
 def joint_pass(
-    e: np.ndarray,
-    a: np.ndarray,
+    z: np.ndarray,
+    zc: np.ndarray,
+    zc_sq: np.ndarray,
     slots: np.ndarray,
+    a: np.ndarray,
     log_ka: np.ndarray,
     tiles: np.ndarray,
     hi: int,
@@ -220,15 +311,17 @@ def joint_pass(
     u_at: np.ndarray,
     axis_k: np.ndarray,
     only: int | None,
-    ck: float,
-    prior_weight: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The joint estimator's rows, log count, ess, ``π_0``, prior products and row sums.
+    consts: tuple[float, float, float, float, float],
+    empty: tuple[float, float],
+) -> np.ndarray:
+    """The joint estimator's I, H, ess and log count of every action at one context.
 
     Args:
-        e: (≥ hi,) log context weight of every slot.
-        a: (≥ hi,) action of every slot.
+        z: (d_c,) the context, whitened.
+        zc: (≥ hi, d_c) the samples' whitened contexts by slot.
+        zc_sq: (≥ hi,) their squared norms.
         slots: (n,) the valid slots, ascending.
+        a: (≥ hi,) action of every slot.
         log_ka: (125, 125) log action kernel.
         tiles: The response Gram's tiles (:mod:`~cocreate_ma.agent.kernels.tiles`).
         hi: Slots in use (the Gram's side).
@@ -237,16 +330,22 @@ def joint_pass(
         u_at: (≥ hi,) prior density at every slot's response.
         axis_k: (5, 5) the action kernel's factor per grid axis.
         only: One action's row alone, or None for all.
-        ck: The response kernel's normaliser.
-        prior_weight: The prior's weight ``w0``.
+        consts: The response kernel's normaliser, the prior's weight ``w0``,
+            the prior's density over its box, the mean log marginal at the
+            prior points and one kernel's entropy.
+        empty: ``(I, H)`` of an action without samples (the prior alone).
 
     Returns:
-        ``(rows, log_count, ess, pi0, qp, s_q, s_m)``: the actions with a
-        finite shift and, per row, its log count, ess, prior share, scaled
-        prior-point products (R, M) and the sums ``Σ π log q``, ``Σ π log_marg``.
+        (4, 125): I, H, ess and log count; an action without a finite shift
+        (or not ``only``) keeps ``empty``'s values, ess 0 and log count ``-inf``.
     """
-    rows, log_count, ess, pi0, qp, sums = _pass(
-        e,
+    out = np.empty((4, 125))
+    out[0], out[1], out[2], out[3] = empty[0], empty[1], 0.0, -math.inf
+    _pass(
+        z,
+        float((z * z).sum()),
+        zc,
+        zc_sq,
         a,
         slots,
         log_ka,
@@ -257,8 +356,8 @@ def joint_pass(
         u_at,
         axis_k,
         -1 if only is None else int(only),
-        float(ck),
-        float(prior_weight),
+        np.asarray(consts, dtype=np.float64),
+        out,
         _POW2,
     )
-    return rows, log_count, ess, pi0, qp, sums[0], sums[1]
+    return out

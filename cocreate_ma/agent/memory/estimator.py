@@ -146,7 +146,9 @@ def with_prior(
 
 def dense_stats(
     s: Scales,
-    e: np.ndarray,
+    z: np.ndarray,
+    zc: np.ndarray,
+    zc_sq: np.ndarray,
     slots: np.ndarray,
     a: np.ndarray,
     log_ka: np.ndarray,
@@ -156,9 +158,10 @@ def dense_stats(
     log_marg: np.ndarray,
     u_at: np.ndarray,
     axis_k: np.ndarray,
+    empty: tuple[float, float],
     only: int | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Rows, I, H, ess, log count with an action kernel, in O(N² + 125 · 15 N).
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """I, H, ess, log count of every action with an action kernel, in O(N² + 125 · 15 N).
 
     The weight of sample j for action a factorises as ``K_a[a, a_j] · w_j``,
     so ``Σ_j π_aj G_ij = s_a Σ_b A[a, b] SG[b, i]`` with the per-block sums
@@ -168,13 +171,15 @@ def dense_stats(
     SG[b, i]`` is taken axis by axis (``K = K1 ⊗ K1 ⊗ K1``: ``exp(M - m_a)
     Σ_b K[a, b] (exp(m_b - M) SG[b])`` for the largest block maximum ``M``)
     where every row's ``M - m_a`` is at most 600, so that a row's largest
-    term stays a normal number; otherwise as the 125 x B product. All of it
-    up to the prior's part is one compiled pass,
+    term stays a normal number; otherwise as the 125 x B product. The prior's
+    part is :func:`with_prior`'s. All of it is one compiled pass,
     :func:`~cocreate_ma.agent.kernels.joint.joint_pass`.
 
     Args:
         s: The memory's constants.
-        e: (≥ hi,) log context weights by slot.
+        z: (d_c,) the context, whitened.
+        zc: (≥ hi, d_c) the whitened contexts by slot.
+        zc_sq: (≥ hi,) their squared norms.
         slots: (n,) the valid slots (rows and columns of the Gram matrix), ascending.
         a: (≥ hi,) actions by slot.
         log_ka: (125, 125) log action kernel.
@@ -186,11 +191,26 @@ def dense_stats(
         u_at: (≥ hi,) prior density at each slot's response.
         axis_k: (5, 5) the action kernel's factor per grid axis
             (:func:`~cocreate_ma.agent.actions.axis_kernel`).
+        empty: ``(I, H)`` of an action without samples.
         only: Compute this action's row alone (in O(N² + 125 N)); every value
             of a row is computed as for all rows, so its bits are the same.
     """
-    rows, log_count, ess, pi0, qp, s_q, s_m = fx.joint_pass(
-        e, a, slots, log_ka, tiles, hi, pgram, log_marg, u_at, axis_k, only, s.ck, s.prior_weight
+    consts = (s.ck, s.prior_weight, s.u_box, s.mean_log_pmarg, s.kernel_entropy)
+    out = fx.joint_pass(
+        z,
+        zc,
+        zc_sq,
+        slots,
+        a,
+        log_ka,
+        tiles,
+        hi,
+        pgram,
+        log_marg,
+        u_at,
+        axis_k,
+        only,
+        consts,
+        empty,
     )
-    info, entropy = with_prior(s, pi0, qp, s_q, s_m)
-    return rows, info, entropy, ess, log_count
+    return out[0], out[1], out[2], out[3]

@@ -147,24 +147,25 @@ class JointMemory(KernelMemory, variant="joint"):
 
     def _evaluate(self, context: np.ndarray, only: int | None) -> ActionStats:
         self._refresh_marginal()
-        e = self._context_log_weights(context)
-        info, entropy, ess, log_count = self._empty_stats()
-        if self._n:
-            hi = self._hi
-            rows, *parts = dense_stats(
-                self._scales(),
-                e,
-                np.flatnonzero(self._valid[:hi]),
-                self._a,
-                self._log_ka,
-                self._tiles,
-                hi,
-                self._pgram[:hi],
-                self._log_marg_loo,
-                self._u_at,
-                self._axis_k,
-                only,
-            )
-            for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
-                dst[rows] = src
-        return self._stats(info, entropy, ess, log_count)
+        if not self._n:
+            return self._stats(*self._empty_stats())
+        hi = self._hi
+        info0, h0 = self._prior_only()
+        parts = dense_stats(
+            self._scales(),
+            (np.asarray(context, dtype=float) - self._c0) / self._h_c,
+            self._zc,
+            self._zc_sq,
+            np.flatnonzero(self._valid[:hi]),
+            self._a,
+            self._log_ka,
+            self._tiles,
+            hi,
+            self._pgram[:hi],
+            self._log_marg_loo,
+            self._u_at,
+            self._axis_k,
+            (info0, h0),
+            only,
+        )
+        return self._stats(*parts)

@@ -85,6 +85,7 @@ class KernelMemory(Samples):
         self._pgsum = np.zeros(len(self._prior_pts))
         self._log_pmarg = np.zeros(len(self._prior_pts))
         self._mean_log_pmarg = 0.0
+        self._prior_values: tuple[float, float] | None = None
         self._marg_dirty = True
         self._set_constants()
 
@@ -274,6 +275,7 @@ class KernelMemory(Samples):
         log_norm = fx.log(self._n + w0)
         self._log_pmarg = fx.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
         self._mean_log_pmarg = float(self._log_pmarg.mean())
+        self._prior_values = None
         if self._n:
             n_loo = self._n - 1 + w0
             self._log_marg_loo[:hi] = fx.log(
@@ -291,10 +293,19 @@ class KernelMemory(Samples):
         e[:hi][~self._valid[:hi]] = -np.inf
         return e
 
+    def _prior_only(self) -> tuple[float, float]:
+        """``(I, H)`` of an action without any sample: the prior alone.
+
+        Kept until the marginal changes (``_refresh_marginal``).
+        """
+        if self._prior_values is None:
+            info0 = float(np.mean(fx.log(self._u_box) - self._log_pmarg))
+            self._prior_values = (info0, -fx.log(self._u_box))
+        return self._prior_values
+
     def _empty_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Values for actions without any sample: the prior alone."""
-        info0 = float(np.mean(fx.log(self._u_box) - self._log_pmarg))
-        h0 = -fx.log(self._u_box)
+        info0, h0 = self._prior_only()
         return (
             np.full(N_ACTIONS, info0),
             np.full(N_ACTIONS, h0),
