@@ -26,7 +26,10 @@ package:
 * :func:`loo_row_sums` is the joint estimator's element-wise work and its
   ordered row sums in one pass (:mod:`~cocreate_ma.agent.kernels.rows`);
   :func:`joint_pass` is the joint estimator's whole pass for one context,
-  these kernels' steps in one compiled call (:mod:`~cocreate_ma.agent.kernels.joint`).
+  these kernels' steps in one compiled call (:mod:`~cocreate_ma.agent.kernels.joint`),
+  and :func:`joint_log_conditional` and :func:`joint_add_caches` its score of
+  one observation and its caches of a new sample
+  (:mod:`~cocreate_ma.agent.kernels.observe`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -46,6 +49,7 @@ from cocreate_ma.agent.kernels.elementwise import (
 )
 from cocreate_ma.agent.kernels.grid import grid_product
 from cocreate_ma.agent.kernels.joint import joint_pass
+from cocreate_ma.agent.kernels.observe import joint_add_caches, joint_log_conditional
 from cocreate_ma.agent.kernels.products import (
     batched_matvec,
     matmul,
@@ -69,6 +73,8 @@ __all__ = [
     "batched_matvec",
     "exp",
     "grid_product",
+    "joint_add_caches",
+    "joint_log_conditional",
     "joint_pass",
     "log",
     "log1p",

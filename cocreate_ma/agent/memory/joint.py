@@ -88,6 +88,23 @@ class JointMemory(KernelMemory, variant="joint"):
         fx.tiled_set_lines(self._tiles, np.array([slot]), row[None, :])
         self._pgram[slot] = prior_row
 
+    def _cache_sample(self, slot: int) -> None:
+        # KernelMemory's sums and _added's caches in one compiled call.
+        self._memo = None
+        hi = self._hi
+        self._reserve(hi)
+        fx.joint_add_caches(
+            slot,
+            self._zr,
+            self._zr_sq,
+            self._valid[:hi],
+            self._zp,
+            self._gsum,
+            self._pgsum,
+            self._tiles,
+            self._pgram,
+        )
+
     def _removed(self, slot: int) -> None:
         self._memo = None
         fx.tiled_set_lines(self._tiles, np.array([slot]), np.zeros((1, self._hi)))
@@ -110,6 +127,27 @@ class JointMemory(KernelMemory, variant="joint"):
     def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
         hi = self._hi
         return np.arange(hi), self._log_ka[action, self._a[:hi]] + e[:hi]
+
+    def log_conditional(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
+        """Return ``log p(r|c, a)``, as :class:`KernelMemory`'s, in one compiled call.
+
+        Compute it before :meth:`add`-ing the observation it scores.
+        """
+        hi = self._hi
+        r = np.asarray(response, dtype=float)
+        return fx.joint_log_conditional(
+            (np.asarray(context, dtype=float) - self._c0) / self._h_c,
+            self._zc,
+            self._zc_sq,
+            self._valid[:hi],
+            self._log_ka[action],
+            self._a,
+            (r - self._r0) / self._h_r,
+            self._zr,
+            self._log_ck,
+            self._prior_density(r),
+            self.config.prior_weight,
+        )
 
     def _load_backend(self, state: dict[str, np.ndarray]) -> None:
         self.rebuild(refit=False)

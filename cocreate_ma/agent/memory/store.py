@@ -202,15 +202,19 @@ class KernelMemory(Samples):
             self._evict(self._order[0])
         slot = self._take_slot(context, action, response)
         self._u_at[slot] = self._prior_density(self._r[slot])
+        self._cache_sample(slot)
+        self._marg_dirty = True
+        if self._due_for_refit():
+            self.rebuild(refit=True)
+
+    def _cache_sample(self, slot: int) -> None:
+        """The marginal's sums and the back-end's caches of the sample just put in ``slot``."""
         g = self._response_gram(slot)
         self._gsum[: self._hi] += g
         self._gsum[slot] = 1.0 + g.sum()
         gp = gram_rows(self._zp, self._zr[slot : slot + 1])[0]
         self._pgsum += gp
         self._added(slot, gp)
-        self._marg_dirty = True
-        if self._due_for_refit():
-            self.rebuild(refit=True)
 
     def _prior_density(self, r: np.ndarray) -> float:
         inside = bool(np.all((r >= self._low) & (r <= self._high)))
