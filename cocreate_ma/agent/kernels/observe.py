@@ -1,8 +1,8 @@
 """The joint memory's score of one observation and its caches of a new sample, compiled.
 
 :func:`joint_log_conditional` computes what
-:meth:`~cocreate_ma.agent.memory.store.KernelMemory.log_conditional` computes
-for the joint action kernel, step for step: the context log weights, the
+:meth:`~cocreate_ma.agent.memory.pooled.PooledMemory.log_conditional` computes,
+with the joint action kernel's weights, step for step: the context log weights, the
 action kernel's log weights, the response kernel at ``r``, the log count
 (``np.sum``'s pairwise sum, as in :mod:`~cocreate_ma.agent.kernels.joint`)
 and the log-sum-exps (``fx.logsumexp``'s loop). One call instead of some

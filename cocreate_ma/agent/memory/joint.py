@@ -124,12 +124,8 @@ class JointMemory(KernelMemory, variant="joint"):
             fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
         self._pgram[:hi] = prior_gram.T
 
-    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
-        hi = self._hi
-        return np.arange(hi), self._log_ka[action, self._a[:hi]] + e[:hi]
-
     def log_conditional(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
-        """Return ``log p(r|c, a)``, as :class:`KernelMemory`'s, in one compiled call.
+        """Return ``log p(r|c, a)`` in one compiled call (``fx.joint_log_conditional``).
 
         Compute it before :meth:`add`-ing the observation it scores.
         """

@@ -12,6 +12,8 @@ I is averaged over the actions under that kernel, weighted by
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
@@ -57,6 +59,28 @@ class PooledMemory(KernelMemory, variant="pooled"):
     def _refill(self, prior_gram: np.ndarray) -> None:
         self._blocks.refill(self._zr, self._zp)
         self._flat = None
+
+    def log_conditional(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
+        """Return ``log p(r|c, a)``.
+
+        Compute it before :meth:`add`-ing the observation it scores.
+        """
+        e = self._context_log_weights(context)
+        slots, lw = self._conditional_weights(e, action)
+        w0 = self.config.prior_weight
+        r = np.asarray(response, dtype=float)
+        m = float(lw.max()) if lw.size else -np.inf
+        zr = (r - self._r0) / self._h_r
+        log_kr = self._log_ck - 0.5 * ((self._zr[slots] - zr) ** 2).sum(axis=1)
+        u = self._prior_density(r)
+        if not np.isfinite(m):
+            return fx.log(u) if u > 0 else -math.inf
+        log_count = m + fx.log(float(fx.exp(lw - m).sum()))
+        terms = [float(fx.logsumexp(lw + log_kr))]
+        if u > 0:
+            terms.append(fx.log(w0 * u))
+        log_z = float(fx.logaddexp(log_count, fx.log(w0)))
+        return float(fx.logsumexp(np.asarray(terms))) - log_z
 
     def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
         slots = self._blocks.members(action)

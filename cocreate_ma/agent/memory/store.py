@@ -109,10 +109,6 @@ class KernelMemory(Samples):
         """Recompute the back-end's caches at the end of :meth:`rebuild`."""
         raise NotImplementedError
 
-    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
-        """Slots and log weights of the samples in ``action``'s conditional."""
-        raise NotImplementedError
-
     def _backend_state(self) -> dict[str, np.ndarray]:
         """The back-end's own part of :meth:`state_dict`."""
         return {}
@@ -336,22 +332,7 @@ class KernelMemory(Samples):
 
         Compute it before :meth:`add`-ing the observation it scores.
         """
-        e = self._context_log_weights(context)
-        slots, lw = self._conditional_weights(e, action)
-        w0 = self.config.prior_weight
-        r = np.asarray(response, dtype=float)
-        m = float(lw.max()) if lw.size else -np.inf
-        zr = (r - self._r0) / self._h_r
-        log_kr = self._log_ck - 0.5 * ((self._zr[slots] - zr) ** 2).sum(axis=1)
-        u = self._prior_density(r)
-        if not np.isfinite(m):
-            return fx.log(u) if u > 0 else -math.inf
-        log_count = m + fx.log(float(fx.exp(lw - m).sum()))
-        terms = [float(fx.logsumexp(lw + log_kr))]
-        if u > 0:
-            terms.append(fx.log(w0 * u))
-        log_z = float(fx.logaddexp(log_count, fx.log(w0)))
-        return float(fx.logsumexp(np.asarray(terms))) - log_z
+        raise NotImplementedError
 
     def surprise(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
         """Return ``-log p(r|c, a)`` for an observed response, before adding it."""
