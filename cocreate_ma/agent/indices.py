@@ -226,13 +226,7 @@ class HabitTrace:
         if not n:
             return np.zeros(N_ACTIONS)
         z = np.asarray(context, dtype=float) / self._h
-        d2 = self._z_sq[:n] - 2.0 * fx.matvec(self._z[:n], z) + float((z * z).sum())
-        w = fx.exp(-0.5 * np.maximum(d2, 0.0)) * self._d[:n]
-        per_action = np.bincount(self._a[:n], weights=w, minlength=N_ACTIONS)
-        if not self._exact:
-            per_action = fx.matvec(self._ka, per_action)
-        out: np.ndarray = np.maximum(per_action, 0.0)
-        return out
+        return fx.habit_read(z, self._z, self._z_sq, self._a, self._d[:n], self._ka, self._exact)
 
     def add(self, context: np.ndarray, action: int, delta: float) -> float:
         """Record an increment at (c, a); return the increment actually applied.

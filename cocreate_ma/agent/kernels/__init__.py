@@ -29,7 +29,8 @@ package:
   these kernels' steps in one compiled call (:mod:`~cocreate_ma.agent.kernels.joint`),
   and :func:`joint_log_conditional` and :func:`joint_add_caches` its score of
   one observation and its caches of a new sample
-  (:mod:`~cocreate_ma.agent.kernels.observe`).
+  (:mod:`~cocreate_ma.agent.kernels.observe`); :func:`habit_read` is the
+  habit trace's read (:mod:`~cocreate_ma.agent.kernels.habit`).
 
 numpy's own element-wise arithmetic and reductions (``+``, ``*``,
 ``add.reduce``, ``maximum``, ``bincount``) already give the same bits
@@ -48,6 +49,7 @@ from cocreate_ma.agent.kernels.elementwise import (
     tanh,
 )
 from cocreate_ma.agent.kernels.grid import grid_product
+from cocreate_ma.agent.kernels.habit import habit_read
 from cocreate_ma.agent.kernels.joint import joint_pass
 from cocreate_ma.agent.kernels.observe import joint_add_caches, joint_log_conditional
 from cocreate_ma.agent.kernels.products import (
@@ -73,6 +75,7 @@ __all__ = [
     "batched_matvec",
     "exp",
     "grid_product",
+    "habit_read",
     "joint_add_caches",
     "joint_log_conditional",
     "joint_pass",
