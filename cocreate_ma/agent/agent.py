@@ -219,7 +219,8 @@ class CoCreationAgent:
             self._target = relative_posture(self._grid[self._action], at)
         obs = np.asarray(observation, dtype=float)
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
-        target = np.clip(motion_path(self.config.motion, self._start, self._target, frac), 0, 1)
+        # The method, not np.clip: the same ufunc without the dispatch (3 µs a step).
+        target = motion_path(self.config.motion, self._start, self._target, frac).clip(0.0, 1.0)
         a = self._action
         if self.config.hand_over and a >= 0 and hands_over(self._grid[a], self._holding, obs):
             target[2] = LET_GO_GRASP

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from cocreate_ma.agent import kernels as fx
-from cocreate_ma.agent.actions import N_ACTIONS, action_kernel, axis_kernel
+from cocreate_ma.agent.actions import action_kernel, axis_kernel
 from cocreate_ma.agent.memory.blocks import gram_rows
 from cocreate_ma.agent.memory.config import ActionStats, MemoryConfig
 from cocreate_ma.agent.memory.estimator import dense_stats
@@ -88,6 +88,23 @@ class JointMemory(KernelMemory, variant="joint"):
         fx.tiled_set_lines(self._tiles, np.array([slot]), row[None, :])
         self._pgram[slot] = prior_row
 
+    def _cache_sample(self, slot: int) -> None:
+        # KernelMemory's sums and _added's caches in one compiled call.
+        self._memo = None
+        hi = self._hi
+        self._reserve(hi)
+        fx.joint_add_caches(
+            slot,
+            self._zr,
+            self._zr_sq,
+            self._valid[:hi],
+            self._zp,
+            self._gsum,
+            self._pgsum,
+            self._tiles,
+            self._pgram,
+        )
+
     def _removed(self, slot: int) -> None:
         self._memo = None
         fx.tiled_set_lines(self._tiles, np.array([slot]), np.zeros((1, self._hi)))
@@ -107,19 +124,26 @@ class JointMemory(KernelMemory, variant="joint"):
             fx.tiled_set_lines(self._tiles, gone, np.zeros((len(gone), hi)))
         self._pgram[:hi] = prior_gram.T
 
-    def _gram_sums(self, acts: np.ndarray, slots: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """Block sums over the valid samples ``slots`` (see ``dense_stats``)."""
-        hi = self._hi
-        labels = np.full(hi, N_ACTIONS, dtype=np.intp)
-        labels[slots] = acts
-        weights = np.zeros(hi)
-        weights[slots] = w
-        sg = fx.tiled_block_sums(self._tiles, labels, weights, N_ACTIONS)
-        return sg if len(slots) == hi else sg[:, slots]
+    def log_conditional(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
+        """Return ``log p(r|c, a)`` in one compiled call (``fx.joint_log_conditional``).
 
-    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
+        Compute it before :meth:`add`-ing the observation it scores.
+        """
         hi = self._hi
-        return np.arange(hi), self._log_ka[action, self._a[:hi]] + e[:hi]
+        r = np.asarray(response, dtype=float)
+        return fx.joint_log_conditional(
+            (np.asarray(context, dtype=float) - self._c0) / self._h_c,
+            self._zc,
+            self._zc_sq,
+            self._valid[:hi],
+            self._log_ka[action],
+            self._a,
+            (r - self._r0) / self._h_r,
+            self._zr,
+            self._log_ck,
+            self._prior_density(r),
+            self.config.prior_weight,
+        )
 
     def _load_backend(self, state: dict[str, np.ndarray]) -> None:
         self.rebuild(refit=False)
@@ -157,23 +181,25 @@ class JointMemory(KernelMemory, variant="joint"):
 
     def _evaluate(self, context: np.ndarray, only: int | None) -> ActionStats:
         self._refresh_marginal()
-        e = self._context_log_weights(context)
-        info, entropy, ess, log_count = self._empty_stats()
-        if self._n:
-            slots = np.flatnonzero(self._valid[: self._hi])
-            rows, *parts = dense_stats(
-                self._scales(),
-                e[slots],
-                slots,
-                self._a[slots],
-                self._log_ka,
-                self._gram_sums,
-                self._pgram[: self._hi],
-                self._log_marg_loo[slots],
-                self._u_at[slots],
-                self._axis_k,
-                only,
-            )
-            for dst, src in zip((info, entropy, ess, log_count), parts, strict=True):
-                dst[rows] = src
-        return self._stats(info, entropy, ess, log_count)
+        if not self._n:
+            return self._stats(*self._empty_stats())
+        hi = self._hi
+        info0, h0 = self._prior_only()
+        parts = dense_stats(
+            self._scales(),
+            (np.asarray(context, dtype=float) - self._c0) / self._h_c,
+            self._zc,
+            self._zc_sq,
+            np.flatnonzero(self._valid[:hi]),
+            self._a,
+            self._log_ka,
+            self._tiles,
+            hi,
+            self._pgram[:hi],
+            self._log_marg_loo,
+            self._u_at,
+            self._axis_k,
+            (info0, h0),
+            only,
+        )
+        return self._stats(*parts)

@@ -85,6 +85,7 @@ class KernelMemory(Samples):
         self._pgsum = np.zeros(len(self._prior_pts))
         self._log_pmarg = np.zeros(len(self._prior_pts))
         self._mean_log_pmarg = 0.0
+        self._prior_values: tuple[float, float] | None = None
         self._marg_dirty = True
         self._set_constants()
 
@@ -106,10 +107,6 @@ class KernelMemory(Samples):
 
     def _refill(self, prior_gram: np.ndarray) -> None:
         """Recompute the back-end's caches at the end of :meth:`rebuild`."""
-        raise NotImplementedError
-
-    def _conditional_weights(self, e: np.ndarray, action: int) -> tuple[np.ndarray, np.ndarray]:
-        """Slots and log weights of the samples in ``action``'s conditional."""
         raise NotImplementedError
 
     def _backend_state(self) -> dict[str, np.ndarray]:
@@ -201,15 +198,19 @@ class KernelMemory(Samples):
             self._evict(self._order[0])
         slot = self._take_slot(context, action, response)
         self._u_at[slot] = self._prior_density(self._r[slot])
+        self._cache_sample(slot)
+        self._marg_dirty = True
+        if self._due_for_refit():
+            self.rebuild(refit=True)
+
+    def _cache_sample(self, slot: int) -> None:
+        """The marginal's sums and the back-end's caches of the sample just put in ``slot``."""
         g = self._response_gram(slot)
         self._gsum[: self._hi] += g
         self._gsum[slot] = 1.0 + g.sum()
         gp = gram_rows(self._zp, self._zr[slot : slot + 1])[0]
         self._pgsum += gp
         self._added(slot, gp)
-        self._marg_dirty = True
-        if self._due_for_refit():
-            self.rebuild(refit=True)
 
     def _prior_density(self, r: np.ndarray) -> float:
         inside = bool(np.all((r >= self._low) & (r <= self._high)))
@@ -274,6 +275,7 @@ class KernelMemory(Samples):
         log_norm = fx.log(self._n + w0)
         self._log_pmarg = fx.log(self._ck * self._pgsum + w0 * self._u_box) - log_norm
         self._mean_log_pmarg = float(self._log_pmarg.mean())
+        self._prior_values = None
         if self._n:
             n_loo = self._n - 1 + w0
             self._log_marg_loo[:hi] = fx.log(
@@ -291,10 +293,19 @@ class KernelMemory(Samples):
         e[:hi][~self._valid[:hi]] = -np.inf
         return e
 
+    def _prior_only(self) -> tuple[float, float]:
+        """``(I, H)`` of an action without any sample: the prior alone.
+
+        Kept until the marginal changes (``_refresh_marginal``).
+        """
+        if self._prior_values is None:
+            info0 = float(np.mean(fx.log(self._u_box) - self._log_pmarg))
+            self._prior_values = (info0, -fx.log(self._u_box))
+        return self._prior_values
+
     def _empty_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Values for actions without any sample: the prior alone."""
-        info0 = float(np.mean(fx.log(self._u_box) - self._log_pmarg))
-        h0 = -fx.log(self._u_box)
+        info0, h0 = self._prior_only()
         return (
             np.full(N_ACTIONS, info0),
             np.full(N_ACTIONS, h0),
@@ -321,22 +332,7 @@ class KernelMemory(Samples):
 
         Compute it before :meth:`add`-ing the observation it scores.
         """
-        e = self._context_log_weights(context)
-        slots, lw = self._conditional_weights(e, action)
-        w0 = self.config.prior_weight
-        r = np.asarray(response, dtype=float)
-        m = float(lw.max()) if lw.size else -np.inf
-        zr = (r - self._r0) / self._h_r
-        log_kr = self._log_ck - 0.5 * ((self._zr[slots] - zr) ** 2).sum(axis=1)
-        u = self._prior_density(r)
-        if not np.isfinite(m):
-            return fx.log(u) if u > 0 else -math.inf
-        log_count = m + fx.log(float(fx.exp(lw - m).sum()))
-        terms = [float(fx.logsumexp(lw + log_kr))]
-        if u > 0:
-            terms.append(fx.log(w0 * u))
-        log_z = float(fx.logaddexp(log_count, fx.log(w0)))
-        return float(fx.logsumexp(np.asarray(terms))) - log_z
+        raise NotImplementedError
 
     def surprise(self, context: np.ndarray, action: int, response: np.ndarray) -> float:
         """Return ``-log p(r|c, a)`` for an observed response, before adding it."""
