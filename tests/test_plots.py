@@ -110,6 +110,8 @@ def test_study_figures_show_rates_baselines_and_entropy():
     heights = [round(b.get_height(), 3) for b in ax.patches]
     assert heights[0] == 0.75 and heights[6] == 0.0  # passing: 3 of 4 fast, 0 of 4 slow
     assert "time-shift chance baseline" in [t.get_text() for t in ax.get_legend().get_texts()]
+    every = [_result("all", s, True, False, [1.0]) for s in range(60)]
+    study.emergence_figure(every)  # a cell that always reciprocates: its interval ends at 1
     fig = study.entropy_figure(results)
     means = [line.get_ydata().tolist() for line in fig.axes[0].lines if line.get_label()[0] != "_"]
     assert means == [[4.0, 3.0], [2.0, 1.0]]

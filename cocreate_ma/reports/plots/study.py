@@ -59,8 +59,9 @@ def emergence_figure(
             k = sum(r.reciprocated(g) for r in group)
             lo, hi = wilson(k, n)
             ks.append(k / n)
-            lows.append(k / n - lo)
-            highs.append(hi - k / n)
+            # At k = n (or 0) the interval's end is the rate within rounding: never below it.
+            lows.append(max(0.0, k / n - lo))
+            highs.append(max(0.0, hi - k / n))
             shifted = [r.shifted(g) for r in group if r.games_shifted is not None]
             base.append(sum(map(bool, shifted)) / len(shifted) if shifted else math.nan)
         ax.bar(x, ks, width * 0.9, color=f"C{c}", label=f"{label} (n = {n})")
