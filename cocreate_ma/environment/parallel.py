@@ -12,6 +12,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from cocreate_ma import ENV_ID
+from cocreate_ma.environment.actions import target_of
 from cocreate_ma.environment.rewards import ResettableReward
 from cocreate_ma.world import observation as obs_layout
 from cocreate_ma.world.config import MAX_SUBSTEPS, world_preset
@@ -23,6 +24,7 @@ if TYPE_CHECKING:
     from cocreate_ma.environment.display import Display
 
 AGENTS = ("seat_0", "seat_1")
+_SEAT = {agent: seat for seat, agent in enumerate(AGENTS)}
 #: ``reward_fn(state, events) -> {agent: reward}`` (see :mod:`cocreate_ma.environment.rewards`).
 RewardFn = Callable[[WorldState, tuple[Event, ...]], Mapping[str, float]]
 BALL_STARTS = ("seat_0", "seat_1", "middle", "random")
@@ -176,7 +178,8 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         if reward_fn is not None and not callable(reward_fn):
             raise TypeError(f"reward_fn must be callable, got {type(reward_fn).__name__}")
         self.reward_fn = reward_fn
-        self._targets = np.zeros((2, 3))
+        self._targets = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # plain floats: set every step
+        self._observe = obs_layout.Observer(config)
         self._cycle = 0
         self._state: WorldState | None = None
         self._display: Display | None = None
@@ -225,9 +228,9 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         holder = AGENTS.index(ball_start) if ball_start in AGENTS else -1
         cfg = self._world.config
         self._world.reset(postures, holder, np.array([0.0, cfg.rest_z(0.0)]))
-        self._targets = postures.copy()
+        self._targets = postures.tolist()
         if holder >= 0:
-            self._targets[holder, 2] = 0.8
+            self._targets[holder][2] = 0.8
         self._world.set_targets(self._targets)
         self._cycle = 0
         self.agents = list(AGENTS)
@@ -274,9 +277,9 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
         # must not leave seat 0's target changed.
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions must be a dict keyed by agent, got {type(actions).__name__}")
-        checked = {agent: self.check_action(agent, value) for agent, value in actions.items()}
-        for agent, target in checked.items():
-            self._targets[AGENTS.index(agent)] = target
+        checked = [(agent, self.check_action(agent, value)) for agent, value in actions.items()]
+        for agent, target in checked:
+            self._targets[_SEAT[agent]] = target  # a new row: a copy of the old list keeps its rows
 
     def check_action(self, agent: str, value: Any) -> list[float]:
         """The target an action sets for a live seat, clipped to [0, 1].
@@ -289,24 +292,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
             raise ValueError(
                 f"unknown agent {agent!r} in actions (live agents: {self.agents}); value {value!r}"
             )
-        if type(value) is np.ndarray and value.shape == (3,) and value.dtype.kind == "f":
-            # The usual action, checked without converting it to another array first.
-            a, b, c = value.tolist()
-            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
-                return [min(max(a, 0.0), 1.0), min(max(b, 0.0), 1.0), min(max(c, 0.0), 1.0)]
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"action for {agent} is not numeric: {value!r}") from exc
-        if arr.shape != (3,):  # also catches scalars and nested sequences
-            raise ValueError(
-                f"action for {agent} must have shape (3,) (reach, height, grasp), "
-                f"got shape {arr.shape}: {value!r}"
-            )
-        values = arr.tolist()
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"action for {agent} must be finite, got {value!r}")
-        return [min(max(v, 0.0), 1.0) for v in values]
+        return target_of(agent, value)
 
     def _rewards(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, float]:
         rewards = dict.fromkeys(self.agents, 0.0)
@@ -334,7 +320,7 @@ class CoCreationEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[m
 
     # ----------------------------------------------------------------- views
     def _observations(self, state: WorldState) -> dict[str, np.ndarray]:
-        vecs = obs_layout.observations(state, self._world.config)
+        vecs = self._observe(state)
         return {AGENTS[0]: vecs[0], AGENTS[1]: vecs[1]}
 
     def _infos(self, state: WorldState, events: tuple[Event, ...]) -> dict[str, dict[str, Any]]:

@@ -168,8 +168,7 @@ class EventDetector:
             return []
         out: list[Event] = []
         t = state.t_s
-        bx, bz = state.ball_pos_m.tolist()
-        bvx, bvz = state.ball_vel_m_s.tolist()
+        (bx, bz), (bvx, bvz) = state.ball_pos_m.tolist(), state.ball_vel_m_s.tolist()
 
         def ball(kind: str, seat: int | None) -> None:
             out.append(Event(t, kind, "ball", seat, bx, bz, bvx, bvz))
@@ -179,19 +178,19 @@ class EventDetector:
                 ball("release", prev.holder)
             if state.holder >= 0:
                 ball("grasp", state.holder)
-        side = self._side
-        if bx > self.config.cross_deadband_m:
+        side, band = self._side, self.config.cross_deadband_m
+        if bx > band:
             side = 1
-        elif bx < -self.config.cross_deadband_m:
+        elif bx < -band:
             side = 0
         if side != self._side:
             self._side = side
             ball("cross", side)
         self._ball_floor(prev, state, bvx, bvz, ball)
         hands, hand_vel = state.hand_pos_m.tolist(), state.hand_vel_m_s.tolist()
-        reach_rates = state.posture_vel[:, 0].tolist()
-        for seat in (0, 1):
-            self._hand(seat, t, hands[seat], hand_vel[seat], reach_rates[seat], out)
+        (rate0, _), (rate1, _) = state.posture_vel.tolist()
+        self._hand(0, t, hands[0], hand_vel[0], rate0, out)
+        self._hand(1, t, hands[1], hand_vel[1], rate1, out)
         kind = self._ball.update(bvx, bvz)
         if kind:
             ball(kind, None)

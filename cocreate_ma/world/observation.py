@@ -29,6 +29,8 @@ both seats.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Final
@@ -96,46 +98,62 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
 
 #: The bounds, made once: every observation is clipped to them.
 _LOW, _HIGH = bounds()
+#: Both rows' bounds, one after the other, as float64: the clip works in place on one array.
+_LOW_2, _HIGH_2 = np.tile(_LOW.astype(float), 2), np.tile(_HIGH.astype(float), 2)
 
 
 def observations(state: WorldState, config: WorldConfig) -> np.ndarray:
     """Both seats' observation vectors of a world state, clipped to :func:`bounds`.
 
     Row ``s`` is seat ``s``'s vector (:data:`FIELDS`, in its own ego frame),
-    float32, shape (2, 17).
+    float32, shape (2, 17). :class:`Observer` does the same for one world,
+    called every control step.
     """
-    cfg = config
-    d, r0, rr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m
-    hr = cfg.height_range_m
-    bx, bz = state.ball_pos_m.tolist()
-    bvx, bvz = state.ball_vel_m_s.tolist()
-    hand_x = state.hand_pos_m[:, 0].tolist()
-    height = (bz - cfg.rest_z(bx)) / hr
-    extra = [
-        [
-            (bx + d - r0) / rr,
-            height,
-            bvx / rr,
-            bvz / hr,
-            float(state.holder == 0),
-            float(state.holder == 1),
-            (hand_x[1] + d - r0) / rr,
-        ],
-        [
-            (-bx + d - r0) / rr,
-            height,
-            -bvx / rr,
-            bvz / hr,
-            float(state.holder == 1),
-            float(state.holder == 0),
-            (-hand_x[0] + d - r0) / rr,
-        ],
-    ]
-    # Each row: own posture and rates, the other's, then the ball and holder.
-    (p0, p1), (v0, v1) = state.posture.tolist(), state.posture_vel.tolist()
-    rows = [p0 + v0 + p1 + v1 + extra[0], p1 + v1 + p0 + v0 + extra[1]]
-    vecs: np.ndarray = np.minimum(np.maximum(np.array(rows), _LOW), _HIGH).astype(np.float32)
-    return vecs
+    return Observer(config)(state)
+
+
+class Observer:
+    """:func:`observations` in one world: its constants read once.
+
+    Args:
+        config: The world.
+    """
+
+    __slots__ = ("_constants",)
+
+    def __init__(self, config: WorldConfig) -> None:
+        cfg = config
+        d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
+        # rest_z(x) = floor_z(x) + lift, with the same operations as WorldConfig.
+        lift = cfg.ball_radius_m * math.sqrt(1.0 + cfg.floor_gradient**2)
+        self._constants = (d, r0, rr, hr, cfg.floor_gradient, lift)
+
+    def __call__(self, state: WorldState) -> np.ndarray:
+        """Both seats' vectors of ``state`` (as :func:`observations`)."""
+        d, r0, rr, hr, g, lift = self._constants
+        (bx, bz), (bvx, bvz) = state.ball_pos_m.tolist(), state.ball_vel_m_s.tolist()
+        (hx0, _), (hx1, _) = state.hand_pos_m.tolist()
+        (p0, p1), (v0, v1) = state.posture.tolist(), state.posture_vel.tolist()
+        height = (bz - (abs(bx) * g + lift)) / hr
+        holds0, holds1 = float(state.holder == 0), float(state.holder == 1)
+        # Each row: own posture and rates, the other's, then the ball and holder.
+        seat0, seat1 = p0 + v0, p1 + v1
+        flat = np.array(
+            [
+                *seat0,
+                *seat1,
+                *((bx + d - r0) / rr, height, bvx / rr, bvz / hr),
+                *(holds0, holds1, (hx1 + d - r0) / rr),
+                *seat1,
+                *seat0,
+                *((-bx + d - r0) / rr, height, -bvx / rr, bvz / hr),
+                *(holds1, holds0, (-hx0 + d - r0) / rr),
+            ]
+        )
+        np.maximum(flat, _LOW_2, out=flat)
+        np.minimum(flat, _HIGH_2, out=flat)
+        vecs: np.ndarray = flat.astype(np.float32).reshape(2, len(FIELDS))
+        return vecs
 
 
 @dataclass(frozen=True)
@@ -326,7 +344,10 @@ def state_bounds(config: WorldConfig) -> tuple[np.ndarray, np.ndarray]:
 
 
 def state_vector(
-    state: WorldState, targets: np.ndarray, time_fraction: float, config: WorldConfig
+    state: WorldState,
+    targets: np.ndarray | Sequence[Sequence[float]],
+    time_fraction: float,
+    config: WorldConfig,
 ) -> np.ndarray:
     """The global state vector (:data:`STATE_FIELDS`) of a world state, clipped to its bounds.
 

@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -71,10 +72,16 @@ from cocreate_ma.world.bodies import (
 )
 from cocreate_ma.world.client import Client, side_view_image
 from cocreate_ma.world.config import LYING_SPEED_M_S, WorldConfig
-from cocreate_ma.world.reach import closest_approach, stop_at_a_pinched_ball
-from cocreate_ma.world.state import WorldState
+from cocreate_ma.world.reach import closest_approach, hand_velocity, stop_at_a_pinched_ball
+from cocreate_ma.world.state import WorldState, snapshot
 
 __all__ = ["World", "WorldConfig"]
+
+_COLOURS = {"holding": COLOUR_HOLDING, "closed": COLOUR_CLOSED, "open": COLOUR_OPEN}
+
+#: The last state's numbers as floats, as in its arrays: ``[[x, z] of each
+#: hand], [ball x, z], (ball vx, vz), ((reach, height) of each seat)``.
+_Now = tuple[list[list[float]], list[float], tuple[float, float], tuple[tuple[float, float], ...]]
 
 
 class World:
@@ -97,17 +104,16 @@ class World:
         self._grasp = [0.0, 0.0]
         self._grasp_target = [0.0, 0.0]
         self._target = [[0.0, 0.0], [0.0, 0.0]]
-        self._holder = -1
-        self._constraint = -1
+        self._holder, self._constraint = -1, -1
         self._ball_hand_collides = [True, True]
         self._colour_state = ["", ""]
-        self._t_s = 0.0
-        self._steps = 0
+        self._t_s, self._steps = 0.0, 0
         self._step_start_x: tuple[float, float] | None = None
         self._reach = 0.0
         self._lying_reach = 0.0
         self._hand_vel = [[0.0, 0.0], [0.0, 0.0]]
         self._swept: tuple[float, ...] | None = None
+        self._now: _Now | None = None  # the last state's numbers
 
     # ----------------------------------------------------------------- life cycle
     def __getstate__(self) -> dict[str, Any]:
@@ -115,6 +121,7 @@ class World:
         state["_client"] = None
         state["bodies"] = {}
         state["_last"] = None
+        state["_now"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -169,14 +176,19 @@ class World:
         self._constraint = -1
         self._ball_hand_collides = [True, True]
         self._colour_state = ["", ""]
-        self._t_s = 0.0
-        self._steps = 0
-        self._last = None
+        self._t_s, self._steps = 0.0, 0
+        self._last, self._now = None, None
         self._reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.touch_margin_m
         self._lying_reach = cfg.hand_radius_m + cfg.ball_radius_m + cfg.lying_touch_margin_m
-        self._swept = None
+        self._swept, self._step_start_x = None, None
         self._hand_vel = [[0.0, 0.0], [0.0, 0.0]]
-        self._step_start_x = None
+        # The control step's constants, read once: a property costs as much as the sum it does.
+        self._dt = dt = cfg.control_dt_s
+        self._gain = 1.0 / max(cfg.hand_tau_s, dt)
+        self._ranges = (cfg.reach_range_m, cfg.height_range_m)
+        self._substeps = range(cfg.substeps)
+        self._touch = cfg.hand_radius_m + cfg.ball_radius_m
+        self._clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005  # hand and ball apart
         if ball_holder in (0, 1):
             start = cfg.grip_point(ball_holder, cfg.hand_xz(ball_holder, postures[ball_holder]))
         else:
@@ -191,69 +203,56 @@ class World:
             self._grasp[ball_holder] = max(self._grasp[ball_holder], 0.8)
             self._grasp_target[ball_holder] = self._grasp[ball_holder]
             self._attach(ball_holder)
-        self._update_collisions([math.inf, math.inf])  # a closed hand never collides
+        self._update_collisions(None, 0.0, 0.0)  # a closed hand never collides
         self._update_colours()
         self.state()
 
     # ----------------------------------------------------------------- control
-    def set_targets(self, postures: np.ndarray) -> None:
+    def set_targets(self, postures: np.ndarray | Sequence[Sequence[float]]) -> None:
         """Set both seats' target postures, shape (2, 3), values in [0, 1]."""
-        (r0, h0, g0), (r1, h1, g1) = np.asarray(postures, dtype=float).tolist()
-        self._target = [[r0, h0], [r1, h1]]
-        self._grasp_target = [g0, g1]
+        # Unpacked, not through an array: the env gives two lists every step.
+        (r0, h0, g0), (r1, h1, g1) = postures
+        self._target = [[float(r0), float(h0)], [float(r1), float(h1)]]
+        self._grasp_target = [float(g0), float(g1)]
 
     def step(self) -> WorldState:
         """Advance one control step: grasp logic, hand velocities, physics substeps."""
         cfg, p = self.config, self.client
-        dt = cfg.control_dt_s
-        last = self.state() if self._last is None else self._last
-        hands = last.hand_pos_m.tolist()
-        posture = last.posture.tolist()
+        dt = self._dt
+        hands, ball, _, posture = self._read()[1] if self._now is None else self._now
         target = self._target
         self._step_start_x = (hands[0][0], hands[1][0])
         step_g = cfg.grasp_rate_per_s * dt
+        grasp, grasp_target = self._grasp, self._grasp_target
         for seat in (0, 1):
-            change = self._grasp_target[seat] - self._grasp[seat]
-            self._grasp[seat] += min(max(change, -step_g), step_g)
-        ball = last.ball_pos_m.tolist()
+            change = grasp_target[seat] - grasp[seat]
+            grasp[seat] += min(max(change, -step_g), step_g)
         self._update_grasp(hands, ball[0], ball[1])
-        vmax = cfg.hand_speed_limit_per_s
-        gain = 1.0 / max(cfg.hand_tau_s, dt)
-        g = self._gradient
-        vels = []
-        for seat in (0, 1):
-            world_vel = [0.0, 0.0]
-            for dim, scale in ((0, cfg.reach_range_m), (1, cfg.height_range_m)):
-                err = target[seat][dim] - posture[seat][dim]
-                vel = min(max(err * gain, -vmax), vmax)
-                if abs(vel * dt) > abs(err):  # never overshoot within one control step
-                    vel = err / dt
-                world_vel[dim] = vel * scale
-            if seat == 1:
-                world_vel[0] = -world_vel[0]
-            # Heights are above the floor beneath the hand: follow its rise over
-            # this step (exact across the valley's crease, unlike the local slope).
-            x_now = hands[seat][0]
-            world_vel[1] += (abs(x_now + world_vel[0] * dt) * g - abs(x_now) * g) / dt
-            vels.append(world_vel)
-        if self._holder < 0 and all(self._ball_hand_collides):
-            touch = cfg.hand_radius_m + cfg.ball_radius_m
-            stop_at_a_pinched_ball(hands, ball, vels, touch, dt)
-        for seat in (0, 1):
-            p.resetBaseVelocity(self._hand_ids[seat], [vels[seat][0], 0.0, vels[seat][1]])
+        rates = (self._gain, cfg.hand_speed_limit_per_s)
+        vels = [
+            hand_velocity(
+                s, hands[s][0], posture[s], target[s], self._ranges, rates, self._gradient, dt
+            )
+            for s in (0, 1)
+        ]
+        collides = self._ball_hand_collides
+        if self._holder < 0 and collides[0] and collides[1]:
+            stop_at_a_pinched_ball(hands, ball, vels, self._touch, dt)
+        (vx0, vz0), (vx1, vz1) = vels
+        p.resetBaseVelocity(self._hand_ids[0], [vx0, 0.0, vz0])
+        p.resetBaseVelocity(self._hand_ids[1], [vx1, 0.0, vz1])
         self._hand_vel = vels  # a kinematic hand keeps the velocity it is given
         step = p.stepSimulation
-        for _ in range(cfg.substeps):
+        for _ in self._substeps:
             step()
         self._steps += 1
         self._t_s = self._steps / cfg.control_hz  # not a running sum: no drift
         return self.state()
 
     def _update_grasp(self, hands: list[list[float]], bx: float, bz: float) -> None:
-        closed = [g > 0.5 for g in self._grasp]
+        closed = (self._grasp[0] > 0.5, self._grasp[1] > 0.5)
         if self._holder >= 0 and not closed[self._holder]:
             self._detach()
-        dist = [math.hypot(hands[s][0] - bx, hands[s][1] - bz) for s in (0, 1)]
         if self._holder < 0 and (closed[0] or closed[1]):
             # Nearest over the step just taken: a ball that passed through a
             # closed hand's reach between two control steps is taken too.
@@ -274,15 +273,15 @@ class World:
                 if closed[seat] and near[seat] <= reach:
                     self._attach(seat)
                     break
-        self._update_collisions(dist)
+        self._update_collisions(hands, bx, bz)
         self._update_colours()
         self._swept = (hands[0][0], hands[0][1], hands[1][0], hands[1][1], bx, bz)
 
     def _ball_lying(self, bx: float, bz: float) -> bool:
         """The ball touches the floor and moves slower than ``LYING_SPEED_M_S``."""
-        if bz > abs(bx) * self._gradient + self._rest_lift + 0.002 or self._last is None:
+        if bz > abs(bx) * self._gradient + self._rest_lift + 0.002 or self._now is None:
             return False
-        vx, vz = self._last.ball_vel_m_s.tolist()
+        vx, vz = self._now[2]
         return math.hypot(vx, vz) < LYING_SPEED_M_S
 
     def _attach(self, seat: int) -> None:
@@ -310,17 +309,21 @@ class World:
         self._constraint = -1
         self._holder = -1
 
-    def _update_collisions(self, dist: list[float]) -> None:
-        """An open hand collides with a free ball once the two no longer overlap; no other does."""
-        cfg = self.config
-        clear = cfg.hand_radius_m + cfg.ball_radius_m + 0.005
+    def _update_collisions(self, hands: list[list[float]] | None, bx: float, bz: float) -> None:
+        """An open hand collides with a free ball once the two no longer overlap; no other does.
+
+        ``hands`` None: as if both hands were far from the ball.
+        """
+        free, collides = self._holder < 0, self._ball_hand_collides
         for s in (0, 1):
             # Open, and not closing: a closing hand never pushes a ball it would take.
-            wanted = self._holder < 0 and self._grasp[s] <= 0.5 and self._grasp_target[s] <= 0.5
-            if wanted and not self._ball_hand_collides[s] and dist[s] > clear:
+            if not (free and self._grasp[s] <= 0.5 and self._grasp_target[s] <= 0.5):
+                if collides[s]:
+                    self._set_collides(s, False)
+            elif not collides[s] and (
+                hands is None or math.hypot(hands[s][0] - bx, hands[s][1] - bz) > self._clear
+            ):
                 self._set_collides(s, True)
-            elif not wanted:
-                self._set_collides(s, False)
 
     def _set_collides(self, seat: int, on: bool) -> None:
         if self._ball_hand_collides[seat] != on:
@@ -329,19 +332,18 @@ class World:
 
     def _update_colours(self) -> None:
         for seat in (0, 1):
-            if self._holder == seat:
-                name, rgba = "holding", COLOUR_HOLDING
-            elif self._grasp[seat] > 0.5:
-                name, rgba = "closed", COLOUR_CLOSED
-            else:
-                name, rgba = "open", COLOUR_OPEN
+            closed = self._grasp[seat] > 0.5
+            name = "holding" if self._holder == seat else "closed" if closed else "open"
             if self._colour_state[seat] != name:
-                self.client.changeVisualShape(self._hand_ids[seat], -1, rgbaColor=rgba)
+                self.client.changeVisualShape(self._hand_ids[seat], -1, rgbaColor=_COLOURS[name])
                 self._colour_state[seat] = name
 
     # ----------------------------------------------------------------- state
     def state(self) -> WorldState:
         """Read a snapshot of the world now (and keep it for the next step)."""
+        return self._read()[0]
+
+    def _read(self) -> tuple[WorldState, _Now]:
         cfg, p = self.config, self.client
         position = p.getBasePositionAndOrientation
         (hx0, _, hz0), _ = position(self._hand_ids[0])
@@ -352,7 +354,15 @@ class World:
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
         g, lift = self._gradient, self._rest_lift
         grasp = self._grasp
-        rise0, rise1 = self._floor_rise(0, hx0, hvx0), self._floor_rise(1, hx1, hvx1)
+        if (start := self._step_start_x) is not None:
+            # The floor's rise under each hand over the step just taken: exact
+            # across the crease in the middle.
+            rise0 = (abs(hx0) * g - abs(start[0]) * g) * cfg.control_hz
+            rise1 = (abs(hx1) * g - abs(start[1]) * g) * cfg.control_hz
+        else:
+            rise0, rise1 = cfg.floor_dz_dx(hx0) * hvx0, cfg.floor_dz_dx(hx1) * hvx1
+        reach0, height0 = (hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr
+        reach1, height1 = (-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr
         # One array holds every field (contiguous views into it): creating
         # arrays costs more here than the arithmetic.
         v = np.array(
@@ -361,11 +371,10 @@ class World:
                 *(hvx0, hvz0, hvx1, hvz1),
                 *(hvx0 / rr, (hvz0 - rise0) / hr, -(hvx1 / rr), (hvz1 - rise1) / hr),
                 *(bx, bz, bvx, bvz),
-                *((hx0 + d - r0) / rr, (hz0 - (abs(hx0) * g + lift)) / hr, grasp[0]),
-                *((-hx1 + d - r0) / rr, (hz1 - (abs(hx1) * g + lift)) / hr, grasp[1]),
+                *(reach0, height0, grasp[0], reach1, height1, grasp[1]),
             ]
         )
-        self._last = WorldState(
+        self._last = state = snapshot(
             t_s=self._t_s,
             hand_pos_m=v[0:4].reshape(2, 2),
             hand_vel_m_s=v[4:8].reshape(2, 2),
@@ -378,16 +387,9 @@ class World:
             # Touching the floor: within 2 mm of a ball resting there.
             ball_on_floor=bool(bz <= abs(bx) * g + lift + 0.002),
         )
-        return self._last
-
-    def _floor_rise(self, seat: int, x: float, vx: float) -> float:
-        """Rate at which the floor beneath a hand rises as the hand moves."""
-        cfg = self.config
-        if self._step_start_x is not None:
-            # Over the step just taken: exact across the crease in the middle.
-            x_prev = self._step_start_x[seat]
-            return (abs(x) * self._gradient - abs(x_prev) * self._gradient) * cfg.control_hz
-        return cfg.floor_dz_dx(x) * vx
+        hands, postures = [[hx0, hz0], [hx1, hz1]], ((reach0, height0), (reach1, height1))
+        self._now = now = (hands, [bx, bz], (bvx, bvz), postures)
+        return state, now
 
     # ----------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240) -> np.ndarray:

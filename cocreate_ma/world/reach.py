@@ -1,8 +1,8 @@
-"""Two pure geometric rules of the hands and the ball (no pybullet).
+"""Pure rules of the hands and the ball (no pybullet).
 
-:class:`~cocreate_ma.world.physics.World` moves the hands kinematically and
-checks the grasp at the control rate; these rules keep both honest between
-two control steps.
+:class:`~cocreate_ma.world.physics.World` moves the hands kinematically
+(:func:`hand_velocity`) and checks the grasp at the control rate; the other
+two rules keep both honest between two control steps.
 """
 
 from __future__ import annotations
@@ -10,7 +10,44 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-__all__ = ["closest_approach", "stop_at_a_pinched_ball"]
+__all__ = ["closest_approach", "hand_velocity", "stop_at_a_pinched_ball"]
+
+
+def hand_velocity(
+    seat: int,
+    x_m: float,
+    posture: Sequence[float],
+    target: Sequence[float],
+    ranges_m: tuple[float, float],
+    rates: tuple[float, float],
+    gradient: float,
+    dt_s: float,
+) -> list[float]:
+    """World velocity ``[vx, vz]`` of ``seat``'s hand, at world x ``x_m``, for one control step.
+
+    Its ego reach and height (``posture``) each approach ``target`` at
+    ``gain`` times the error, within ``±vmax`` posture units per second
+    (``rates = (gain, vmax)``), never overshooting within ``dt_s``;
+    ``ranges_m`` (the reach and height ranges) turn them into metres, and
+    seat 1's reach runs along -x. Heights are above the floor beneath the
+    hand (rising ``gradient`` per metre away from the middle), so ``vz``
+    follows the floor's rise over the step: exact across the valley's
+    crease, unlike the local slope.
+    """
+    gain, vmax = rates
+    vx = _approach(target[0] - posture[0], gain, vmax, dt_s) * ranges_m[0]
+    vz = _approach(target[1] - posture[1], gain, vmax, dt_s) * ranges_m[1]
+    if seat == 1:
+        vx = -vx
+    vz += (abs(x_m + vx * dt_s) * gradient - abs(x_m) * gradient) / dt_s
+    return [vx, vz]
+
+
+def _approach(err: float, gain: float, vmax: float, dt: float) -> float:
+    vel = min(max(err * gain, -vmax), vmax)
+    if abs(vel * dt) > abs(err):  # never overshoot within one control step
+        vel = err / dt
+    return vel
 
 
 def closest_approach(start: Sequence[float], end: Sequence[float]) -> float:

@@ -60,3 +60,18 @@ class WorldState:
             "holder": self.holder,
             "ball_on_floor": self.ball_on_floor,
         }
+
+
+_new = object.__new__
+
+
+def snapshot(**fields: Any) -> WorldState:
+    """The :class:`WorldState` of these fields (all of them, by name), as ``WorldState(**fields)``.
+
+    For the world's every control step: a frozen dataclass sets each field
+    through ``object.__setattr__``, which costs more than the rest of the
+    snapshot; the fields go straight into the instance's dictionary instead.
+    """
+    state: WorldState = _new(WorldState)
+    state.__dict__.update(fields)
+    return state
