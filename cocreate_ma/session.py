@@ -15,6 +15,7 @@ player, and the player takes over live from the last recorded step.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import threading
@@ -156,7 +157,7 @@ def _run(
     # parallel side by side instead (see sweep.py).
     limits = threadpool_limits(limits=1, user_api="blas")
     try:
-        with sigterm_interrupts():
+        with sigterm_interrupts(), old_objects_frozen():
             observations, infos = env.reset(seed=env_seed)
             writer.append(0, env.state_now, None, ({}, {}), ())
             if on_step is not None:
@@ -228,6 +229,27 @@ def run_scenario(
         return run_session(env, players, seed, replace(options, meta=recorded))
     finally:
         env.close()
+
+
+@contextlib.contextmanager
+def old_objects_frozen() -> Iterator[None]:
+    """Within the block, the garbage collector leaves the objects made before it alone.
+
+    A session makes few objects that outlive a step, but a full collection
+    scans every object of the process (the modules, the players' tables):
+    two of them cost a first 3-minute session 60-90 ms. They stay frozen
+    (:func:`gc.freeze`) until the block ends; freed objects are still freed
+    at once, only cycles among them wait until then. Does nothing if
+    something else froze objects before.
+    """
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 class Interrupted(KeyboardInterrupt):
