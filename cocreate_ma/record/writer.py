@@ -1,8 +1,9 @@
 """Writing a trajectory while its session runs (the format: :mod:`cocreate_ma.record.trajectory`).
 
-Rows are kept as plain tuples until they are written, then as Arrow tables:
-building a dict and growing fifty lists per row, and a Parquet file per
-simulated second, cost more than the physics of a fast session.
+Rows are kept by column (:class:`~cocreate_ma.record.rows.RowBuffer`) until
+they are written, then as Arrow tables: building a dict and growing fifty
+lists per row, and a Parquet file per simulated second, cost more than the
+physics of a fast session.
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cocreate_ma.record.arrow_columns import column
 from cocreate_ma.record.resume import recorded_parts, replayed
+from cocreate_ma.record.rows import RowBuffer
 from cocreate_ma.record.schema import EVENT_TYPE, schema, split_info, to_json
 from cocreate_ma.record.trajectory import (
     DATA_FILE,
@@ -47,6 +48,7 @@ _PARQUET: dict[str, Any] = {"use_dictionary": False}
 #: Values whose JSON text depends only on their type and value.
 _SCALARS = (float, int, str, bool, type(None))
 _EVENT_KEYS = tuple(EVENT_TYPE.names)
+_NO_ACTIONS = [[math.nan] * 3] * 2  # the reset row's
 
 
 def _same_json(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
@@ -135,7 +137,7 @@ class TrajectoryWriter:
         self.flush_wall_s = float(flush_wall_s)
         self.max_part_rows = max(self.flush_every, int(max_part_rows))
         self.row_group_rows = max(1, int(row_group_rows))
-        self._rows_waiting: list[tuple[Any, ...]] = []  # not yet in a part (or in memory)
+        self._rows_waiting = RowBuffer(self.schema)  # not yet in a part (or in memory)
         self._done: list[pa.Table] = []  # rows for the final file, not yet written to it
         self._done_rows = 0
         self._kept: list[pa.Table] = []  # every row so far: the trajectory close() returns
@@ -204,10 +206,10 @@ class TrajectoryWriter:
         Raises:
             TrajectoryError: Resuming, and the row differs from the recorded one.
         """
-        row = self._row(step, state, actions, infos, events)
-        expected = self.recorded_row()
+        floats, others = self._row(step, state, actions, infos, events)
+        expected = self.recorded_row() if self._pending or self._expected else None
         if expected is not None:
-            named = dict(zip(self.schema.names, row, strict=True))
+            named = self._rows_waiting.named(floats, others)
             bad = [n for n in self.schema.names if not replayed(n, named, expected)]
             if bad:
                 raise TrajectoryError(
@@ -217,7 +219,7 @@ class TrajectoryWriter:
             self._expected.pop()
             self._rows += 1
             return
-        self._rows_waiting.append(row)
+        self._rows_waiting.add(floats, others)
         self._rows += 1
         waiting = len(self._rows_waiting)
         if self.directory is not None and waiting >= self.flush_every:
@@ -242,28 +244,34 @@ class TrajectoryWriter:
         actions: np.ndarray | None,
         infos: Sequence[Mapping[str, Any]],
         events: Sequence[Event],
-    ) -> tuple[Any, ...]:
-        """The row's values in schema order."""
-        row: list[Any] = [step, state.t_s]
-        posture, posture_vel = state.posture.tolist(), state.posture_vel.tolist()
-        hand, hand_vel = state.hand_pos_m.tolist(), state.hand_vel_m_s.tolist()
-        acts = [[math.nan] * 3] * 2 if actions is None else np.asarray(actions, float).tolist()
-        for s in (0, 1):
-            text_part, values = split_info(infos[s] or {}, self.info_fields[s])
-            row += posture[s]
-            row += posture_vel[s]
-            row += hand[s]
-            row += hand_vel[s]
-            row += acts[s]
-            row.append(self._info_json(s, text_part))
-            row += values
-        row += state.ball_pos_m.tolist()
-        row += state.ball_vel_m_s.tolist()
-        row.append(float(state.ball_spin_rad_s))
-        row.append(int(state.holder))
-        row.append(bool(state.ball_on_floor))
-        row.append([{k: getattr(e, k) for k in _EVENT_KEYS} for e in events])
-        return tuple(row)
+    ) -> tuple[list[float], tuple[Any, ...]]:
+        """The row's float64 values and its other values, each in schema order."""
+        (p0, p1), (pv0, pv1) = state.posture.tolist(), state.posture_vel.tolist()
+        (h0, h1), (hv0, hv1) = state.hand_pos_m.tolist(), state.hand_vel_m_s.tolist()
+        a0, a1 = _NO_ACTIONS if actions is None else np.asarray(actions, float).tolist()
+        text0, values0 = split_info(infos[0] or {}, self.info_fields[0])
+        text1, values1 = split_info(infos[1] or {}, self.info_fields[1])
+        floats = [
+            state.t_s,
+            *p0,
+            *pv0,
+            *h0,
+            *hv0,
+            *a0,
+            *values0,
+            *p1,
+            *pv1,
+            *h1,
+            *hv1,
+            *a1,
+            *values1,
+            *state.ball_pos_m.tolist(),
+            *state.ball_vel_m_s.tolist(),
+            float(state.ball_spin_rad_s),
+        ]
+        texts = (self._info_json(0, text0), self._info_json(1, text1))
+        kept = [{k: getattr(e, k) for k in _EVENT_KEYS} for e in events] if events else []
+        return floats, (step, *texts, int(state.holder), bool(state.ball_on_floor), kept)
 
     def table(self) -> pa.Table:
         """The rows not yet in a part file (all of them without a directory), as a table."""
@@ -273,12 +281,7 @@ class TrajectoryWriter:
         return pa.concat_tables([*self._done, waiting])
 
     def _waiting_table(self) -> pa.Table:
-        if not self._rows_waiting:
-            return self.schema.empty_table()
-        columns = zip(*self._rows_waiting, strict=True)
-        pairs = zip(self.schema, columns, strict=True)
-        arrays = [column(field.type, values) for field, values in pairs]
-        return pa.Table.from_arrays(arrays, schema=self.schema)
+        return self._rows_waiting.table()
 
     def _keep(self, table: pa.Table) -> None:
         """Keep rows for the final file; write a row group when one is full."""
