@@ -119,12 +119,13 @@ class HumanLikePartner:
         self._dt_s = 0.05
         self.mode = "rest"
         self._pending: tuple[str, float] | None = None
-        self._offset = np.zeros(2)
+        self._offset = [0.0, 0.0]  # plain floats: read every step
         self._lapse_until = -1.0
         self._history: deque[tuple[float, np.ndarray]] = deque()
         self._target = np.array([*self.rest, RELEASED])
         self.memory: dict[str, Any] = {}
         self._first = True
+        self._decays: dict[float, float] = {}
 
     def act(self, observation: np.ndarray) -> Decision:
         """Target posture for the coming step, from the (lagged) observation."""
@@ -189,11 +190,25 @@ class HumanLikePartner:
         start = self.memory.setdefault(key, self.t_s)
         return self.t_s - float(start)
 
+    def decay(self, exponent: float) -> float:
+        """``fx.exp(exponent)``, remembered for the last few exponents.
+
+        The partners' per-step decays have the same exponent step after
+        step (a rate times the control step); the exponential cost more
+        than the rest of a step's timing.
+        """
+        factor = self._decays.get(exponent)
+        if factor is None:
+            if len(self._decays) >= 8:
+                self._decays.clear()
+            factor = self._decays[exponent] = fx.exp(exponent)
+        return factor
+
     # ------------------------------------------------------------ timing
     def _in_lapse(self) -> bool:
         if self.t_s < self._lapse_until:
             return True
-        p_lapse = 1.0 - fx.exp(-self.lapse_rate_per_s * self._dt_s)
+        p_lapse = 1.0 - self.decay(-self.lapse_rate_per_s * self._dt_s)
         if self.lapse_rate_per_s > 0 and self.rng.random() < p_lapse:
             self._lapse_until = self.t_s + self.rng.exponential(self.lapse_mean_s)
             return True
@@ -208,7 +223,7 @@ class HumanLikePartner:
             self._pending = (mode, self.t_s + delay)
         if self.t_s >= self._pending[1]:
             self.mode, self._pending = mode, None
-            self._offset = self.rng.normal(0.0, self.motor_noise, 2)
+            self._offset = self.rng.normal(0.0, self.motor_noise, 2).tolist()
 
     def _noisy(self, target: tuple[float, float, float], scale: float) -> np.ndarray:
         reach = min(max(target[0] + scale * self._offset[0], 0.0), 1.0)

@@ -245,17 +245,17 @@ class NaiveParticipant(HumanLikePartner):
 
     def act(self, observation: np.ndarray) -> Decision:
         """The human-timed decision, with the learning state in its info."""
-        self.options.recover(fx.exp(-self._dt_s / self.recovery_s))
+        self.options.recover(self.decay(-self._dt_s / self.recovery_s))
         self._proposed = False
         decision = super().act(observation)
         info: dict[str, Any] = dict(decision.info)
         info["proposal"] = float(self._proposed)
         info["option"] = self.memory.get("plan") or self.memory.get("arm_option") or ""
-        info.update({f"value_{o}": v for o, v in self.options.values.items()})
-        info.update({f"habit_{o}": h for o, h in self.options.habits.items()})
+        values, habits = self.options.values, self.options.habits
+        info.update(zip(map("value_".__add__, values), values.values(), strict=True))
+        info.update(zip(map("habit_".__add__, habits), habits.values(), strict=True))
         if not self._reported:
-            info["participant"] = dict(self.participant)
-            self._reported = True
+            info["participant"], self._reported = dict(self.participant), True
         return Decision(decision.action, info)
 
     # ------------------------------------------------------------ responses

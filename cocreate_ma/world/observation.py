@@ -270,6 +270,19 @@ class View:
         return min(max(reach, 0.0), 1.0)
 
 
+def _field(index: int) -> property:
+    def read(view: View) -> float:
+        return float(view.vector[index])
+
+    return property(read, doc=f"The observation's ``{FIELDS[index]}`` (:data:`FIELDS`).")
+
+
+# Each field a property: ``__getattr__`` (kept for the error on a wrong name)
+# comes only after a failed lookup, which cost a partner some 6 us a step.
+for _index, _name in enumerate(FIELDS):
+    setattr(View, _name, _field(_index))
+
+
 # ----------------------------------------------------------------- global state
 #: Fields of the global state vector (``env.state()``), in order: one world
 #: frame for both seats (x in metres, seat 0 on the left at negative x), for
