@@ -64,6 +64,8 @@ def split_info(
         total = sum(found, 0.0)  # finite only if every value is (or it overflows: slow path)
         if total - total == 0.0:
             declared = _declared(tuple(fields))
+            if len(info) == len(declared):  # each declared key found: nothing else
+                return {}, found
             return {k: v for k, v in info.items() if k not in declared}, found
     rest = dict(info)
     values: list[float] = []
