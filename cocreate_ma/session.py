@@ -163,20 +163,21 @@ def _run(
             if on_step is not None:
                 on_step(env)
             step = 0
+            seats, replays = list(enumerate(zip(players, agents, strict=True))), any(live)
             while env.agents:
-                recorded_row = writer.recorded_row() if any(live) else None
+                recorded_row = writer.recorded_row() if replays else None
                 decisions = [
                     _recorded(recorded_row, seat)
                     if live[seat] and recorded_row is not None
                     else p.act(observations[a])
-                    for seat, (p, a) in enumerate(zip(players, agents, strict=True))
+                    for seat, (p, a) in seats
                 ]
                 actions = np.array([d.action for d in decisions], dtype=float)
                 observations, _, _, _, infos = env.step(dict(zip(agents, actions, strict=True)))
                 step += 1
-                events = infos[agents[0]]["events"]
-                t_s = infos[agents[0]]["t_s"]
-                for seat, (player, agent) in enumerate(zip(players, agents, strict=True)):
+                info = infos[agents[0]]
+                events, t_s = info["events"], info["t_s"]
+                for seat, (player, agent) in seats:
                     player.observe(Step(t_s, seat, observations[agent], events))
                 writer.append(step, env.state_now, actions, [d.info for d in decisions], events)
                 if on_step is not None:
