@@ -241,26 +241,26 @@ class EventDetector:
         out: list[Event],
     ) -> None:
         c = self.config
-        x, z = xz
+        was_extending, was_retracting = self._extending[seat], self._retracting[seat]
+        extending = rate >= (c.extend_off_per_s if was_extending else c.extend_on_per_s)
+        retracting = -rate >= (c.extend_off_per_s if was_retracting else c.extend_on_per_s)
+        kinds = []
+        if extending != was_extending or retracting != was_retracting:
+            self._extending[seat], self._retracting[seat] = extending, retracting
+            if was_extending and not extending:
+                kinds.append("extend_stop")
+            if was_retracting and not retracting:
+                kinds.append("retract_stop")
+            if extending and not was_extending:
+                kinds.append("extend_start")
+            if retracting and not was_retracting:
+                kinds.append("retract_start")
         vx, vz = vel
-
-        def hand(kind: str) -> None:
-            out.append(Event(t_s, kind, f"seat_{seat}", seat, x, z, vx, vz))
-
-        extending = rate >= (c.extend_off_per_s if self._extending[seat] else c.extend_on_per_s)
-        retracting = -rate >= (c.extend_off_per_s if self._retracting[seat] else c.extend_on_per_s)
-        if self._extending[seat] and not extending:
-            hand("extend_stop")
-        if self._retracting[seat] and not retracting:
-            hand("retract_stop")
-        if extending and not self._extending[seat]:
-            hand("extend_start")
-        if retracting and not self._retracting[seat]:
-            hand("retract_start")
-        self._extending[seat], self._retracting[seat] = extending, retracting
-        kind = self._hands[seat].update(vx, vz)
-        if kind:
-            hand(kind)
+        if kind := self._hands[seat].update(vx, vz):
+            kinds.append(kind)
+        if kinds:
+            x, z = xz
+            out += [Event(t_s, k, f"seat_{seat}", seat, x, z, vx, vz) for k in kinds]
 
 
 def detect_events(states: Iterable[WorldState], config: EventConfig | None = None) -> list[Event]:
