@@ -344,13 +344,14 @@ class World:
         return self._read()[0]
 
     def _read(self) -> tuple[WorldState, _Now]:
-        cfg, p = self.config, self.client
-        position = p.getBasePositionAndOrientation
-        (hx0, _, hz0), _ = position(self._hand_ids[0])
-        (hx1, _, hz1), _ = position(self._hand_ids[1])
+        cfg, cid = self.config, self.client.id
+        # The client's id passed positionally: a keyword costs a dict per call.
+        position = pybullet.getBasePositionAndOrientation
+        (hx0, _, hz0), _ = position(self._hand_ids[0], cid)
+        (hx1, _, hz1), _ = position(self._hand_ids[1], cid)
         (hvx0, hvz0), (hvx1, hvz1) = self._hand_vel
-        (bx, _, bz), _ = position(self._ball_id)
-        (bvx, _, bvz), (_, spin, _) = p.getBaseVelocity(self._ball_id)
+        (bx, _, bz), _ = position(self._ball_id, cid)
+        (bvx, _, bvz), (_, spin, _) = pybullet.getBaseVelocity(self._ball_id, cid)
         d, r0, rr, hr = cfg.seat_distance_m, cfg.reach_min_m, cfg.reach_range_m, cfg.height_range_m
         g, lift = self._gradient, self._rest_lift
         grasp = self._grasp
@@ -374,12 +375,13 @@ class World:
                 *(reach0, height0, grasp[0], reach1, height1, grasp[1]),
             ]
         )
+        pairs = v[0:12].reshape(3, 2, 2)  # hand positions, velocities, posture rates
         self._last = state = snapshot(
             t_s=self._t_s,
-            hand_pos_m=v[0:4].reshape(2, 2),
-            hand_vel_m_s=v[4:8].reshape(2, 2),
+            hand_pos_m=pairs[0],
+            hand_vel_m_s=pairs[1],
             posture=v[16:22].reshape(2, 3),
-            posture_vel=v[8:12].reshape(2, 2),
+            posture_vel=pairs[2],
             ball_pos_m=v[12:14],
             ball_vel_m_s=v[14:16],
             ball_spin_rad_s=float(spin),
