@@ -15,6 +15,7 @@ player, and the player takes over live from the last recorded step.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import threading
@@ -156,26 +157,27 @@ def _run(
     # parallel side by side instead (see sweep.py).
     limits = threadpool_limits(limits=1, user_api="blas")
     try:
-        with sigterm_interrupts():
+        with sigterm_interrupts(), old_objects_frozen():
             observations, infos = env.reset(seed=env_seed)
             writer.append(0, env.state_now, None, ({}, {}), ())
             if on_step is not None:
                 on_step(env)
             step = 0
+            seats, replays = list(enumerate(zip(players, agents, strict=True))), any(live)
             while env.agents:
-                recorded_row = writer.recorded_row() if any(live) else None
+                recorded_row = writer.recorded_row() if replays else None
                 decisions = [
                     _recorded(recorded_row, seat)
                     if live[seat] and recorded_row is not None
                     else p.act(observations[a])
-                    for seat, (p, a) in enumerate(zip(players, agents, strict=True))
+                    for seat, (p, a) in seats
                 ]
                 actions = np.array([d.action for d in decisions], dtype=float)
                 observations, _, _, _, infos = env.step(dict(zip(agents, actions, strict=True)))
                 step += 1
-                events = infos[agents[0]]["events"]
-                t_s = infos[agents[0]]["t_s"]
-                for seat, (player, agent) in enumerate(zip(players, agents, strict=True)):
+                info = infos[agents[0]]
+                events, t_s = info["events"], info["t_s"]
+                for seat, (player, agent) in seats:
                     player.observe(Step(t_s, seat, observations[agent], events))
                 writer.append(step, env.state_now, actions, [d.info for d in decisions], events)
                 if on_step is not None:
@@ -228,6 +230,27 @@ def run_scenario(
         return run_session(env, players, seed, replace(options, meta=recorded))
     finally:
         env.close()
+
+
+@contextlib.contextmanager
+def old_objects_frozen() -> Iterator[None]:
+    """Within the block, the garbage collector leaves the objects made before it alone.
+
+    A session makes few objects that outlive a step, but a full collection
+    scans every object of the process (the modules, the players' tables):
+    two of them cost a first 3-minute session 60-90 ms. They stay frozen
+    (:func:`gc.freeze`) until the block ends; freed objects are still freed
+    at once, only cycles among them wait until then. Does nothing if
+    something else froze objects before.
+    """
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 class Interrupted(KeyboardInterrupt):
