@@ -29,3 +29,19 @@ def test_the_count_is_the_canonical_form_of_every_window():
         counts = motifs._counts(stream, range(1, 13))
         for n in range(1, 13):
             assert counts[n] == reference(stream, n) == motifs._count(stream, n)
+
+
+def test_counting_only_some_n_grams_gives_them_the_same_spots():
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        stream = []
+        for k in range(int(rng.integers(0, 80))):
+            kind = KINDS[int(rng.integers(len(KINDS)))]
+            seat = None if kind in ("roll", "land") else int(rng.integers(2))
+            stream.append((float(k), kind, seat))
+        every = motifs._counts(stream, range(1, 13))
+        wanted = {n: {m for i, m in enumerate(every[n]) if i % 3 == 0} for n in range(1, 13)}
+        wanted[5] = set()  # a length with nothing wanted is skipped
+        some = motifs._counts(stream, range(1, 13), wanted)
+        for n in range(1, 13):
+            assert some[n] == {m: every[n][m] for m in wanted[n]}

@@ -139,9 +139,15 @@ def _count(
 
 
 def _counts(
-    stream: Sequence[tuple[float, str, int | None]], lengths: Sequence[int]
+    stream: Sequence[tuple[float, str, int | None]],
+    lengths: Sequence[int],
+    only: dict[int, set[tuple[str, ...]]] | None = None,
 ) -> dict[int, dict[tuple[str, ...], list[tuple[int, int]]]]:
-    """:func:`_count` for each of ``lengths``, the tokens labelled once for all."""
+    """:func:`_count` for each of ``lengths``, the tokens labelled once for all.
+
+    With ``only``, just the n-grams in ``only[n]`` are counted (a length with
+    none is skipped): a null needs only the real stream's candidates' counts.
+    """
     # _canonical of each window, from two labellings made once: the window's
     # first seated token decides which seat is A (the same tuples, faster).
     as_a = [_token(kind, seat, "AB") for _, kind, seat in stream]  # seat 0 is A
@@ -154,8 +160,15 @@ def _counts(
     out: dict[int, dict[tuple[str, ...], list[tuple[int, int]]]] = {}
     for n in lengths:
         found: dict[tuple[str, ...], list[tuple[int, int]]] = {}
+        wanted = None if only is None else only.get(n, set())
+        if wanted is not None and not wanted:
+            out[n] = found
+            continue
         for i in range(len(stream) - n + 1):
-            spots = found.setdefault(tuple(labels[i][i : i + n]), [])
+            gram = tuple(labels[i][i : i + n])
+            if wanted is not None and gram not in wanted:
+                continue
+            spots = found.setdefault(gram, [])
             if not spots or spots[-1][1] <= i:
                 spots.append((i, i + n))
         out[n] = found
@@ -186,13 +199,23 @@ def discover(
     shuffles = [_shifted(stream, rng, end_s) for _ in range(n_null)]
     kept: list[Candidate] = []
     all_counts = _counts(stream, lengths)
-    all_nulls = [_counts(s, lengths) for s in shuffles]
+    # Only the motifs that pass these tests are compared with the nulls.
+    wanted = {
+        n: {
+            motif
+            for motif, spots in all_counts[n].items()
+            if len(spots) >= min_count
+            and {t[0] for t in motif if t.endswith((":grasp", ":release"))} == {"A", "B"}
+            and _primitive(motif)
+        }
+        for n in lengths
+    }
+    all_nulls = [_counts(s, lengths, wanted) for s in shuffles]
     for n in lengths:
         counts = all_counts[n]
         nulls = [c[n] for c in all_nulls]
         for motif, spots in counts.items():
-            handlers = {t[0] for t in motif if t.endswith((":grasp", ":release"))}
-            if len(spots) < min_count or handlers != {"A", "B"} or not _primitive(motif):
+            if motif not in wanted[n]:
                 continue
             null = float(np.mean([len(c.get(motif, ())) for c in nulls])) if nulls else 0.0
             if len(spots) < min_ratio * null or len(spots) - null < min_excess:
