@@ -24,7 +24,10 @@ per step, the median of blocks of steps). Each further line names its
 ``scenario`` and gives ``sim_s_per_wall_s``, the ``*_share`` of each part
 (they sum to 1; ``record_includes`` says what ``record`` is),
 ``env_overhead_ratio`` (env step time over the physics inside it: the cost
-of the env relative to the bare steps it wraps), ``physics_us_per_substep``
+of the env relative to the bare steps it wraps), ``env_own_to_physics``
+(the env's own work, its step time less that physics, over the physics:
+the issue's "env's own work per control step against the physics time in
+it"), ``physics_us_per_substep``
 and ``substep_ratio``: that substep cost over the resting sphere's.
 
 By default the two sessions of :data:`SESSIONS` run at their durations and
@@ -214,6 +217,7 @@ def measure(
     row |= {f"{k}_share": v / wall for k, v in clock.total.items()}
     row["record_includes"] = RECORD_INCLUDES
     row["env_overhead_ratio"] = env_time[0] / physics[0]
+    row["env_own_to_physics"] = (env_time[0] - physics[0]) / physics[0]
     row["physics_us_per_substep"] = physics[0] / substeps[0] * 1e6
     if sphere_us is not None:
         row["substep_ratio"] = row["physics_us_per_substep"] / sphere_us

@@ -29,6 +29,7 @@ def test_quick_mode_prints_one_line_per_scenario_with_shares_that_sum_to_one(
         assert row["physics_share"] > 0 and row["agent_share"] > 0 and row["record_share"] > 0
         assert row["sim_s"] == bench.QUICK_S and row["sim_s_per_wall_s"] > 0
         assert row["env_overhead_ratio"] > 1 and row["physics_us_per_substep"] > 0
+        assert row["env_own_to_physics"] == pytest.approx(row["env_overhead_ratio"] - 1)
         ratio = row["physics_us_per_substep"] / sphere["resting_sphere_us"]
         assert math.isclose(row["substep_ratio"], ratio) and "writer" in row["record_includes"]
     assert rows[0]["partner_share"] > 0 and rows[1]["partner_share"] == 0
