@@ -12,7 +12,7 @@ import numpy as np
 
 from cocreate_ma.agent.kernels.elementwise import _POW2, _exp_flat
 from cocreate_ma.agent.kernels.jit import jit
-from cocreate_ma.agent.kernels.joint import _max
+from cocreate_ma.agent.kernels.joint import _log_gauss, _max
 from cocreate_ma.agent.kernels.products import _matvec
 
 __all__ = ["habit_read"]
@@ -30,13 +30,10 @@ def _habit(
     exact: bool,
     pow2: np.ndarray,
 ) -> np.ndarray:
-    n, dc = len(d), len(z)
+    n = len(d)
     arg = np.empty(n)
     for i in range(n):
-        dot = 0.0
-        for p in range(dc):
-            dot += zs[i, p] * z[p]
-        arg[i] = -0.5 * _max(zs_sq[i] - 2.0 * dot + zz, 0.0)
+        arg[i] = _log_gauss(zs[i], zs_sq[i], z, zz)
     w = np.empty(n)
     _exp_flat(arg, w, pow2)
     per = np.zeros(ka.shape[0])

@@ -48,6 +48,16 @@ def _max(a: float, b: float) -> float:
     return a if (a > b or a != a) else b
 
 
+@inline
+def _log_gauss(x: np.ndarray, x_sq: float, y: np.ndarray, y_sq: float) -> float:
+    # -|x - y|² / 2 from the norms, as the store's kernels: |x|² - 2 x·y + |y|²,
+    # the dot product summed in order, clipped at 0 (rounding may go below).
+    dot = 0.0
+    for p in range(len(y)):
+        dot += x[p] * y[p]
+    return _max(x_sq - 2.0 * dot + y_sq, 0.0) * -0.5
+
+
 @jit
 def _matmul_any(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     # fx.matmul: either kernel gives the same bits; the faster by b's width.
@@ -141,14 +151,9 @@ def _pass(
     n = len(slots)
     ev, acts = np.empty(n), np.empty(n, np.intp)
     lm, ua = np.empty(n), np.empty(n)
-    dc = len(z)
     for i in range(n):
         s = slots[i]
-        # The context log weight (store._context_log_weights): |z_s|² - 2 z_s·z + |z|².
-        dot = 0.0
-        for p in range(dc):
-            dot += zc[s, p] * z[p]
-        ev[i] = _max(zc_sq[s] - 2.0 * dot + zz, 0.0) * -0.5
+        ev[i] = _log_gauss(zc[s], zc_sq[s], z, zz)  # store._context_log_weights
         acts[i], lm[i], ua[i] = a[s], log_marg_all[s], u_at_all[s]
     # The largest log weight per block, the non-empty blocks, each row's shift.
     m_b = np.full(_A, -math.inf)

@@ -28,7 +28,7 @@ from cocreate_ma.agent.kernels.elementwise import (
     _logsumexp_rows,
 )
 from cocreate_ma.agent.kernels.jit import jit
-from cocreate_ma.agent.kernels.joint import _max, _pairwise_sum
+from cocreate_ma.agent.kernels.joint import _log_gauss, _max, _pairwise_sum
 from cocreate_ma.agent.kernels.tiles import _set_lines
 
 __all__ = ["joint_add_caches", "joint_log_conditional"]
@@ -51,18 +51,12 @@ def _log_conditional(
     pow2: np.ndarray,
 ) -> float:
     hi = len(valid)
-    dc, dr = len(z), len(zr)
+    dr = len(zr)
     lw = np.empty(hi)
     log_kr = np.empty(hi)
     m = -math.inf
     for i in range(hi):
-        if valid[i]:
-            dot = 0.0
-            for p in range(dc):
-                dot += zc[i, p] * z[p]
-            e = _max(zc_sq[i] - 2.0 * dot + zz, 0.0) * -0.5
-        else:
-            e = -math.inf
+        e = _log_gauss(zc[i], zc_sq[i], z, zz) if valid[i] else -math.inf
         lw[i] = ka_row[a[i]] + e
         m = lw[i] if i == 0 else _max(m, lw[i])
         sq = 0.0
@@ -153,13 +147,10 @@ def _add_caches(
 ) -> None:
     hi = len(valid)
     dr = zr.shape[1]
-    # store._response_gram: |z_i|² - 2 z_i·z + |z|², for the marginal's sums.
+    # store._response_gram's row of the new sample, for the marginal's sums.
     arg = np.empty(hi)
     for i in range(hi):
-        dot = 0.0
-        for p in range(dr):
-            dot += zr[i, p] * zr[slot, p]
-        arg[i] = -0.5 * _max(zr_sq[i] - 2.0 * dot + zr_sq[slot], 0.0)
+        arg[i] = _log_gauss(zr[i], zr_sq[i], zr[slot], zr_sq[slot])
     g = np.empty(hi)
     _exp_flat(arg, g, pow2)
     for i in range(hi):
