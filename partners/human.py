@@ -36,6 +36,7 @@ import numpy as np
 
 from cocreate_ma.agent import kernels as fx
 from cocreate_ma.players.contracts import Decision, Step
+from cocreate_ma.players.frames import other_grips_ball
 from cocreate_ma.world.config import WorldConfig
 from cocreate_ma.world.observation import DEFAULT_GEOMETRY, Geometry, View
 
@@ -271,11 +272,7 @@ def asks_for_ball(view: View, out_reach: float) -> bool:
 
 def other_has_hold_of(view: View) -> bool:
     """The other's hand is closed around the ball (it would hold it if I let go)."""
-    return (
-        view.other_grasp > 0.5
-        and abs(view.other_hand_reach - view.ball_reach) < 0.13
-        and abs(view.other_height - view.ball_height) < 0.15
-    )
+    return other_grips_ball(view.vector)
 
 
 def offer(view: View) -> tuple[float, float, float]:

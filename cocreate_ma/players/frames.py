@@ -20,6 +20,7 @@ __all__ = [
     "LET_GO_GRASP",
     "anchor",
     "hands_over",
+    "other_grips_ball",
     "other_has_hold",
     "relative_posture",
 ]
@@ -85,19 +86,23 @@ def relative_posture(levels: np.ndarray, at: tuple[float, float]) -> np.ndarray:
     return np.array([min(max(reach, 0.0), 1.0), min(max(height, 0.0), 1.0), levels[2]])
 
 
-def other_has_hold(observation: np.ndarray) -> bool:
-    """The other's closed hand is at the ball I hold: it would hold it if I let go.
+def other_grips_ball(observation: np.ndarray) -> bool:
+    """The other's closed hand is at the ball: it would hold it if its holder let go.
 
-    The naive participant's own test before it lets go of a ball it offers
-    (``partners.human.other_has_hold_of``), on the ego-centric observation.
+    The naive participant's test before it lets go of a ball it offers
+    (``partners.human.other_has_hold_of``) and the hand-over's.
     """
     o = observation
     return bool(
-        o[INDEX["i_hold"]] > 0.5
-        and o[INDEX["other_grasp"]] > 0.5
+        o[INDEX["other_grasp"]] > 0.5
         and abs(o[INDEX["other_hand_reach"]] - o[INDEX["ball_reach"]]) < 0.13
         and abs(o[INDEX["other_height"]] - o[INDEX["ball_height"]]) < 0.15
     )
+
+
+def other_has_hold(observation: np.ndarray) -> bool:
+    """I hold the ball and the other's closed hand is at it (:func:`other_grips_ball`)."""
+    return bool(observation[INDEX["i_hold"]] > 0.5) and other_grips_ball(observation)
 
 
 def hands_over(levels: np.ndarray, holding: bool, observation: np.ndarray) -> bool:
