@@ -48,6 +48,13 @@ def _worker_init() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
 
 
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    # spawn, not fork: a forked pybullet client or BLAS pool is no one's to share.
+    return ProcessPoolExecutor(
+        max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
+    )
+
+
 def run_jobs(
     jobs: Sequence[Job],
     *,
@@ -100,9 +107,7 @@ def map_local(func: Callable[[T], R], items: Sequence[T], workers: int | None = 
     workers = min(workers or os.cpu_count() or 1, len(items))
     if workers <= 1:
         return [func(x) for x in items]
-    pool = ProcessPoolExecutor(
-        max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
-    )
+    pool = _new_pool(workers)
     try:
         out = [f.result() for f in [pool.submit(func, x) for x in items]]
     except BaseException:
@@ -144,10 +149,7 @@ def _pool_pass(
     queue: list[int],
 ) -> list[int]:
     """Take jobs from ``queue`` until it is empty or the pool breaks; the jobs then in flight."""
-    # spawn, not fork: a forked pybullet client or BLAS pool is no one's to share.
-    pool = ProcessPoolExecutor(
-        max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_init
-    )
+    pool = _new_pool(workers)
     running: dict[Future[Outcome], int] = {}
     try:
         # At most one job waiting per worker: an interrupt then loses no queue,
@@ -177,9 +179,7 @@ def _pool_pass(
 
 def _alone(task: Callable[[Job], Outcome], job: Job) -> Outcome:
     """Run one job in a pool of its own; a dying worker becomes an error record."""
-    pool = ProcessPoolExecutor(
-        max_workers=1, mp_context=get_context("spawn"), initializer=_worker_init
-    )
+    pool = _new_pool(1)
     try:
         return pool.submit(task, job).result()
     except BrokenProcessPool:
