@@ -18,14 +18,19 @@ def reference(stream, n):
     return found
 
 
+def random_stream(rng, longest):
+    stream = []
+    for k in range(int(rng.integers(0, longest))):
+        kind = KINDS[int(rng.integers(len(KINDS)))]
+        seat = None if kind in ("roll", "land") else int(rng.integers(2))
+        stream.append((float(k), kind, seat))
+    return stream
+
+
 def test_the_count_is_the_canonical_form_of_every_window():
     rng = np.random.default_rng(7)
     for _ in range(20):
-        stream = []
-        for k in range(int(rng.integers(0, 60))):
-            kind = KINDS[int(rng.integers(len(KINDS)))]
-            seat = None if kind in ("roll", "land") else int(rng.integers(2))
-            stream.append((float(k), kind, seat))
+        stream = random_stream(rng, 60)
         counts = motifs._counts(stream, range(1, 13))
         for n in range(1, 13):
             assert counts[n] == reference(stream, n) == motifs._count(stream, n)
@@ -34,11 +39,7 @@ def test_the_count_is_the_canonical_form_of_every_window():
 def test_counting_only_some_n_grams_gives_them_the_same_spots():
     rng = np.random.default_rng(11)
     for _ in range(20):
-        stream = []
-        for k in range(int(rng.integers(0, 80))):
-            kind = KINDS[int(rng.integers(len(KINDS)))]
-            seat = None if kind in ("roll", "land") else int(rng.integers(2))
-            stream.append((float(k), kind, seat))
+        stream = random_stream(rng, 80)
         every = motifs._counts(stream, range(1, 13))
         wanted = {n: {m for i, m in enumerate(every[n]) if i % 3 == 0} for n in range(1, 13)}
         wanted[5] = set()  # a length with nothing wanted is skipped
