@@ -200,12 +200,13 @@ class CoCreationAgent:
         ``"min_jerk"`` follows the same path with a minimum-jerk time course,
         and ``"jump"`` commands the action at once.
         """
+        obs = np.asarray(observation, dtype=float)
         decided = self.t_s >= self._next_decision_s - 1e-9
         if decided:
-            self._start = np.asarray(observation, dtype=float)[OWN_POSTURE].copy()
-            self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
+            self._start = obs[OWN_POSTURE].copy()
+            self._holding = bool(obs[INDEX["i_hold"]] > 0.5)
             self._decided_s = self.t_s
-            self._decide(np.asarray(observation, dtype=float))
+            self._decide(obs)
             self._next_decision_s += self.config.decision_interval_s
         info = dict(self._decision_info)
         for rule in self._rules:
@@ -215,9 +216,8 @@ class CoCreationAgent:
             info["excitement"] = self.excitement
         if self.config.relative_actions and self._action >= 0:
             # The aim is followed as it moves: the ball rolls, the hand comes.
-            at = anchor(np.asarray(observation, dtype=float), self.grip_reach, self._holding)
+            at = anchor(obs, self.grip_reach, self._holding)
             self._target = relative_posture(self._grid[self._action], at)
-        obs = np.asarray(observation, dtype=float)
         frac = min(1.0, (self.t_s - self._decided_s + self._dt_s) / self.config.decision_interval_s)
         # The method, not np.clip: the same ufunc without the dispatch (3 µs a step).
         target = motion_path(self.config.motion, self._start, self._target, frac).clip(0.0, 1.0)
