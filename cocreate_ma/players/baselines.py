@@ -72,10 +72,10 @@ class RandomPlayer:
     def act(self, observation: np.ndarray) -> Decision:
         """A new random grid action each interval; the last one in between."""
         if self.t_s >= self._next_s - 1e-9:
-            self._index = int(self.rng.integers(125))
+            self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
+            self._index = self._choose(np.asarray(observation, dtype=float))
             i, j, k = np.unravel_index(self._index, (5, 5, 5))
             self._action = LEVELS[[i, j, k]].astype(float)
-            self._holding = bool(observation[INDEX["i_hold"]] > 0.5)
             self._next_s += self.interval_s
         action = self._action.copy()
         if self.relative:
@@ -84,6 +84,10 @@ class RandomPlayer:
         if self.hand_over and hands_over(self._action, self._holding, observation):
             action[2] = LET_GO_GRASP
         return Decision(action, {"action_index": float(self._index)})
+
+    def _choose(self, observation: np.ndarray) -> int:
+        """The grid index of the next action (``_holding`` is already the decision's)."""
+        return int(self.rng.integers(125))
 
     def observe(self, step: Step) -> None:
         """Advance the clock."""
@@ -182,19 +186,12 @@ class CeilingPasser(RandomPlayer):
         super().reset(seed)
         self._drawn_in = False
 
-    def act(self, observation: np.ndarray) -> Decision:
-        """The next of take, draw in, give and let go, each interval; followed in between."""
-        o = np.asarray(observation, dtype=float)
-        if self.t_s >= self._next_s - 1e-9:
-            self._holding = bool(o[INDEX["i_hold"]] > 0.5)
-            if not self._holding:
-                self._index, self._drawn_in = self.TAKE, False
-            elif not self._drawn_in:
-                self._index, self._drawn_in = self.DRAW_IN, True
-            else:
-                self._index = self.LET_GO if other_has_hold(o) else self.GIVE
-            i, j, k = np.unravel_index(self._index, (5, 5, 5))
-            self._action = LEVELS[[i, j, k]].astype(float)
-            self._next_s += self.interval_s
-        at = anchor(o, self.grip_reach, self._holding)
-        return Decision(relative_posture(self._action, at), {"action_index": float(self._index)})
+    def _choose(self, observation: np.ndarray) -> int:
+        """The next of take, draw in, give and let go."""
+        if not self._holding:
+            self._drawn_in = False
+            return self.TAKE
+        if not self._drawn_in:
+            self._drawn_in = True
+            return self.DRAW_IN
+        return self.LET_GO if other_has_hold(observation) else self.GIVE
